@@ -1,0 +1,10 @@
+find_package(benchmark REQUIRED)
+add_executable(isoray_bench
+  bench_main.cpp
+  marching_cubes_bench.cpp
+)
+target_link_libraries(isoray_bench PRIVATE isoray::engine benchmark::benchmark
+  isoray_warnings)
+target_compile_definitions(isoray_bench PRIVATE
+  ISORAY_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data"
+  ISORAY_REPO_DATA_DIR="${PROJECT_SOURCE_DIR}/data")

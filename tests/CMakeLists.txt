@@ -1,0 +1,32 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# One executable per test source, named after it; `LABEL` is unit or slow.
+function(isoray_add_test source label)
+  get_filename_component(name ${source} NAME_WE)
+  add_executable(${name} ${source})
+  target_link_libraries(${name} PRIVATE isoray::engine isoray_test_support
+    GTest::gtest_main isoray_warnings)
+  gtest_discover_tests(${name} PROPERTIES LABELS ${label}
+    DISCOVERY_TIMEOUT 60)
+endfunction()
+
+add_library(isoray_test_support INTERFACE)
+target_include_directories(isoray_test_support INTERFACE ${PROJECT_SOURCE_DIR})
+target_compile_definitions(isoray_test_support INTERFACE
+  ISORAY_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data"
+  ISORAY_REPO_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
+
+isoray_add_test(octree/morton_test.cpp unit)
+isoray_add_test(octree/parallel_test.cpp unit)
+isoray_add_test(engine/volume_test.cpp unit)
+isoray_add_test(engine/generate_volume_test.cpp unit)
+isoray_add_test(engine/read_volume_test.cpp unit)
+isoray_add_test(engine/write_mesh_test.cpp unit)
+isoray_add_test(engine/marching_cubes_table_test.cpp unit)
+isoray_add_test(engine/marching_cubes_test.cpp unit)
+# cell topology (issue 3)
+
+if(ISORAY_BUILD_EXAMPLES)
+  add_subdirectory(cli)
+endif()
