@@ -1,0 +1,430 @@
+#include "engine/read_volume.h"
+
+#include <algorithm>
+#include <bit>
+#include <cctype>
+#include <cerrno>
+#include <charconv>
+#include <cmath>
+#include <cstdlib>
+#include <cstring>
+#include <fstream>
+#include <limits>
+#include <memory>
+#include <mutex>
+#include <sstream>
+#include <utility>
+#include <vector>
+
+#include <teem/nrrd.h>
+
+#include "engine/generate_volume.h"
+
+namespace isoray {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+// Appends rather than `"'" + p.string()`, which trips GCC 12's false
+// -Wrestrict positive on a one-character literal.
+std::string quoted(const fs::path& p) {
+    std::string s(1, '\'');
+    s += p.string();
+    s += '\'';
+    return s;
+}
+
+std::string format_dims(const Eigen::Vector3i& d) {
+    std::ostringstream s;
+    s << d.x() << "x" << d.y() << "x" << d.z();
+    return s.str();
+}
+
+//! \throw IoError unless `p` names an existing regular file.
+void require_regular_file(const fs::path& p) {
+    std::error_code ec;
+    const fs::file_status st = fs::status(p, ec);
+    if (!fs::exists(st))
+        throw IoError("cannot open " + quoted(p) + ": no such file");
+    if (!fs::is_regular_file(st))
+        throw IoError("cannot read " + quoted(p) + ": not a regular file");
+}
+
+std::ifstream open_binary(const fs::path& p) {
+    std::ifstream in(p, std::ios::binary);
+    if (!in)
+        throw IoError("cannot open " + quoted(p) + ": " + std::strerror(errno));
+    return in;
+}
+
+void swap_sample_bytes(std::span<std::byte> bytes, std::size_t sample_size) {
+    for (std::size_t b = 0; b + sample_size <= bytes.size(); b += sample_size)
+        std::reverse(bytes.begin() + std::ptrdiff_t(b),
+                     bytes.begin() + std::ptrdiff_t(b + sample_size));
+}
+
+// ---------------------------------------------------------------- Teem
+
+struct NrrdDeleter {
+    void operator()(Nrrd* n) const { nrrdNuke(n); }
+};
+struct NrrdIoDeleter {
+    void operator()(NrrdIoState* s) const { nrrdIoStateNix(s); }
+};
+using NrrdPtr = std::unique_ptr<Nrrd, NrrdDeleter>;
+using NrrdIoPtr = std::unique_ptr<NrrdIoState, NrrdIoDeleter>;
+
+// Teem reports errors through biff, one global store keyed by library:
+// every Teem call and the error retrieval after it must not interleave with
+// another thread's.
+std::mutex& teem_mutex() {
+    static std::mutex m;
+    return m;
+}
+
+//! Takes (and clears) Teem's pending NRRD error. Teem stacks one line per
+//! call level, "[nrrd] function: message"; the first line only repeats the
+//! file name, and the function names mean nothing to a user, so what is
+//! returned is the remaining messages joined by "; ", innermost last.
+std::string take_teem_error() {
+    char* raw = biffGetDone(NRRD);
+    const std::string text = raw ? raw : "";
+    std::free(raw);
+
+    std::vector<std::string> parts;
+    std::istringstream lines(text);
+    std::string line;
+    bool first = true;
+    while (std::getline(lines, line)) {
+        if (std::exchange(first, false)) continue;
+        constexpr std::string_view kPrefix = "[nrrd] ";
+        if (line.starts_with(kPrefix)) line.erase(0, kPrefix.size());
+        const std::size_t colon = line.find(':');
+        if (colon != std::string::npos &&
+            std::all_of(
+                line.begin(), line.begin() + std::ptrdiff_t(colon),
+                [](unsigned char c) { return std::isalnum(c) || c == '_'; }))
+            line.erase(0, colon + 1);
+        const std::size_t start = line.find_first_not_of(' ');
+        line = start == std::string::npos ? "" : line.substr(start);
+        if (!line.empty() && line != "trouble" &&
+            line != "trouble reading NRRD file")
+            parts.push_back(line);
+    }
+    if (parts.empty()) return "Teem gave no reason";
+    std::string joined = parts.front();
+    for (std::size_t i = 1; i < parts.size(); ++i) joined += "; " + parts[i];
+    return joined;
+}
+
+std::optional<DType> dtype_of_nrrd_type(int type) {
+    switch (type) {
+        case nrrdTypeUChar: return DType::UInt8;
+        case nrrdTypeChar: return DType::Int8;
+        case nrrdTypeUShort: return DType::UInt16;
+        case nrrdTypeShort: return DType::Int16;
+        case nrrdTypeUInt: return DType::UInt32;
+        case nrrdTypeInt: return DType::Int32;
+        case nrrdTypeFloat: return DType::Float32;
+        case nrrdTypeDouble: return DType::Float64;
+        default: return std::nullopt;
+    }
+}
+
+struct NrrdLayout {
+    VolumeGeometry geometry;
+    DType dtype = DType::UInt8;
+};
+
+[[noreturn]] void unsupported(const fs::path& p, const std::string& what) {
+    throw InvalidInput("unsupported NRRD " + quoted(p) + ": " + what);
+}
+
+//! Checks that the header describes a volume isoray can hold and returns
+//! its layout. Uses the header fields only, never `nrrd.data`.
+NrrdLayout describe_header(const Nrrd& nrrd, const NrrdIoState& nio,
+                           const fs::path& p) {
+    if (nrrd.dim != 3)
+        unsupported(p, "dimension " + std::to_string(nrrd.dim) + ", need 3");
+
+    NrrdLayout layout;
+    const std::optional<DType> dtype = dtype_of_nrrd_type(nrrd.type);
+    if (!dtype)
+        unsupported(p, std::string("type ") + airEnumStr(nrrdType, nrrd.type) +
+                           " (need one of uint8, int8, uint16, int16, "
+                           "uint32, int32, float32, float64)");
+    layout.dtype = *dtype;
+
+    // bzip2 is excluded because Teem 1.12 leaks its decoder state on corrupt
+    // bzip2 data; zrl is a Teem extension outside the NRRD format.
+    const NrrdEncoding* enc = nio.encoding;
+    if (enc != nrrdEncodingRaw && enc != nrrdEncodingGzip &&
+        enc != nrrdEncodingAscii && enc != nrrdEncodingHex)
+        unsupported(p, std::string("encoding ") + enc->name +
+                           " (need raw, gzip, ascii or hex)");
+
+    for (unsigned a = 0; a < 3; ++a) {
+        const std::size_t size = nrrd.axis[a].size;
+        if (size > std::size_t(std::numeric_limits<int>::max()))
+            throw InvalidInput(
+                "NRRD " + quoted(p) + ": axis " + std::to_string(a) + " size " +
+                std::to_string(size) + " exceeds the largest supported size " +
+                std::to_string(std::numeric_limits<int>::max()));
+        layout.geometry.dims[a] = int(size);
+        const int kind = nrrd.axis[a].kind;
+        if (kind != nrrdKindUnknown && !nrrdKindIsDomain(kind))
+            unsupported(p, "axis " + std::to_string(a) + " has kind " +
+                               airEnumStr(nrrdKind, kind) +
+                               ", need a spatial (domain) axis");
+    }
+
+    if (nrrd.spaceDim > 0) {
+        if (nrrd.spaceDim != 3)
+            unsupported(p, "space dimension " + std::to_string(nrrd.spaceDim) +
+                               ", need 3");
+        for (unsigned a = 0; a < 3; ++a) {
+            const double* dir = nrrd.axis[a].spaceDirection;
+            if (!nrrdSpaceVecExists(3, dir))
+                unsupported(
+                    p, "axis " + std::to_string(a) + " has no space direction");
+            bool diagonal = dir[a] > 0.0;
+            for (unsigned b = 0; b < 3; ++b)
+                if (b != a && dir[b] != 0.0) diagonal = false;
+            if (!diagonal) {
+                std::ostringstream s;
+                s << "space direction of axis " << a << " is (" << dir[0] << ","
+                  << dir[1] << "," << dir[2]
+                  << "); only axis-aligned directions with a positive "
+                     "diagonal (no rotation, shear or flip) are supported";
+                unsupported(p, s.str());
+            }
+            layout.geometry.spacing_world[a] = dir[a];
+            // A missing "space origin" is NaN in every component.
+            const double o = nrrd.spaceOrigin[a];
+            layout.geometry.origin_world[a] = std::isnan(o) ? 0.0 : o;
+        }
+    } else {
+        for (unsigned a = 0; a < 3; ++a) {
+            const double s = nrrd.axis[a].spacing;
+            layout.geometry.spacing_world[a] = std::isnan(s) ? 1.0 : s;
+        }
+    }
+
+    try {
+        checked_sample_count(layout.geometry);
+    } catch (const InvalidInput& e) {
+        throw InvalidInput("NRRD " + quoted(p) + ": " + e.what());
+    }
+    return layout;
+}
+
+//! After a failed header read: the first detached data file the header
+//! names that does not exist, if any. Teem resolves relative names against
+//! the header's directory (`nio.path`).
+std::optional<fs::path> missing_data_file(const NrrdIoState& nio) {
+    if (nio.format != nrrdFormatNRRD || nio.dataFNFormat) return std::nullopt;
+    for (unsigned i = 0; i < nio.dataFNArr->len; ++i) {
+        fs::path f = nio.dataFN[i];
+        if (f.is_relative() && nio.path) f = fs::path(nio.path) / f;
+        std::error_code ec;
+        if (!fs::exists(f, ec)) return f;
+    }
+    return std::nullopt;
+}
+
+struct NrrdContents {
+    Volume volume;
+    std::vector<std::string> comments;  //!< header comments, without "# "
+};
+
+NrrdContents load_nrrd(const fs::path& p) {
+    require_regular_file(p);
+    {
+        // Teem falls back to other formats (PNM, PNG, VTK, plain text) when
+        // the NRRD magic is absent, and its plain-text reader loads the
+        // whole file even when asked for the header only.
+        std::ifstream in = open_binary(p);
+        char magic[4] = {};
+        in.read(magic, sizeof magic);
+        if (in.gcount() != 4 || std::string_view(magic, 4) != "NRRD")
+            throw InvalidInput("malformed NRRD " + quoted(p) +
+                               ": it does not start with the NRRD magic "
+                               "(NRRD000x)");
+    }
+
+    const std::lock_guard lock(teem_mutex());
+    const std::string name = p.string();
+
+    // 1. Header only: Teem allocates nothing for the samples.
+    NrrdLayout layout;
+    {
+        const NrrdPtr header(nrrdNew());
+        const NrrdIoPtr nio(nrrdIoStateNew());
+        nio->skipData = 1;
+        if (nrrdLoad(header.get(), name.c_str(), nio.get())) {
+            const std::string why = take_teem_error();
+            if (const auto missing = missing_data_file(*nio))
+                throw IoError("cannot open data file " + quoted(*missing) +
+                              " named by NRRD header " + quoted(p) + ": " +
+                              why);
+            throw InvalidInput("malformed NRRD header " + quoted(p) + ": " +
+                               why);
+        }
+        layout = describe_header(*header, *nio, p);
+    }
+
+    // 2. The samples, now that their size is known to be sane. The layout
+    //    is taken again from this read so that it describes the samples
+    //    Teem loaded even if the file changed in between.
+    const NrrdPtr nrrd(nrrdNew());
+    const NrrdIoPtr nio(nrrdIoStateNew());
+    if (nrrdLoad(nrrd.get(), name.c_str(), nio.get()))
+        throw InvalidInput(
+            "cannot read the samples of NRRD " + quoted(p) +
+            " (truncated or corrupt data?): " + take_teem_error());
+    layout = describe_header(*nrrd, *nio, p);
+
+    // 3. Copy into an owning volume of the same type.
+    NrrdContents out{Volume(layout.geometry, layout.dtype), {}};
+    const std::span<std::byte> dst = out.volume.bytes();
+    std::memcpy(dst.data(), nrrd->data, dst.size());
+    for (unsigned i = 0; i < nrrd->cmtArr->len; ++i)
+        out.comments.emplace_back(nrrd->cmt[i]);
+    return out;
+}
+
+//! The value of a "suggested isovalue: V" comment, if there is one.
+//! \throw InvalidInput if such a comment does not hold a finite number.
+std::optional<double> suggested_isovalue(
+    const std::vector<std::string>& comments, const fs::path& p) {
+    constexpr std::string_view kKey = "suggested isovalue:";
+    for (const std::string& c : comments) {
+        std::string_view s = c;
+        s.remove_prefix(std::min(s.find_first_not_of(" \t"), s.size()));
+        if (!s.starts_with(kKey)) continue;
+        s.remove_prefix(kKey.size());
+        s.remove_prefix(std::min(s.find_first_not_of(" \t"), s.size()));
+        s = s.substr(0, s.find_last_not_of(" \t\r") + 1);
+        double v = 0.0;
+        const auto [end, ec] =
+            std::from_chars(s.data(), s.data() + s.size(), v);
+        if (ec != std::errc{} || end != s.data() + s.size() || s.empty() ||
+            !std::isfinite(v))
+            throw InvalidInput("NRRD " + quoted(p) + ": comment '" + c +
+                               "' does not hold a finite isovalue");
+        return v;
+    }
+    return std::nullopt;
+}
+
+bool has_nrrd_extension(std::string_view spec) {
+    std::string ext = fs::path(spec).extension().string();
+    std::transform(ext.begin(), ext.end(), ext.begin(),
+                   [](unsigned char c) { return char(std::tolower(c)); });
+    return ext == ".nrrd" || ext == ".nhdr";
+}
+
+LoadedVolume read_generated(std::string_view spec, const ReadParams& params) {
+    if (params.dims || params.dtype || params.spacing_world ||
+        params.origin_world || params.big_endian)
+        throw UsageError(
+            "--dims, --dtype, --spacing, --origin and --big-endian do not "
+            "apply to generator specs ('" +
+            std::string(spec) + "'); give the size in the spec");
+    GeneratedVolume g = generate_volume(spec);
+    return {std::move(g.volume), g.default_isovalue, std::string(spec)};
+}
+
+LoadedVolume read_nrrd_spec(std::string_view spec, const ReadParams& params) {
+    const fs::path p(spec);
+    if (params.big_endian)
+        throw UsageError("--big-endian applies to raw input only; " +
+                         quoted(p) + " is NRRD, whose header gives the order");
+    NrrdContents c = load_nrrd(p);
+    VolumeGeometry& g = c.volume.geometry();
+    if (params.dims && *params.dims != g.dims)
+        throw UsageError("--dims " + format_dims(*params.dims) +
+                         " disagree with the NRRD header of " + quoted(p) +
+                         " (" + format_dims(g.dims) + ")");
+    if (params.dtype && *params.dtype != c.volume.dtype())
+        throw UsageError("--dtype " + std::string(dtype_name(*params.dtype)) +
+                         " disagrees with the NRRD header of " + quoted(p) +
+                         " (" + std::string(dtype_name(c.volume.dtype())) +
+                         ")");
+    if (params.spacing_world) g.spacing_world = *params.spacing_world;
+    if (params.origin_world) g.origin_world = *params.origin_world;
+    checked_sample_count(g);
+    return {std::move(c.volume), suggested_isovalue(c.comments, p),
+            std::string(spec)};
+}
+
+LoadedVolume read_raw_spec(std::string_view spec, const ReadParams& params) {
+    if (!params.dims || !params.dtype)
+        throw UsageError("raw input needs --dims and --dtype ('" +
+                         std::string(spec) +
+                         "' is neither a gen: spec nor a .nrrd/.nhdr file)");
+    RawParams raw;
+    raw.geometry.dims = *params.dims;
+    raw.geometry.spacing_world =
+        params.spacing_world.value_or(Eigen::Vector3d::Ones());
+    raw.geometry.origin_world =
+        params.origin_world.value_or(Eigen::Vector3d::Zero());
+    raw.dtype = *params.dtype;
+    raw.big_endian = params.big_endian;
+    return {read_raw(fs::path(spec), raw), std::nullopt, std::string(spec)};
+}
+
+}  // namespace
+
+Volume read_raw(const std::filesystem::path& path, const RawParams& params) {
+    const std::uint64_t n = checked_sample_count(params.geometry);
+    const std::uint64_t need = n * dtype_size(params.dtype);
+
+    require_regular_file(path);
+    std::ifstream in = open_binary(path);
+    std::error_code ec;
+    const std::uintmax_t have = fs::file_size(path, ec);
+    if (ec) throw IoError("cannot read " + quoted(path) + ": " + ec.message());
+    if (have != need) {
+        std::ostringstream s;
+        s << "file " << quoted(path) << " holds " << have << " bytes but dims "
+          << format_dims(params.geometry.dims) << " of "
+          << dtype_name(params.dtype) << " need " << need << " bytes ("
+          << (have < need ? "truncated"
+                          : std::to_string(have - need) + " trailing bytes")
+          << ")";
+        throw InvalidInput(s.str());
+    }
+
+    Volume volume(params.geometry, params.dtype);
+    const std::span<std::byte> bytes = volume.bytes();
+    in.read(reinterpret_cast<char*>(bytes.data()),
+            std::streamsize(bytes.size()));
+    if (std::size_t(in.gcount()) != bytes.size())
+        throw IoError("cannot read " + quoted(path) + ": got " +
+                      std::to_string(in.gcount()) + " of " +
+                      std::to_string(bytes.size()) + " bytes");
+    const bool native_big = std::endian::native == std::endian::big;
+    if (params.big_endian != native_big && dtype_size(params.dtype) > 1)
+        swap_sample_bytes(bytes, dtype_size(params.dtype));
+    return volume;
+}
+
+Volume read_nrrd(const std::filesystem::path& path) {
+    return std::move(load_nrrd(path).volume);
+}
+
+LoadedVolume read_volume(std::string_view spec, const ReadParams& params) {
+    LoadedVolume loaded;
+    if (is_generator_spec(spec))
+        loaded = read_generated(spec, params);
+    else if (has_nrrd_extension(spec))
+        loaded = read_nrrd_spec(spec, params);
+    else
+        loaded = read_raw_spec(spec, params);
+    check_finite(loaded.volume.view());
+    return loaded;
+}
+
+}  // namespace isoray

@@ -25,8 +25,13 @@ isoray_add_test(engine/read_volume_test.cpp unit)
 isoray_add_test(engine/write_mesh_test.cpp unit)
 isoray_add_test(engine/marching_cubes_table_test.cpp unit)
 isoray_add_test(engine/marching_cubes_test.cpp unit)
+isoray_add_test(engine/trilinear_topology_test.cpp unit)
 # cell topology (issue 3)
+isoray_add_test(engine/solve_cubic_test.cpp unit)
 
 if(ISORAY_BUILD_EXAMPLES)
   add_subdirectory(cli)
 endif()
+
+# The reader test writes NRRD files through Teem directly.
+target_link_libraries(read_volume_test PRIVATE isoray_teem)

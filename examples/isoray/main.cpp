@@ -1,1 +1,334 @@
-int main() { return 0; }
+// isoray — command-line front end over the isoray engine library.
+//
+//   isoray                         main job on the built-in default volume
+//   isoray mesh --in SPEC --iso V --out FILE [...]
+//   isoray info --in SPEC [...]
+//
+// Exit status: 0 success, 1 bad data or I/O failure, 2 usage error. Errors
+// are one line on stderr; no partial output file is ever left behind.
+
+#include <unistd.h>
+
+#include <CLI/CLI.hpp>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <sstream>
+#include <thread>
+#include <string>
+#include <vector>
+
+#include "engine/atomic_file.h"
+#include "engine/baselines/marching_cubes.h"
+#include "engine/exceptions.h"
+#include "engine/read_volume.h"
+#include "engine/volume.h"
+#include "engine/write_mesh.h"
+#include "octree/parallel.h"
+
+namespace fs = std::filesystem;
+using isoray::InvalidInput;
+using isoray::IoError;
+using isoray::UsageError;
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point t0) {
+    return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+// Stage progress on stderr, only when stderr is a terminal: a pipe or a log
+// file stays clean for the tools that parse our stdout.
+class Progress {
+public:
+    Progress() : enabled_(::isatty(STDERR_FILENO) == 1) {}
+    void stage(const std::string& what) {
+        if (!enabled_) return;
+        std::fprintf(stderr, "\r\033[K[isoray %6.2fs] %s", seconds_since(t0_),
+                     what.c_str());
+        std::fflush(stderr);
+        open_ = true;
+    }
+    void done() {
+        if (enabled_ && open_) std::fprintf(stderr, "\r\033[K");
+        open_ = false;
+    }
+    ~Progress() { done(); }
+
+private:
+    bool enabled_;
+    bool open_ = false;
+    Clock::time_point t0_ = Clock::now();
+};
+
+fs::path default_volume_path() {
+    for (const fs::path& dir : {fs::path(ISORAY_DATA_DIR),
+                                fs::path(ISORAY_INSTALLED_DATA_DIR)}) {
+        const fs::path p = dir / "nut.nhdr";
+        std::error_code ec;
+        if (fs::is_regular_file(p, ec)) return p;
+    }
+    throw IoError("built-in default volume nut.nhdr not found in " +
+                  std::string(ISORAY_DATA_DIR) + " or " +
+                  std::string(ISORAY_INSTALLED_DATA_DIR));
+}
+
+struct InputOptions {
+    std::string spec;
+    std::vector<int> dims;
+    std::string dtype;
+    std::vector<double> spacing;
+    std::vector<double> origin;
+    bool big_endian = false;
+
+    void add_to(CLI::App* app, bool required) {
+        auto* in = app->add_option("--in", spec,
+                                   "volume: FILE.nhdr|FILE.nrrd|FILE.raw or "
+                                   "gen:NAME[:N][:key=value...]");
+        if (required) in->required();
+        app->add_option("--dims", dims, "raw input: samples NX NY NZ")
+            ->expected(3);
+        app->add_option("--dtype", dtype,
+                        "raw input: uint8 int8 uint16 int16 uint32 int32 "
+                        "float32 float64");
+        app->add_option("--spacing", spacing, "sample spacing SX SY SZ (world)")
+            ->expected(3);
+        app->add_option("--origin", origin, "world position OX OY OZ of sample 0")
+            ->expected(3);
+        app->add_flag("--big-endian", big_endian, "raw input is big endian");
+    }
+
+    isoray::LoadedVolume load() const {
+        isoray::ReadParams p;
+        if (!dims.empty()) p.dims = Eigen::Vector3i(dims[0], dims[1], dims[2]);
+        if (!dtype.empty()) p.dtype = isoray::parse_dtype(dtype);
+        if (!spacing.empty())
+            p.spacing_world = Eigen::Vector3d(spacing[0], spacing[1], spacing[2]);
+        if (!origin.empty())
+            p.origin_world = Eigen::Vector3d(origin[0], origin[1], origin[2]);
+        p.big_endian = big_endian;
+        return isoray::read_volume(spec, p);
+    }
+};
+
+struct MeshOptions {
+    InputOptions input;
+    std::optional<double> iso;
+    std::string out;
+    std::string method = "mc";
+    std::optional<double> adaptive;
+    int threads = 0;
+    std::string stats_json;
+    bool ascii = false;
+};
+
+std::string format_vec(const auto& v) {
+    std::ostringstream s;
+    s << v[0] << " " << v[1] << " " << v[2];
+    return s.str();
+}
+
+double choose_isovalue(const MeshOptions& o, const isoray::LoadedVolume& in,
+                       const isoray::ValueRange& range) {
+    double iso = 0.0;
+    if (o.iso) iso = *o.iso;
+    else if (in.suggested_isovalue) iso = *in.suggested_isovalue;
+    else throw UsageError("--iso is required for this input (it suggests none)");
+    if (!std::isfinite(iso)) throw UsageError("--iso must be finite");
+    // Positive means value ≥ iso, so the surface is empty unless
+    // min < iso ≤ max. That is reported as an error, not an empty file.
+    if (!(range.min < iso && iso <= range.max)) {
+        std::ostringstream s;
+        s << "isovalue " << iso << " is outside the data range (" << range.min
+          << ", " << range.max << "]: the surface would be empty";
+        throw InvalidInput(s.str());
+    }
+    return iso;
+}
+
+int run_mesh(const MeshOptions& o) {
+    // Reject what cannot run before any work.
+    if (o.adaptive)
+        throw UsageError("--adaptive is not implemented yet (the adaptive "
+                         "octree mesher is planned); run without it");
+    if (o.method == "dual")
+        throw UsageError("--method dual is not implemented yet; use "
+                         "--method mc");
+    if (o.method != "mc")
+        throw UsageError("unknown --method '" + o.method + "' (mc or dual)");
+    if (o.threads < 0) throw UsageError("--threads must be >= 0");
+    isoray::mesh_format_for(o.out);
+
+    isoray::ThreadLimit limit(o.threads);
+    Progress progress;
+    nlohmann::json stats;
+    const auto t_read = Clock::now();
+    progress.stage("reading " + o.input.spec);
+    const isoray::LoadedVolume in = o.input.load();
+    const isoray::VolumeView view = in.volume.view();
+    const isoray::ValueRange range = isoray::value_range(view);
+    const double iso = choose_isovalue(o, in, range);
+    const double read_seconds = seconds_since(t_read);
+
+    progress.stage("extracting (marching cubes)");
+    const auto t_extract = Clock::now();
+    const isoray::MarchingCubesResult mc = isoray::marching_cubes(
+        view, {.isovalue = iso, .policy = isoray::ExecutionPolicy::Parallel});
+    const double extract_seconds = seconds_since(t_extract);
+
+    progress.stage("writing " + o.out);
+    const auto t_write = Clock::now();
+    isoray::write_mesh(mc.mesh, o.out, {.binary = !o.ascii});
+    const double write_seconds = seconds_since(t_write);
+    progress.done();
+
+    const int threads =
+        o.threads > 0 ? o.threads : int(std::thread::hardware_concurrency());
+    std::cout << "input:      " << in.source << "  (" << format_vec(view.dims())
+              << ", " << isoray::dtype_name(view.dtype) << ", range "
+              << range.min << " .. " << range.max << ")\n"
+              << "isovalue:   " << iso << "\n"
+              << "method:     mc  (threads " << threads << ")\n"
+              << "mesh:       " << mc.mesh.points_world.size() << " vertices, "
+              << mc.mesh.triangles.size() << " triangles, "
+              << mc.stats.active_cells << " active cells\n"
+              << "output:     " << o.out << "\n"
+              << "extract_seconds: " << extract_seconds << "\n";
+
+    if (!o.stats_json.empty()) {
+        stats["input"] = in.source;
+        stats["dims"] = {view.dims().x(), view.dims().y(), view.dims().z()};
+        stats["dtype"] = std::string(isoray::dtype_name(view.dtype));
+        stats["isovalue"] = iso;
+        stats["method"] = o.method;
+        stats["threads"] = threads;
+        stats["vertices"] = mc.mesh.points_world.size();
+        stats["triangles"] = mc.mesh.triangles.size();
+        stats["quads"] = mc.mesh.quads.size();
+        stats["active_cells"] = mc.stats.active_cells;
+        stats["seconds"] = {{"read", read_seconds},
+                            {"extract", extract_seconds},
+                            {"write", write_seconds}};
+        stats["extract_seconds"] = extract_seconds;
+        stats["output"] = o.out;
+        const std::string text = stats.dump(2) + "\n";
+        isoray::write_file_atomically(o.stats_json, [&](const fs::path& tmp) {
+            std::ofstream f(tmp, std::ios::binary);
+            f << text;
+            return bool(f.flush());
+        });
+    }
+    return 0;
+}
+
+int run_info(const InputOptions& input) {
+    const isoray::LoadedVolume in = input.load();
+    const isoray::VolumeView v = in.volume.view();
+    const isoray::ValueRange r = isoray::value_range(v);
+    constexpr int kBins = 10;
+    std::vector<std::size_t> hist(kBins, 0);
+    std::size_t at_or_above = 0;
+    double sum = 0.0;
+    isoray::dispatch_dtype(v.dtype, [&](auto tag) {
+        using T = decltype(tag);
+        const double width = (r.max - r.min) / kBins;
+        for (const T s : v.samples<T>()) {
+            const double x = double(s);
+            sum += x;
+            int b = width > 0 ? int((x - r.min) / width) : 0;
+            hist[std::size_t(std::min(b, kBins - 1))]++;
+            if (in.suggested_isovalue && x >= *in.suggested_isovalue)
+                ++at_or_above;
+        }
+    });
+    const double n = double(v.sample_count());
+    std::cout << "input:      " << in.source << "\n"
+              << "dims:       " << format_vec(v.dims()) << "  ("
+              << v.sample_count() << " samples)\n"
+              << "dtype:      " << isoray::dtype_name(v.dtype) << "\n"
+              << "spacing:    " << format_vec(v.geometry.spacing_world) << "\n"
+              << "origin:     " << format_vec(v.geometry.origin_world) << "\n"
+              << "range:      " << r.min << " .. " << r.max << "\n"
+              << "mean:       " << sum / n << "\n";
+    if (in.suggested_isovalue)
+        std::cout << "suggested isovalue: " << *in.suggested_isovalue << "  ("
+                  << 100.0 * double(at_or_above) / n << " % of samples >= it)\n";
+    std::cout << "histogram (" << kBins << " bins, % of samples):\n";
+    const double width = (r.max - r.min) / kBins;
+    for (int b = 0; b < kBins; ++b) {
+        std::printf("  [%12.6g, %12.6g%c %6.2f %%\n", r.min + b * width,
+                    r.min + (b + 1) * width, b + 1 == kBins ? ']' : ')',
+                    100.0 * double(hist[std::size_t(b)]) / n);
+    }
+    return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    CLI::App app{"isoray: exact isosurfaces from scalar volumes"};
+    app.require_subcommand(0, 1);
+
+    MeshOptions mesh;
+    CLI::App* mesh_cmd = app.add_subcommand("mesh", "extract a mesh");
+    mesh.input.add_to(mesh_cmd, true);
+    mesh_cmd->add_option("--iso", mesh.iso,
+                         "isovalue (default: the input's suggested one)");
+    mesh_cmd->add_option("--out", mesh.out, "OUT.ply|.obj|.off|.stl")
+        ->required();
+    mesh_cmd->add_option("--method", mesh.method, "mc | dual")
+        ->capture_default_str();
+    mesh_cmd->add_option("--adaptive", mesh.adaptive,
+                         "adaptive octree tolerance in voxels");
+    mesh_cmd->add_option("--threads", mesh.threads, "worker threads (0 = all)");
+    mesh_cmd->add_option("--stats-json", mesh.stats_json,
+                         "write timings and counts as JSON");
+    mesh_cmd->add_flag("--ascii", mesh.ascii, "text PLY/OFF/STL");
+
+    InputOptions info;
+    CLI::App* info_cmd = app.add_subcommand("info", "describe a volume");
+    info.add_to(info_cmd, true);
+
+    try {
+        app.parse(argc, argv);
+    } catch (const CLI::ParseError& e) {
+        if (e.get_exit_code() == 0) return app.exit(e);
+        std::cerr << "isoray: " << e.what() << " (see --help)\n";
+        return 2;
+    }
+
+    try {
+        if (*mesh_cmd) return run_mesh(mesh);
+        if (*info_cmd) return run_info(info);
+        // No subcommand: the main job on the built-in default volume.
+        MeshOptions job;
+        job.input.spec = default_volume_path().string();
+        job.out = "isoray-default.ply";
+        std::cout << "isoray: no command given; meshing the built-in volume "
+                  << job.input.spec << " -> " << job.out
+                  << "  (see isoray --help)\n";
+        return run_mesh(job);
+    } catch (const UsageError& e) {
+        std::cerr << "isoray: " << e.what() << "\n";
+        return 2;
+    } catch (const InvalidInput& e) {
+        std::cerr << "isoray: " << e.what() << "\n";
+        return 1;
+    } catch (const IoError& e) {
+        std::cerr << "isoray: " << e.what() << "\n";
+        return 1;
+    } catch (const std::bad_alloc&) {
+        std::cerr << "isoray: out of memory\n";
+        return 1;
+    } catch (const std::exception& e) {
+        std::cerr << "isoray: " << e.what() << "\n";
+        return 1;
+    }
+}

@@ -1,1 +1,9 @@
-# CLI end-to-end tests (added with the CLI)
+# End-to-end tests of the isoray command line: exit codes, messages and
+find_package(nlohmann_json 3 REQUIRED)
+# output files, run against the built binary.
+add_executable(cli_test cli_test.cpp)
+target_link_libraries(cli_test PRIVATE isoray::engine isoray_test_support
+  GTest::gtest_main isoray_warnings nlohmann_json::nlohmann_json)
+target_compile_definitions(cli_test PRIVATE ISORAY_CLI="$<TARGET_FILE:isoray>")
+add_dependencies(cli_test isoray)
+gtest_discover_tests(cli_test PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)

@@ -1,0 +1,204 @@
+// The isoray CLI contract: other tools drive it by exit status, one-line
+// errors and the `extract_seconds:` line, so those are tested end to end.
+
+#include <sys/wait.h>
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "engine/write_mesh.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct CliRun {
+    int status = -1;
+    std::string out;  // stdout and stderr, merged
+};
+
+CliRun run(const std::string& args, const fs::path& cwd = {}) {
+    std::string cmd;
+    if (!cwd.empty()) cmd = "cd '" + cwd.string() + "' && ";
+    cmd += std::string("'") + ISORAY_CLI + "' " + args + " 2>&1";
+    CliRun r;
+    FILE* p = ::popen(cmd.c_str(), "r");
+    if (p == nullptr) return r;
+    std::array<char, 4096> buf{};
+    std::size_t n = 0;
+    while ((n = std::fread(buf.data(), 1, buf.size(), p)) > 0)
+        r.out.append(buf.data(), n);
+    const int w = ::pclose(p);
+    r.status = WIFEXITED(w) ? WEXITSTATUS(w) : 128 + WTERMSIG(w);
+    return r;
+}
+
+class Cli : public ::testing::Test {
+protected:
+    void SetUp() override {
+        dir_ = fs::temp_directory_path() /
+               (std::string("isoray_cli_") +
+                ::testing::UnitTest::GetInstance()->current_test_info()->name());
+        fs::remove_all(dir_);
+        fs::create_directories(dir_);
+    }
+    void TearDown() override { fs::remove_all(dir_); }
+    std::string path(const std::string& name) const {
+        return (dir_ / name).string();
+    }
+    std::size_t files() const {
+        return std::size_t(std::distance(fs::directory_iterator(dir_),
+                                         fs::directory_iterator()));
+    }
+    void write_bytes(const std::string& name, std::size_t n, char value = 0) {
+        std::ofstream f(dir_ / name, std::ios::binary);
+        const std::string s(n, value);
+        f.write(s.data(), std::streamsize(n));
+    }
+    fs::path dir_;
+};
+
+TEST_F(Cli, DefaultJobMeshesBuiltInVolume) {
+    const CliRun r = run("", dir_);
+    ASSERT_EQ(r.status, 0) << r.out;
+    EXPECT_NE(r.out.find("extract_seconds: "), std::string::npos) << r.out;
+    const isoray::IsoMesh m = isoray::read_mesh(dir_ / "isoray-default.ply");
+    EXPECT_GT(m.n_faces(), 1000u);
+}
+
+TEST_F(Cli, MeshWritesFileSummaryAndStatsJson) {
+    const CliRun r = run("mesh --in gen:sphere:32 --iso 0 --out " +
+                      path("s.obj") + " --threads 2 --stats-json " +
+                      path("s.json"));
+    ASSERT_EQ(r.status, 0) << r.out;
+    EXPECT_NE(r.out.find("extract_seconds: "), std::string::npos);
+    const isoray::IsoMesh m = isoray::read_mesh(dir_ / "s.obj");
+    std::ifstream js(dir_ / "s.json");
+    const nlohmann::json j = nlohmann::json::parse(js);
+    EXPECT_EQ(j["triangles"].get<std::size_t>(), m.n_faces());
+    EXPECT_EQ(j["vertices"].get<std::size_t>(), m.n_vertices());
+    EXPECT_EQ(j["method"], "mc");
+    EXPECT_EQ(j["threads"], 2);
+    EXPECT_GE(j["seconds"]["extract"].get<double>(), 0.0);
+    EXPECT_EQ(files(), 2u);
+}
+
+TEST_F(Cli, SameInputGivesSameFileForAnyThreadCount) {
+    ASSERT_EQ(run("mesh --in gen:gyroid:40 --out " + path("a.ply") +
+                  " --threads 1").status, 0);
+    ASSERT_EQ(run("mesh --in gen:gyroid:40 --out " + path("b.ply") +
+                  " --threads 2").status, 0);
+    std::ifstream a(dir_ / "a.ply", std::ios::binary),
+        b(dir_ / "b.ply", std::ios::binary);
+    const std::string sa((std::istreambuf_iterator<char>(a)), {});
+    const std::string sb((std::istreambuf_iterator<char>(b)), {});
+    EXPECT_FALSE(sa.empty());
+    EXPECT_EQ(sa, sb);
+}
+
+TEST_F(Cli, RawInputNeedsDimsAndDtypeAndMatchingSize) {
+    write_bytes("v.raw", 4 * 4 * 4, 0);
+    CliRun r = run("mesh --in " + path("v.raw") + " --iso 0.5 --out " +
+                path("o.ply"));
+    EXPECT_EQ(r.status, 2) << r.out;
+    r = run("mesh --in " + path("v.raw") +
+            " --dims 4 4 5 --dtype uint8 --iso 0.5 --out " + path("o.ply"));
+    EXPECT_EQ(r.status, 1) << r.out;
+    EXPECT_NE(r.out.find("truncated"), std::string::npos) << r.out;
+    r = run("mesh --in " + path("v.raw") +
+            " --dims 4 4 3 --dtype uint8 --iso 0.5 --out " + path("o.ply"));
+    EXPECT_EQ(r.status, 1) << r.out;
+    r = run("mesh --in " + path("v.raw") +
+            " --dims 4 4 4 --dtype quaternion --iso 0.5 --out " + path("o.ply"));
+    EXPECT_EQ(r.status, 1) << r.out;
+    EXPECT_NE(r.out.find("unknown dtype"), std::string::npos) << r.out;
+    r = run("mesh --in " + path("v.raw") +
+            " --dims 0 4 4 --dtype uint8 --iso 0.5 --out " + path("o.ply"));
+    EXPECT_EQ(r.status, 1) << r.out;
+    r = run("mesh --in " + path("v.raw") +
+            " --dims 4 -4 4 --dtype uint8 --iso 0.5 --out " + path("o.ply"));
+    EXPECT_EQ(r.status, 1) << r.out;
+    r = run("mesh --in " + path("v.raw") +
+            " --dims 2000000 2000000 2000000 --dtype uint8 --iso 0.5 --out " +
+            path("o.ply"));
+    EXPECT_EQ(r.status, 1) << r.out;
+    EXPECT_EQ(files(), 1u);  // only the input
+}
+
+TEST_F(Cli, BadDataIsExitOneWithOneLineAndNoOutput) {
+    struct Case {
+        std::string args;
+        std::string says;
+    };
+    std::ofstream(dir_ / "bad.nhdr") << "NRRD0004\ntype: uint8\nsizes: what\n";
+    const std::string out = " --out " + path("o.ply");
+    for (const Case& c : {
+             Case{"mesh --in " + path("missing.nhdr") + " --iso 1" + out,
+                  "missing.nhdr"},
+             Case{"mesh --in " + path("bad.nhdr") + " --iso 1" + out, "NRRD"},
+             Case{"mesh --in gen:sphere:16 --iso 5" + out, "outside the data"},
+             Case{"mesh --in gen:sphere:16 --iso -2" + out, "outside the data"},
+             Case{"mesh --in gen:sphere:16 --iso 0 --out " +
+                      path("nodir/o.ply"),
+                  "cannot write"},
+         }) {
+        SCOPED_TRACE(c.args);
+        const CliRun r = run(c.args);
+        EXPECT_EQ(r.status, 1) << r.out;
+        EXPECT_NE(r.out.find(c.says), std::string::npos) << r.out;
+        EXPECT_EQ(std::count(r.out.begin(), r.out.end(), '\n'), 1) << r.out;
+    }
+    EXPECT_EQ(files(), 1u);  // bad.nhdr only
+}
+
+TEST_F(Cli, NanSampleIsNamed) {
+    std::ofstream f(dir_ / "n.raw", std::ios::binary);
+    for (int i = 0; i < 27; ++i) {
+        const float v = i == 14 ? std::nanf("") : float(i);
+        f.write(reinterpret_cast<const char*>(&v), sizeof v);
+    }
+    f.close();
+    const CliRun r = run("mesh --in " + path("n.raw") +
+                      " --dims 3 3 3 --dtype float32 --iso 3 --out " +
+                      path("o.ply"));
+    EXPECT_EQ(r.status, 1) << r.out;
+    EXPECT_NE(r.out.find("(2, 1, 1) is NaN"), std::string::npos) << r.out;
+}
+
+TEST_F(Cli, UsageErrorsAreExitTwo) {
+    const std::string in = "mesh --in gen:sphere:16 --iso 0 ";
+    for (const std::string& args : {
+             in + "--out " + path("o.xyz"),
+             in + "--out " + path("o.ply") + " --adaptive 0.5",
+             in + "--out " + path("o.ply") + " --method dual",
+             in + "--out " + path("o.ply") + " --method fancy",
+             in + "--out " + path("o.ply") + " --threads -1",
+             std::string("mesh --iso 0 --out ") + path("o.ply"),
+             std::string("frobnicate"),
+         }) {
+        SCOPED_TRACE(args);
+        const CliRun r = run(args);
+        EXPECT_EQ(r.status, 2) << r.out;
+    }
+    EXPECT_NE(run(in + "--out " + path("o.ply") + " --adaptive 0.5")
+                  .out.find("not implemented yet"),
+              std::string::npos);
+    EXPECT_EQ(files(), 0u);
+}
+
+TEST_F(Cli, InfoDescribesVolume) {
+    const CliRun r = run("info --in gen:sphere:20");
+    ASSERT_EQ(r.status, 0) << r.out;
+    EXPECT_NE(r.out.find("dims:       20 20 20"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("float32"), std::string::npos);
+    EXPECT_NE(r.out.find("histogram"), std::string::npos);
+}
+
+}  // namespace
