@@ -8,7 +8,14 @@ add_library(isoray_engine
   atomic_file.cpp
   baselines/marching_cubes_table.cpp
   baselines/marching_cubes.cpp
+  plan_cell_vertices.cpp
+  dual_contour.cpp
   # cell topology (issue 3)
+  solve_cubic.cpp
+  configuration_table.cpp
+  classify_cell.cpp
+  place_points.cpp
+  cell_census.cpp
 )
 add_library(isoray::engine ALIAS isoray_engine)
 set_target_properties(isoray_engine PROPERTIES EXPORT_NAME engine

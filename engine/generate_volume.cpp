@@ -53,7 +53,7 @@ const std::map<std::string, std::map<std::string, double>>& generator_keys() {
         {"tangle", {}},
         {"gyroid", {}},
         {"spheres", {{"r", 0.45}, {"gap", 0.5}}},
-        {"random", {{"seed", 1.0}, {"border", 0.0}}},
+        {"random", {{"seed", 1.0}, {"border", 0.0}, {"levels", 0.0}}},
     };
     return keys;
 }
@@ -179,6 +179,11 @@ GeneratedVolume generate_volume(std::string_view spec_text) {
                                "non-negative integer");
         const std::uint64_t base = splitmix64(std::uint64_t(seed));
         const bool border = s.keys.at("border") != 0.0;
+        const double levels = s.keys.at("levels");
+        if (levels < 0 || levels != std::floor(levels) || levels > 1 << 20)
+            throw InvalidInput("generator 'random': levels must be a "
+                               "non-negative integer");
+        const float q = float(levels);
         parallel_for(ExecutionPolicy::Parallel, n, kSliceGrain,
                      [&](std::size_t k0, std::size_t k1) {
             for (std::size_t k = k0; k < k1; ++k)
@@ -190,7 +195,10 @@ GeneratedVolume generate_volume(std::string_view spec_text) {
                                           k + 1 == n;
                         const std::uint64_t r = splitmix64(base ^ idx);
                         // Top 24 bits: exactly representable in float32.
-                        const float u = float(r >> 40) * 0x1p-24f;
+                        float u = float(r >> 40) * 0x1p-24f;
+                        // Quantised to k/levels: many samples then equal
+                        // an isovalue such as 0.5 exactly (tie suites).
+                        if (q > 0) u = std::floor(u * q) / q;
                         v[idx] = (border && edge) ? 0.0f : u;
                     }
         });

@@ -17,10 +17,12 @@
 //! | tangle | −(x⁴ − 5x² + y⁴ − 5y² + z⁴ − 5z² + 11.8), x = 3p | 0 | – |
 //! | gyroid | sin(2πx)cos(2πy) + sin(2πy)cos(2πz) + sin(2πz)cos(2πx), x = 2p | 0 | – |
 //! | spheres | max of two spheres of radius r whose surfaces are `gap` voxels apart along x | 0 | r = 0.45, gap = 0.5 |
-//! | random | i.i.d. uniform in [0, 1) from a SplitMix64 stream | 0.5 | seed = 1, border = 0/1 |
+//! | random | i.i.d. uniform in [0, 1) from a SplitMix64 stream | 0.5 | seed = 1, border = 0/1, levels = 0 |
 //!
 //! `random` with `border=1` sets every boundary sample to 0 (below any iso in
-//! (0, 1)), so all its surfaces are closed inside the volume.
+//! (0, 1)), so all its surfaces are closed inside the volume. `levels=L > 0`
+//! rounds every value down to a multiple of 1/L, so that samples equal
+//! isovalues such as 0.5 exactly (for tie tests).
 
 #include <string>
 #include <string_view>

@@ -110,6 +110,18 @@ TEST(GenerateVolume, RandomIsSeededUniformAndBordered) {
             }
 }
 
+TEST(GenerateVolume, RandomLevelsQuantiseToMultiplesOfOneOverL) {
+    const GeneratedVolume g = generate_volume("gen:random:10:seed=3:levels=4");
+    int at_half = 0;
+    for (float x : g.volume.view().samples<float>()) {
+        EXPECT_EQ(x * 4, std::floor(x * 4));
+        at_half += x == 0.5f;
+    }
+    // 1000 samples, each 0.5 with probability 1/4.
+    EXPECT_GT(at_half, 150);
+    EXPECT_LT(at_half, 350);
+}
+
 TEST(GenerateVolume, SampledValuesEqualAnalyticFieldInFloat) {
     const int n = 9;
     for (const char* spec : {"gen:sphere:9", "gen:torus:9", "gen:gyroid:9",

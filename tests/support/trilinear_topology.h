@@ -49,27 +49,46 @@ inline DigitalTopology trilinear_topology(const VolumeView& v, double iso,
     auto at = [&](long i, long j, long k) {
         return std::size_t((k * ny + j) * nx + i);
     };
-    // Coarse values of one cell, reused for its s³ fine samples.
-    for (long K = 0; K < nz; ++K)
-        for (long J = 0; J < ny; ++J)
+    // Coarse values as doubles once; each fine sample is interpolated in
+    // the cell that owns it (the last fine sample of an axis belongs to the
+    // last cell), so every sample is computed exactly once.
+    const long cx = v.dims().x(), cy = v.dims().y(), cz = v.dims().z();
+    std::vector<double> coarse(std::size_t(cx * cy * cz));
+    for (long k = 0; k < cz; ++k)
+        for (long j = 0; j < cy; ++j)
+            for (long i = 0; i < cx; ++i)
+                coarse[std::size_t((k * cy + j) * cx + i)] =
+                    v.value(int(i), int(j), int(k));
+    auto cval = [&](long i, long j, long k) {
+        return coarse[std::size_t((k * cy + j) * cx + i)];
+    };
+    for (long K = 0; K < nz; ++K) {
+        const long ck = std::min(K / s, cz - 2);
+        const double w = double(K - ck * s) / s;
+        for (long J = 0; J < ny; ++J) {
+            const long cj = std::min(J / s, cy - 2);
+            const double vv = double(J - cj * s) / s;
             for (long I = 0; I < nx; ++I) {
-                // The last fine sample of an axis belongs to the last cell.
-                const long ci = std::min(I / s, long(v.dims().x()) - 2);
-                const long cj = std::min(J / s, long(v.dims().y()) - 2);
-                const long ck = std::min(K / s, long(v.dims().z()) - 2);
+                const long ci = std::min(I / s, cx - 2);
                 const double u = double(I - ci * s) / s;
-                const double w1 = double(J - cj * s) / s;
-                const double w2 = double(K - ck * s) / s;
-                double f = 0;
-                for (int c = 0; c < 8; ++c) {
-                    const int dx = c & 1, dy = (c >> 1) & 1, dz = (c >> 2) & 1;
-                    const double wt = (dx ? u : 1 - u) * (dy ? w1 : 1 - w1) *
-                                      (dz ? w2 : 1 - w2);
-                    if (wt == 0) continue;
-                    f += wt * v.value(int(ci + dx), int(cj + dy), int(ck + dz));
-                }
-                pos[at(I, J, K)] = f >= iso ? 1 : 0;
+                // Nested linear interpolation, as the trilinear definition.
+                const double x00 = cval(ci, cj, ck) +
+                                   u * (cval(ci + 1, cj, ck) - cval(ci, cj, ck));
+                const double x10 =
+                    cval(ci, cj + 1, ck) +
+                    u * (cval(ci + 1, cj + 1, ck) - cval(ci, cj + 1, ck));
+                const double x01 =
+                    cval(ci, cj, ck + 1) +
+                    u * (cval(ci + 1, cj, ck + 1) - cval(ci, cj, ck + 1));
+                const double x11 = cval(ci, cj + 1, ck + 1) +
+                                   u * (cval(ci + 1, cj + 1, ck + 1) -
+                                        cval(ci, cj + 1, ck + 1));
+                const double y0 = x00 + vv * (x10 - x00);
+                const double y1 = x01 + vv * (x11 - x01);
+                pos[at(I, J, K)] = (y0 + w * (y1 - y0)) >= iso ? 1 : 0;
             }
+        }
+    }
 
     DigitalTopology t;
     // χ(P) of the cubical complex.

@@ -1,0 +1,769 @@
+#include "engine/dual_contour.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numbers>
+#include <vector>
+
+#include "engine/classify_cell.h"
+#include "engine/exceptions.h"
+#include "engine/plan_cell_vertices.h"
+#include "engine/solve_cubic.h"
+
+namespace isoray {
+namespace {
+
+// Cells per block edge for empty-space skipping: 8³ cells share one
+// min/max, small enough to hug the surface, large enough that the block
+// pass costs well under 1 % of the cell pass.
+constexpr long kBlock = 8;
+// Active cells handed to one task: classification costs ~1 µs per cell.
+constexpr std::size_t kCellGrain = 256;
+// Cell rows (or blocks) handed to one task in the skipping passes.
+constexpr std::size_t kRowGrain = 16;
+
+template <class T>
+struct Sampler {
+    const T* s = nullptr;
+    long nx = 0, ny = 0, nz = 0;
+    bool padded = false;
+    double outside = 0.0;
+    double operator()(long i, long j, long k) const {
+        if (padded && (i < 0 || j < 0 || k < 0 || i >= nx || j >= ny ||
+                       k >= nz))
+            return outside;
+        return double(s[(std::size_t(k) * std::size_t(ny) + std::size_t(j)) *
+                            std::size_t(nx) +
+                        std::size_t(i)]);
+    }
+};
+
+struct CellGrid {
+    long lo = 0;                  // first cell coordinate (-1 when padded)
+    long ncx = 0, ncy = 0, ncz = 0;  // cells per axis
+    bool contains(long i, long j, long k) const {
+        return i >= lo && j >= lo && k >= lo && i < lo + ncx &&
+               j < lo + ncy && k < lo + ncz;
+    }
+    std::size_t row(long j, long k) const {
+        return std::size_t((k - lo) * ncy + (j - lo));
+    }
+};
+
+struct ActiveCell {
+    std::int32_t i = 0, j = 0, k = 0;  // cell coordinates (corner V0)
+    std::uint32_t first_vertex = 0;
+    std::uint32_t first_triangle = 0;
+    std::uint32_t first_quad = 0;
+    std::array<std::int8_t, 12> edge_vertex{};
+    std::uint8_t vertex_count = 0;
+};
+
+// C-local edge on face f (of C) → the same grid edge in the neighbour
+// across f.
+constexpr std::array<std::array<std::int8_t, 12>, 6> build_across_edge() {
+    std::array<std::array<std::int8_t, 12>, 6> out{};
+    for (int f = 0; f < 6; ++f) {
+        const int axis = f / 2;
+        for (int e = 0; e < 12; ++e) {
+            int c[2] = {cube::kEdgeCorners[e][0], cube::kEdgeCorners[e][1]};
+            int moved[2] = {-1, -1};
+            bool on_face = true;
+            for (int s = 0; s < 2; ++s) {
+                auto o = cube::kCornerOffset[c[s]];
+                if (o[axis] != f % 2) on_face = false;
+                o[axis] = 1 - o[axis];
+                moved[s] = cube::corner_at(o[0], o[1], o[2]);
+            }
+            out[f][e] = on_face ? std::int8_t(cube::edge_between(moved[0],
+                                                                 moved[1]))
+                                : std::int8_t(-1);
+        }
+    }
+    return out;
+}
+constexpr auto kAcrossEdge = build_across_edge();
+
+// The ring of four cells around the grid edge that is local edge e of a
+// cell: offset of ring cell r from that cell, and r's local id of the edge.
+struct EdgeRing {
+    std::array<std::array<int, 3>, 4> offset{};
+    std::array<std::int8_t, 4> local_edge{};
+    int self = 0;  // ring index of the cell itself
+};
+constexpr std::array<EdgeRing, 12> build_edge_rings() {
+    std::array<EdgeRing, 12> out{};
+    constexpr int kRing[4][2] = {{-1, -1}, {0, -1}, {0, 0}, {-1, 0}};
+    for (int e = 0; e < 12; ++e) {
+        const int a = cube::kEdgeAxis[e], b = (a + 1) % 3, c = (a + 2) % 3;
+        const auto& low = cube::kCornerOffset[cube::kEdgeCorners[e][0]];
+        // Edge line position relative to the cell's origin, along b and c.
+        const int eb = low[b], ec = low[c];
+        for (int r = 0; r < 4; ++r) {
+            // Ring cell r sits at (edge line + kRing[r]); this cell sits at
+            // (edge line − (eb, ec)).
+            std::array<int, 3> off{0, 0, 0};
+            off[b] = kRing[r][0] + eb;
+            off[c] = kRing[r][1] + ec;
+            out[e].offset[r] = off;
+            if (off[b] == 0 && off[c] == 0) out[e].self = r;
+            std::array<int, 3> p0{}, p1{};
+            p0[a] = 0;
+            p1[a] = 1;
+            p0[b] = p1[b] = -kRing[r][0];
+            p0[c] = p1[c] = -kRing[r][1];
+            out[e].local_edge[r] = std::int8_t(cube::edge_between(
+                cube::corner_at(p0[0], p0[1], p0[2]),
+                cube::corner_at(p1[0], p1[1], p1[2])));
+        }
+    }
+    return out;
+}
+constexpr auto kEdgeRings = build_edge_rings();
+
+double min_angle(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                 const Eigen::Vector3d& c) {
+    const auto angle = [](const Eigen::Vector3d& p, const Eigen::Vector3d& q,
+                          const Eigen::Vector3d& r) {
+        const Eigen::Vector3d u = q - p, v = r - p;
+        const double nu = u.norm(), nv = v.norm();
+        if (nu == 0 || nv == 0) return 0.0;
+        return std::acos(std::clamp(u.dot(v) / (nu * nv), -1.0, 1.0));
+    };
+    return std::min({angle(a, b, c), angle(b, c, a), angle(c, a, b)});
+}
+
+// The root of f on segment a → b whose two sides are the regions of
+// component `comp`, nearest the segment's middle.
+bool root_on_component(const CellValues& t, const TrilinearMonomials& m,
+                       const CellTopology& topo, int comp,
+                       const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                       Eigen::Vector3d& out) {
+    const CubicRoots roots = solve_cubic(segment_cubic(m, a, b), {});
+    const CellComponent& cc = topo.components[std::size_t(comp)];
+    double best = std::numeric_limits<double>::infinity();
+    bool found = false;
+    for (int r = 0; r < roots.count; ++r) {
+        const double tr = roots.t[std::size_t(r)];
+        const double lo = r == 0 ? 0.0 : roots.t[std::size_t(r - 1)];
+        const double hi =
+            r + 1 == roots.count ? 1.0 : roots.t[std::size_t(r + 1)];
+        if (!(lo < tr && tr < hi)) continue;  // double root: no clean sides
+        const int ra = region_at(topo, t, a + 0.5 * (lo + tr) * (b - a));
+        const int rb = region_at(topo, t, a + 0.5 * (tr + hi) * (b - a));
+        const bool matches =
+            (ra == cc.positive_region && rb == cc.negative_region) ||
+            (rb == cc.positive_region && ra == cc.negative_region);
+        if (matches && std::abs(tr - 0.5) < best) {
+            best = std::abs(tr - 0.5);
+            out = a + tr * (b - a);
+            found = true;
+        }
+    }
+    return found;
+}
+
+struct CellWork {
+    CellCorners corners;
+    CellValues values{};
+    CellTopology topo;
+    CellVertexPlan plan;
+};
+
+struct Stats {
+    std::size_t tunnel_cells = 0, split_components = 0, inner_triangles = 0,
+                fill_polygons = 0, attachment_fallbacks = 0,
+                placement_fallbacks = 0, inconsistent_loops = 0;
+    Stats& operator+=(const Stats& o) {
+        tunnel_cells += o.tunnel_cells;
+        split_components += o.split_components;
+        inner_triangles += o.inner_triangles;
+        fill_polygons += o.fill_polygons;
+        attachment_fallbacks += o.attachment_fallbacks;
+        placement_fallbacks += o.placement_fallbacks;
+        inconsistent_loops += o.inconsistent_loops;
+        return *this;
+    }
+};
+
+template <class T>
+class Mesher {
+public:
+    Mesher(const VolumeView& v, const DualContourParams& p)
+        : view_(v), params_(p) {
+        const auto& d = v.dims();
+        sampler_.s = reinterpret_cast<const T*>(v.data);
+        sampler_.nx = d.x();
+        sampler_.ny = d.y();
+        sampler_.nz = d.z();
+        sampler_.padded = p.close_boundary;
+        if (p.close_boundary) sampler_.outside = value_range(v).min;
+        grid_.lo = p.close_boundary ? -1 : 0;
+        const long extra = p.close_boundary ? 1 : -1;
+        grid_.ncx = d.x() + extra;
+        grid_.ncy = d.y() + extra;
+        grid_.ncz = d.z() + extra;
+    }
+
+    DualContourResult run() {
+        DualContourResult out;
+        find_active_cells(out.stats);
+        plan_cells(out.stats);
+        collect_boundary_vertices();
+        count_faces();
+        fill(out);
+        return out;
+    }
+
+private:
+    bool positive(double value) const { return value >= params_.isovalue; }
+
+    void load(long i, long j, long k, CellCorners& c) const {
+        for (int q = 0; q < 8; ++q) {
+            const auto& o = cube::kCornerOffset[std::size_t(q)];
+            c.value[std::size_t(q)] = sampler_(i + o[0], j + o[1], k + o[2]);
+        }
+        c.isovalue = params_.isovalue;
+    }
+
+    bool is_active(long i, long j, long k) const {
+        bool any_pos = false, any_neg = false;
+        for (int q = 0; q < 8; ++q) {
+            const auto& o = cube::kCornerOffset[std::size_t(q)];
+            (positive(sampler_(i + o[0], j + o[1], k + o[2])) ? any_pos
+                                                              : any_neg) = true;
+        }
+        return any_pos && any_neg;
+    }
+
+    // 1–2. Block skipping and the sorted active-cell list.
+    void find_active_cells(DualContourStats& stats) {
+        nbx_ = (grid_.ncx + kBlock - 1) / kBlock;
+        nby_ = (grid_.ncy + kBlock - 1) / kBlock;
+        nbz_ = (grid_.ncz + kBlock - 1) / kBlock;
+        const std::size_t nblocks = std::size_t(nbx_ * nby_ * nbz_);
+        block_active_.assign(nblocks, 0);
+        parallel_for(params_.policy, nblocks, kRowGrain,
+                     [&](std::size_t b0, std::size_t b1) {
+            for (std::size_t b = b0; b < b1; ++b) {
+                const long bx = long(b) % nbx_, by = (long(b) / nbx_) % nby_,
+                           bz = long(b) / (nbx_ * nby_);
+                const long i0 = grid_.lo + bx * kBlock,
+                           j0 = grid_.lo + by * kBlock,
+                           k0 = grid_.lo + bz * kBlock;
+                const long i1 = std::min(i0 + kBlock, grid_.lo + grid_.ncx);
+                const long j1 = std::min(j0 + kBlock, grid_.lo + grid_.ncy);
+                const long k1 = std::min(k0 + kBlock, grid_.lo + grid_.ncz);
+                bool any_pos = false, any_neg = false;
+                for (long k = k0; k <= k1 && !(any_pos && any_neg); ++k)
+                    for (long j = j0; j <= j1; ++j)
+                        for (long i = i0; i <= i1; ++i)
+                            (positive(sampler_(i, j, k)) ? any_pos : any_neg) =
+                                true;
+                block_active_[b] = any_pos && any_neg;
+            }
+        });
+        stats.blocks = nblocks;
+        stats.active_blocks = std::size_t(
+            std::count(block_active_.begin(), block_active_.end(), 1));
+
+        const std::size_t nrows = std::size_t(grid_.ncy * grid_.ncz);
+        row_offset_.assign(nrows + 1, 0);
+        auto sweep = [&](std::size_t row, auto&& visit) {
+            const long j = grid_.lo + long(row) % grid_.ncy;
+            const long k = grid_.lo + long(row) / grid_.ncy;
+            const long by = (j - grid_.lo) / kBlock, bz = (k - grid_.lo) / kBlock;
+            for (long bx = 0; bx < nbx_; ++bx) {
+                if (!block_active_[std::size_t((bz * nby_ + by) * nbx_ + bx)])
+                    continue;
+                const long i0 = grid_.lo + bx * kBlock;
+                const long i1 = std::min(i0 + kBlock, grid_.lo + grid_.ncx);
+                for (long i = i0; i < i1; ++i)
+                    if (is_active(i, j, k)) visit(i, j, k);
+            }
+        };
+        parallel_for(params_.policy, nrows, kRowGrain,
+                     [&](std::size_t r0, std::size_t r1) {
+            for (std::size_t r = r0; r < r1; ++r) {
+                std::uint32_t n = 0;
+                sweep(r, [&](long, long, long) { ++n; });
+                row_offset_[r] = n;
+            }
+        });
+        const std::size_t total = exclusive_scan(std::span<std::size_t>(
+            row_offset_.data(), nrows));
+        row_offset_[nrows] = total;
+        cells_.assign(total, ActiveCell{});
+        parallel_for(params_.policy, nrows, kRowGrain,
+                     [&](std::size_t r0, std::size_t r1) {
+            for (std::size_t r = r0; r < r1; ++r) {
+                std::size_t at = row_offset_[r];
+                sweep(r, [&](long i, long j, long k) {
+                    ActiveCell& c = cells_[at++];
+                    c.i = std::int32_t(i);
+                    c.j = std::int32_t(j);
+                    c.k = std::int32_t(k);
+                });
+            }
+        });
+        stats.active_cells = total;
+    }
+
+    const ActiveCell* find(long i, long j, long k) const {
+        if (!grid_.contains(i, j, k)) return nullptr;
+        const std::size_t r = grid_.row(j, k);
+        const auto b = cells_.begin() + std::ptrdiff_t(row_offset_[r]);
+        const auto e = cells_.begin() + std::ptrdiff_t(row_offset_[r + 1]);
+        const auto it = std::lower_bound(
+            b, e, i, [](const ActiveCell& c, long x) { return c.i < x; });
+        return it != e && it->i == i ? &*it : nullptr;
+    }
+
+    void classify(const ActiveCell& c, CellWork& w) const {
+        load(c.i, c.j, c.k, w.corners);
+        w.values = relative_values(w.corners);
+        w.topo = classify_cell(w.corners);
+        w.plan = plan_cell_vertices(w.topo);
+    }
+
+    // 3. Vertex plans; count → scan.
+    void plan_cells(DualContourStats& stats) {
+        const Stats s = parallel_reduce(
+            params_.policy, cells_.size(), kCellGrain, Stats{},
+            [&](std::size_t b, std::size_t e) {
+                Stats st;
+                CellWork w;
+                for (std::size_t q = b; q < e; ++q) {
+                    classify(cells_[q], w);
+                    cells_[q].vertex_count = w.plan.vertex_count;
+                    cells_[q].edge_vertex = w.plan.edge_vertex;
+                    st.tunnel_cells += w.topo.is_tunnel();
+                    st.split_components += w.plan.split_components;
+                }
+                return st;
+            },
+            [](Stats a, const Stats& b) { return a += b; });
+        stats.tunnel_cells = s.tunnel_cells;
+        stats.split_components = s.split_components;
+        std::uint64_t v = 0;
+        for (ActiveCell& c : cells_) {
+            c.first_vertex = std::uint32_t(v);
+            v += c.vertex_count;
+        }
+        if (v > std::numeric_limits<std::uint32_t>::max())
+            throw InvalidInput("dual_contour: more than 2^32 vertices");
+        cell_vertices_ = std::size_t(v);
+    }
+
+    // Crossings on the volume's box: one vertex per cut grid edge lying on
+    // a box face, in increasing edge-key order.
+    std::uint64_t edge_key(long i, long j, long k, int axis) const {
+        return ((std::uint64_t(k) * std::uint64_t(sampler_.ny) +
+                 std::uint64_t(j)) * std::uint64_t(sampler_.nx) +
+                std::uint64_t(i)) * 3 + std::uint64_t(axis);
+    }
+
+    void collect_boundary_vertices() {
+        boundary_keys_.clear();
+        if (params_.close_boundary) return;
+        const long n[3] = {sampler_.nx, sampler_.ny, sampler_.nz};
+        for (long k = 0; k < n[2]; ++k)
+            for (long j = 0; j < n[1]; ++j) {
+                const bool jk_boundary =
+                    j == 0 || k == 0 || j == n[1] - 1 || k == n[2] - 1;
+                for (long i = 0; i < n[0];
+                     i = (jk_boundary || i == n[0] - 1) ? i + 1 : n[0] - 1) {
+                    const long p[3] = {i, j, k};
+                    for (int a = 0; a < 3; ++a) {
+                        if (p[a] + 1 >= n[a]) continue;
+                        bool on_box = false;
+                        for (int d = 0; d < 3; ++d)
+                            if (d != a && (p[d] == 0 || p[d] == n[d] - 1))
+                                on_box = true;
+                        if (!on_box) continue;
+                        const double v0 = sampler_(i, j, k);
+                        const double v1 = sampler_(i + (a == 0), j + (a == 1),
+                                                   k + (a == 2));
+                        if (positive(v0) != positive(v1))
+                            boundary_keys_.push_back(edge_key(i, j, k, a));
+                    }
+                }
+            }
+    }
+
+    std::uint32_t boundary_vertex(long i, long j, long k, int axis) const {
+        const std::uint64_t key = edge_key(i, j, k, axis);
+        const auto it = std::lower_bound(boundary_keys_.begin(),
+                                         boundary_keys_.end(), key);
+        return std::uint32_t(cell_vertices_ +
+                             std::size_t(it - boundary_keys_.begin()));
+    }
+
+    // The faces a cell owns, enumerated identically for counting and
+    // writing. `emit(vertices, n)` receives global vertex ids in order.
+    template <class Emit>
+    void for_each_face(const ActiveCell& c, const CellWork& w,
+                       Emit&& emit) const {
+        const auto global = [&](const ActiveCell& cell, int edge) {
+            return cell.first_vertex +
+                   std::uint32_t(cell.edge_vertex[std::size_t(edge)]);
+        };
+        const auto low_positive = [&](int edge) {
+            return bool((w.topo.sign_case >>
+                         cube::kEdgeCorners[std::size_t(edge)][0]) & 1);
+        };
+        // Inner faces of split components.
+        for (int t = 0; t < w.plan.triangle_count; ++t) {
+            const auto& tri = w.plan.triangles[std::size_t(t)];
+            const std::uint32_t v[3] = {c.first_vertex + std::uint32_t(tri[0]),
+                                        c.first_vertex + std::uint32_t(tri[1]),
+                                        c.first_vertex + std::uint32_t(tri[2])};
+            emit(v, 3, false);
+        }
+        // Quads of the three edges at V0 (and, on the box, the partial rings
+        // of every cut edge this cell is first in).
+        for (int e = 0; e < 12; ++e) {
+            if (!((w.topo.cut_edges >> e) & 1)) continue;
+            const EdgeRing& ring = kEdgeRings[std::size_t(e)];
+            std::array<const ActiveCell*, 4> rc{};
+            int present = 0;
+            for (int r = 0; r < 4; ++r) {
+                const auto& o = ring.offset[std::size_t(r)];
+                rc[std::size_t(r)] =
+                    r == ring.self ? &c : find(c.i + o[0], c.j + o[1], c.k + o[2]);
+                present += rc[std::size_t(r)] != nullptr;
+            }
+            const bool pos = low_positive(e);
+            if (present == 4) {
+                if (ring.self != 2) continue;  // owned by the V0 cell
+                std::uint32_t v[4];
+                for (int r = 0; r < 4; ++r)
+                    v[r] = global(*rc[std::size_t(r)],
+                                  ring.local_edge[std::size_t(r)]);
+                if (!pos) std::swap(v[1], v[3]);
+                emit(v, 4, false);
+            } else if (present == 2 && !params_.close_boundary) {
+                // Edge on a box face: its two cells are adjacent in the ring;
+                // the crossing stands in for the two missing cells.
+                const int next = (ring.self + 1) % 4;
+                if (rc[std::size_t(next)] == nullptr) continue;
+                const auto& a = cube::kEdgeCorners[std::size_t(e)];
+                const auto& o = cube::kCornerOffset[std::size_t(a[0])];
+                const int axis = cube::kEdgeAxis[std::size_t(e)];
+                const std::uint32_t x =
+                    boundary_vertex(c.i + o[0], c.j + o[1], c.k + o[2], axis);
+                std::uint32_t v[3] = {global(c, e),
+                                      global(*rc[std::size_t(next)],
+                                             ring.local_edge[std::size_t(next)]),
+                                      x};
+                if (!pos) std::swap(v[0], v[1]);
+                emit(v, 3, false);
+            }
+        }
+        // Face segments: fill polygons on the high faces, boundary polygons
+        // on faces that lie on the box.
+        for (int f = 0; f < 6; ++f) {
+            const int axis = f / 2;
+            long ni = c.i, nj = c.j, nk = c.k;
+            (axis == 0 ? ni : axis == 1 ? nj : nk) += (f % 2) ? 1 : -1;
+            const ActiveCell* d = grid_.contains(ni, nj, nk)
+                                      ? find(ni, nj, nk)
+                                      : nullptr;
+            const bool on_box = !grid_.contains(ni, nj, nk);
+            if (!on_box && f % 2 == 0) continue;  // owned by the lower cell
+            if (on_box && params_.close_boundary) continue;
+            for (int l = 0; l < w.topo.loop_count; ++l) {
+                const CellLoop& loop = w.topo.loops[std::size_t(l)];
+                for (int s = 0; s < loop.edge_count; ++s) {
+                    if (loop.faces[std::size_t(s)] != f) continue;
+                    const int e0 = loop.edges[std::size_t(s)];
+                    const int e1 =
+                        loop.edges[std::size_t((s + 1) % loop.edge_count)];
+                    std::uint32_t other0 = 0, other1 = 0;
+                    if (on_box) {
+                        const auto x = [&](int e) {
+                            const auto& o = cube::kCornerOffset[std::size_t(
+                                cube::kEdgeCorners[std::size_t(e)][0])];
+                            return boundary_vertex(
+                                c.i + o[0], c.j + o[1], c.k + o[2],
+                                cube::kEdgeAxis[std::size_t(e)]);
+                        };
+                        other0 = x(e0);
+                        other1 = x(e1);
+                    } else {
+                        other0 = global(*d, kAcrossEdge[std::size_t(f)]
+                                                       [std::size_t(e0)]);
+                        other1 = global(*d, kAcrossEdge[std::size_t(f)]
+                                                       [std::size_t(e1)]);
+                    }
+                    std::array<std::uint32_t, 4> poly{other0, global(c, e0),
+                                                      global(c, e1), other1};
+                    if (!cell_precedes_neighbour(e0, f, low_positive(e0)))
+                        poly = {other1, global(c, e1), global(c, e0), other0};
+                    std::uint32_t v[4];
+                    int n = 0;
+                    for (int q = 0; q < 4; ++q)
+                        if (poly[std::size_t(q)] !=
+                            poly[std::size_t((q + 3) % 4)])
+                            v[n++] = poly[std::size_t(q)];
+                    if (n >= 3) emit(v, n, true);
+                }
+            }
+        }
+    }
+
+    // 4. Face counts → scan.
+    void count_faces() {
+        const bool quads = params_.faces == FaceKind::Quads;
+        std::vector<std::uint32_t> tris(cells_.size()), qs(cells_.size());
+        parallel_for(params_.policy, cells_.size(), kCellGrain,
+                     [&](std::size_t b, std::size_t e) {
+            CellWork w;
+            for (std::size_t q = b; q < e; ++q) {
+                classify(cells_[q], w);
+                // Inner triangles are known from the topology alone.
+                w.plan.triangle_count =
+                    std::uint8_t(inner_triangle_count(w.topo));
+                std::uint32_t nt = 0, nq = 0;
+                for_each_face(cells_[q], w,
+                              [&](const std::uint32_t*, int n, bool) {
+                                  if (n == 4 && quads) ++nq;
+                                  else nt += n == 4 ? 2 : 1;
+                              });
+                tris[q] = nt;
+                qs[q] = nq;
+            }
+        });
+        std::uint64_t t = 0, u = 0;
+        for (std::size_t q = 0; q < cells_.size(); ++q) {
+            cells_[q].first_triangle = std::uint32_t(t);
+            cells_[q].first_quad = std::uint32_t(u);
+            t += tris[q];
+            u += qs[q];
+        }
+        if (t > std::numeric_limits<std::uint32_t>::max())
+            throw InvalidInput("dual_contour: more than 2^32 triangles");
+        triangle_total_ = std::size_t(t);
+        quad_total_ = std::size_t(u);
+    }
+
+    Eigen::Vector3d to_world(const ActiveCell& c, const Eigen::Vector3d& p) const {
+        return view_.to_world(Eigen::Vector3d(double(c.i), double(c.j),
+                                              double(c.k)) + p);
+    }
+
+    // Cell-local positions of a cell's planned vertices.
+    void place(const CellWork& w, std::array<Eigen::Vector3d, kMaxCellVertices>& pos,
+               Stats& st) const {
+        const CellPoints pts = place_cell_points(
+            w.corners, w.topo, {.mode = params_.placement, .cell = 0});
+        st.placement_fallbacks += std::size_t(pts.stats.projected_fallbacks +
+                                              pts.stats.p6_fallbacks);
+        const TrilinearMonomials m = trilinear_monomials(w.values);
+        std::array<Eigen::Vector3d, kMaxComponents> anchor{};
+        std::array<bool, kMaxComponents> has_anchor{};
+        for (int p = 0; p < pts.count; ++p) {
+            const CellPoint& cp = pts.points[std::size_t(p)];
+            if (cp.component < 0 || has_anchor[std::size_t(cp.component)])
+                continue;
+            anchor[std::size_t(cp.component)] = cp.p_local;
+            has_anchor[std::size_t(cp.component)] = true;
+        }
+        // Rings of multi-loop components, for their pillow centres.
+        DiagonalCrossings ring{};
+        bool have_ring = false;
+        for (int v = 0; v < w.plan.vertex_count; ++v) {
+            const CellVertexSlot& s = w.plan.vertices[std::size_t(v)];
+            const int comp = s.component;
+            switch (s.role) {
+                case CellVertexRole::Component:
+                    pos[std::size_t(v)] = anchor[std::size_t(comp)];
+                    break;
+                case CellVertexRole::Front:
+                case CellVertexRole::Back: {
+                    if (!have_ring) {
+                        ring = diagonal_crossings(w.values, w.topo);
+                        have_ring = true;
+                    }
+                    // The two crossings of the component farthest apart:
+                    // opposite sides of the tube.
+                    int bi = -1, bj = -1;
+                    double best = -1;
+                    for (int a = 0; a < ring.count; ++a)
+                        for (int b = a + 1; b < ring.count; ++b) {
+                            const auto& pa = ring.crossings[std::size_t(a)];
+                            const auto& pb = ring.crossings[std::size_t(b)];
+                            if (pa.component != comp || pb.component != comp)
+                                continue;
+                            const double d =
+                                (pa.p_local - pb.p_local).squaredNorm();
+                            if (d > best) best = d, bi = a, bj = b;
+                        }
+                    if (bi < 0) {
+                        ++st.attachment_fallbacks;
+                        pos[std::size_t(v)] = anchor[std::size_t(comp)];
+                    } else {
+                        pos[std::size_t(v)] =
+                            ring.crossings[std::size_t(
+                                               s.role == CellVertexRole::Front
+                                                   ? bi
+                                                   : bj)]
+                                .p_local;
+                    }
+                    break;
+                }
+                case CellVertexRole::Attachment:
+                    break;
+            }
+        }
+        // Attachments: the crossing of the cut edge moved into the cell. The
+        // edge shrunk toward the cell centre by a fraction h is a segment
+        // parallel to it; for h → 0 it meets the surface once, near the edge
+        // crossing and on the same component, so h is halved until its root
+        // has the component's two regions on its sides.
+        for (int v = 0; v < w.plan.vertex_count; ++v) {
+            const CellVertexSlot& s = w.plan.vertices[std::size_t(v)];
+            if (s.role != CellVertexRole::Attachment) continue;
+            const int e = s.edge;
+            const Eigen::Vector3d p0 =
+                corner_position(cube::kEdgeCorners[std::size_t(e)][0]);
+            const Eigen::Vector3d p1 =
+                corner_position(cube::kEdgeCorners[std::size_t(e)][1]);
+            const Eigen::Vector3d centre(0.5, 0.5, 0.5);
+            bool ok = false;
+            for (double h = 0.25; h > 1e-4 && !ok; h *= 0.5) {
+                const Eigen::Vector3d a = p0 + h * (centre - p0);
+                const Eigen::Vector3d b = p1 + h * (centre - p1);
+                ok = root_on_component(w.values, m, w.topo, s.component, a, b,
+                                       pos[std::size_t(v)]);
+            }
+            if (!ok) {
+                ++st.attachment_fallbacks;
+                const double t0 = w.values[std::size_t(
+                                 cube::kEdgeCorners[std::size_t(e)][0])],
+                             t1 = w.values[std::size_t(
+                                 cube::kEdgeCorners[std::size_t(e)][1])];
+                const Eigen::Vector3d x = p0 + t0 / (t0 - t1) * (p1 - p0);
+                pos[std::size_t(v)] = x + 1e-3 * (centre - x);
+            }
+        }
+    }
+
+    // 5. Write vertices and faces at their offsets.
+    void fill(DualContourResult& out) {
+        IndexedMesh& mesh = out.mesh;
+        mesh.points_world.assign(cell_vertices_ + boundary_keys_.size(),
+                                 Eigen::Vector3d::Zero());
+        mesh.triangles.assign(triangle_total_, {0, 0, 0});
+        mesh.quads.assign(quad_total_, {0, 0, 0, 0});
+        const bool quads = params_.faces == FaceKind::Quads;
+        const Stats s = parallel_reduce(
+            params_.policy, cells_.size(), kCellGrain, Stats{},
+            [&](std::size_t b, std::size_t e) {
+                Stats st;
+                CellWork w;
+                std::array<Eigen::Vector3d, kMaxCellVertices> pos{};
+                for (std::size_t q = b; q < e; ++q) {
+                    const ActiveCell& c = cells_[q];
+                    classify(c, w);
+                    place(w, pos, st);
+                    build_inner_faces(w.topo, pos, w.plan);
+                    st.inner_triangles += w.plan.triangle_count;
+                    st.inconsistent_loops += w.plan.inconsistent_loops;
+                    for (int v = 0; v < w.plan.vertex_count; ++v)
+                        mesh.points_world[c.first_vertex + std::size_t(v)] =
+                            to_world(c, pos[std::size_t(v)]);
+                    std::size_t t = c.first_triangle, u = c.first_quad;
+                    for_each_face(c, w, [&](const std::uint32_t* v, int n,
+                                            bool is_fill) {
+                        st.fill_polygons += is_fill;
+                        if (n == 3) {
+                            mesh.triangles[t++] = {v[0], v[1], v[2]};
+                        } else if (quads) {
+                            mesh.quads[u++] = {v[0], v[1], v[2], v[3]};
+                        } else {
+                            // Split along the diagonal that maximises the
+                            // smaller angle.
+                            const auto& P = mesh.points_world;
+                            const bool use02 =
+                                std::min(min_angle(P[v[0]], P[v[1]], P[v[2]]),
+                                         min_angle(P[v[0]], P[v[2]], P[v[3]])) >=
+                                std::min(min_angle(P[v[1]], P[v[2]], P[v[3]]),
+                                         min_angle(P[v[1]], P[v[3]], P[v[0]]));
+                            if (use02) {
+                                mesh.triangles[t++] = {v[0], v[1], v[2]};
+                                mesh.triangles[t++] = {v[0], v[2], v[3]};
+                            } else {
+                                mesh.triangles[t++] = {v[1], v[2], v[3]};
+                                mesh.triangles[t++] = {v[1], v[3], v[0]};
+                            }
+                        }
+                    });
+                }
+                return st;
+            },
+            [](Stats a, const Stats& b) { return a += b; });
+        // Box crossings (serial: O(n²) edges at most).
+        for (std::size_t b = 0; b < boundary_keys_.size(); ++b) {
+            const std::uint64_t key = boundary_keys_[b];
+            const int axis = int(key % 3);
+            const std::uint64_t lin = key / 3;
+            const long i = long(lin % std::uint64_t(sampler_.nx));
+            const long j = long((lin / std::uint64_t(sampler_.nx)) %
+                                std::uint64_t(sampler_.ny));
+            const long k = long(lin / (std::uint64_t(sampler_.nx) *
+                                       std::uint64_t(sampler_.ny)));
+            const double v0 = sampler_(i, j, k) - params_.isovalue;
+            const double v1 = sampler_(i + (axis == 0), j + (axis == 1),
+                                       k + (axis == 2)) -
+                              params_.isovalue;
+            Eigen::Vector3d p{double(i), double(j), double(k)};
+            p[axis] += v0 / (v0 - v1);
+            mesh.points_world[cell_vertices_ + b] = view_.to_world(p);
+        }
+        // Points that sit exactly in a cell's positive-only corner (value
+        // == iso) would otherwise be shared; the fill pass writes each vertex
+        // once, so nothing is merged here.
+        auto& st = out.stats;
+        st.inner_triangles = s.inner_triangles;
+        st.fill_polygons = s.fill_polygons;
+        st.attachment_fallbacks = s.attachment_fallbacks;
+        st.placement_fallbacks = s.placement_fallbacks;
+        st.inconsistent_loops = s.inconsistent_loops;
+        st.vertices = mesh.points_world.size();
+        st.boundary_vertices = boundary_keys_.size();
+        st.triangles = mesh.triangles.size();
+        st.quads = mesh.quads.size();
+    }
+
+    VolumeView view_;
+    DualContourParams params_;
+    Sampler<T> sampler_;
+    CellGrid grid_;
+    long nbx_ = 0, nby_ = 0, nbz_ = 0;
+    std::vector<std::uint8_t> block_active_;
+    std::vector<std::size_t> row_offset_;
+    std::vector<ActiveCell> cells_;
+    std::vector<std::uint64_t> boundary_keys_;
+    std::size_t cell_vertices_ = 0;
+    std::size_t triangle_total_ = 0, quad_total_ = 0;
+};
+
+}  // namespace
+
+DualContourResult dual_contour(const VolumeView& volume,
+                               const DualContourParams& params) {
+    const auto& d = volume.dims();
+    if (d.x() < 2 || d.y() < 2 || d.z() < 2)
+        throw InvalidInput("dual_contour: every dimension needs at least 2 "
+                           "samples");
+    if (!std::isfinite(params.isovalue))
+        throw InvalidInput("dual_contour: isovalue must be finite");
+    return dispatch_dtype(volume.dtype, [&](auto tag) {
+        using T = decltype(tag);
+        return Mesher<T>(volume, params).run();
+    });
+}
+
+}  // namespace isoray

@@ -1,0 +1,88 @@
+#pragma once
+//! \file
+//! \brief Uniform-grid exact dual contouring: the full-resolution reference
+//! mesh whose vertices lie exactly on the trilinear interpolant's isosurface
+//! (Sreevalsan-Nair, Linsen & Hamann, GRAPP 2006 / JVRB 2007, with Ju et
+//! al. 2002's dual quads; see plan_cell_vertices.h for how tunnels and
+//! doubly-crossed faces stay manifold).
+//!
+//! Pipeline, every pass data-parallel and lock-free, output bit-identical
+//! for any thread count:
+//! 1. Blocks of 8³ cells with min/max of their samples; blocks the isovalue
+//!    cannot cut are skipped whole.
+//! 2. Active cells (corners of both signs) row by row: count → scan → fill,
+//!    giving one sorted list; a cell's neighbour is found by binary search
+//!    in its row (no per-voxel index array, no hash map).
+//! 3. Per active cell: classify (classify_cell), plan its vertices
+//!    (plan_cell_vertices); count vertices → scan → offsets.
+//! 4. Per active cell: count the faces it owns (its inner faces, the quads of
+//!    its three V0 edges, fill polygons on its three high faces, boundary
+//!    polygons on the volume's box) → scan → offsets.
+//! 5. Per active cell: place points (place_points), write vertices and faces
+//!    at the offsets.
+//!
+//! Faces: around every cut interior grid edge a quad of the four cells'
+//! attachment vertices, normals from the positive (≥ iso) to the negative
+//! side; across every interior face segment whose ends attach to different
+//! vertices a fill polygon; inside split components fans and pillows.
+//! Quads are kept or split along the diagonal that maximises the smaller
+//! angle. A surface that leaves the volume ends on the box: one vertex per
+//! cut box edge at its exact crossing and polygons from the dual vertices
+//! to it; `close_boundary` instead pads the volume virtually with one layer
+//! of its minimum value, which closes every surface.
+//!
+//! Memory: the sorted active-cell list (32 bytes per active cell), per-row
+//! offsets and the output; never a copy of the volume.
+
+#include <cstddef>
+#include <cstdint>
+
+#include "engine/indexed_mesh.h"
+#include "engine/place_points.h"
+#include "engine/volume.h"
+#include "octree/parallel.h"
+
+namespace isoray {
+
+enum class FaceKind : std::uint8_t { Triangles, Quads };
+
+struct DualContourParams {
+    double isovalue = 0.0;  //!< field units; value ≥ iso is positive
+    PlacementMode placement = PlacementMode::Projected;
+    FaceKind faces = FaceKind::Triangles;
+    //! Pad the volume with one layer of its minimum value (below iso for any
+    //! non-empty surface), so that every surface is closed.
+    bool close_boundary = false;
+    ExecutionPolicy policy = ExecutionPolicy::Parallel;
+};
+
+struct DualContourStats {
+    std::size_t blocks = 0;
+    std::size_t active_blocks = 0;
+    std::size_t active_cells = 0;
+    std::size_t tunnel_cells = 0;
+    std::size_t split_components = 0;
+    std::size_t vertices = 0;
+    std::size_t boundary_vertices = 0;  //!< crossings on the volume's box
+    std::size_t triangles = 0;
+    std::size_t quads = 0;
+    std::size_t fill_polygons = 0;
+    std::size_t inner_triangles = 0;
+    //! Attachment points that no ray near their edge could place on their
+    //! component; each took the component's point nudged toward the edge.
+    std::size_t attachment_fallbacks = 0;
+    std::size_t placement_fallbacks = 0;  //!< place_points fallbacks
+    std::size_t inconsistent_loops = 0;   //!< must stay 0 (tested)
+};
+
+struct DualContourResult {
+    IndexedMesh mesh;
+    DualContourStats stats;
+};
+
+//! \throw InvalidInput if any dimension is < 2 or the isovalue is not
+//!        finite. An isovalue outside the data range gives an empty mesh.
+DualContourResult dual_contour(const VolumeView& volume,
+                               const DualContourParams& params = {});
+
+}  // namespace isoray

@@ -1,0 +1,489 @@
+// Cell topology: the generated symmetry tables, the 31-configuration census,
+// agreement with the independent lattice oracle, loop/component invariants,
+// shared-face consistency and the tie (degeneracy) policy.
+#include "engine/classify_cell.h"
+
+#include <gtest/gtest.h>
+
+#include <bit>
+#include <map>
+#include <random>
+#include <set>
+#include <string>
+
+#include "engine/configuration_table.h"
+#include "tests/support/oracle_agreement.h"
+#include "tests/support/random_cells.h"
+#include "tests/support/trilinear_oracle.h"
+
+namespace isoray {
+namespace {
+
+CellTopology classify(const CellValues& t) {
+    CellCorners c;
+    c.value = t;
+    return classify_cell(c);
+}
+
+CellValues transformed(const CellValues& t, const CubeSymmetry& s, bool negate) {
+    CellValues out{};
+    for (int k = 0; k < 8; ++k) out[s.corner[k]] = negate ? -t[k] : t[k];
+    return out;
+}
+
+// ---------------------------------------------------------------------------
+// Generated tables.
+
+TEST(ConfigurationTable, SymmetryGroupIsTheFull48ElementCubeGroup) {
+    const auto& g = cube_symmetries();
+    std::set<std::array<std::uint8_t, 8>> distinct;
+    int rotations = 0;
+    for (const auto& s : g) {
+        distinct.insert(s.corner);
+        rotations += s.is_rotation;
+        // Isometries keep edges edges.
+        for (const auto& e : cube::kEdgeCorners)
+            EXPECT_GE(cube::edge_between(s.corner[e[0]], s.corner[e[1]]), 0);
+    }
+    EXPECT_EQ(distinct.size(), 48u);
+    EXPECT_EQ(rotations, 24);
+    for (int k = 0; k < 8; ++k) EXPECT_EQ(g[0].corner[k], k);
+    // Closed under composition, rotations a subgroup.
+    for (const auto& a : g)
+        for (const auto& b : g) {
+            std::array<std::uint8_t, 8> ab{};
+            for (int k = 0; k < 8; ++k) ab[k] = a.corner[b.corner[k]];
+            ASSERT_TRUE(distinct.count(ab));
+        }
+}
+
+TEST(ConfigurationTable, ClassSizesMatchTheClassicCounts) {
+    // Orbit sizes under 24 rotations + complement (Lorensen & Cline's 15
+    // cases), counted by hand from the representatives' stabilisers:
+    // e.g. case 1 = 8 corners × 2 signs = 16, case 13 = 2 alternating sets.
+    const std::array<int, 15> expected = {2, 16, 24, 24, 8, 48, 48, 16,
+                                          6, 8,  6,  12, 24, 2, 12};
+    std::array<int, 15> count{};
+    std::array<int, 14> full{};
+    for (int c = 0; c < 256; ++c) {
+        ++count[sign_case_class(cube::SignCase(c)).mc_case];
+        ++full[sign_case_class(cube::SignCase(c)).sign_class];
+    }
+    EXPECT_EQ(count, expected);
+    for (int k = 0; k < 14; ++k)
+        EXPECT_EQ(full[k], expected[k] + (k == 11 ? expected[14] : 0)) << k;
+    for (int r = 0; r < 15; ++r)
+        EXPECT_EQ(sign_case_class(mc_case_representatives()[r]).mc_case, r);
+}
+
+TEST(ConfigurationTable, ClassesAreInvariantUnderSymmetriesAndComplement) {
+    for (int c = 0; c < 256; ++c) {
+        const auto& k = sign_case_class(cube::SignCase(c));
+        EXPECT_EQ(sign_case_class(complement(cube::SignCase(c))).sign_class,
+                  k.sign_class);
+        for (const auto& s : cube_symmetries()) {
+            const auto& image = sign_case_class(apply(s, cube::SignCase(c)));
+            EXPECT_EQ(image.sign_class, k.sign_class);
+            if (s.is_rotation) {
+                EXPECT_EQ(image.mc_case, k.mc_case);
+            }
+        }
+    }
+    // 11 and 14 are mirror images, distinct under rotations only.
+    EXPECT_EQ(sign_case_class(mc_case_representatives()[14]).sign_class, 11);
+}
+
+TEST(ConfigurationTable, AmbiguousFaceCountsMatchThePaper) {
+    // paper.md §3.2: 0 ambiguous faces for classes 1,2,4,5,8,9,11; 1 for 3,6;
+    // 2 for 10,12; 3 for 7; 6 for 13.
+    const std::map<int, int> expected = {{0, 0}, {1, 0}, {2, 0},  {3, 1},  {4, 0},
+                                         {5, 0}, {6, 1}, {7, 3},  {8, 0},  {9, 0},
+                                         {10, 2}, {11, 0}, {12, 2}, {13, 6}};
+    for (int c = 0; c < 256; ++c) {
+        CellValues t;
+        for (int k = 0; k < 8; ++k) t[k] = (c >> k & 1) ? 1.0 : -1.0;
+        const CellTopology topo = classify(t);
+        EXPECT_EQ(std::popcount(unsigned(topo.ambiguous_faces)),
+                  expected.at(topo.sign_class))
+            << c;
+    }
+}
+
+TEST(ConfigurationTable, ThirtyOneDistinctNamesCoverTheFourteenClasses) {
+    std::set<std::string_view> names;
+    std::set<int> classes;
+    for (const auto& c : kConfigurations) {
+        names.insert(c.name);
+        classes.insert(c.sign_class);
+        EXPECT_EQ(configuration_index(c.name) >= 0, true);
+    }
+    EXPECT_EQ(names.size(), 31u);
+    EXPECT_EQ(classes.size(), 14u);
+}
+
+// ---------------------------------------------------------------------------
+// Census: one constructed representative per configuration (integer T, found
+// by search and confirmed by the lattice oracle below), and its 96 images.
+
+struct Representative {
+    std::string_view name;
+    CellValues t;
+};
+
+// clang-format off
+const Representative kRepresentatives[] = {
+    {"0", {-2, -7, -4, -7, -1, -3, -9, -7}},       //
+    {"1", {5, -8, -3, -1, -8, -4, -3, -3}},        //
+    {"2", {4, 1, -8, -9, -3, -9, -7, -8}},         //
+    {"3.1", {4, -5, 2, -9, -7, -3, -1, -3}},       //
+    {"3.2", {4, -5, 4, -1, -1, -6, -4, -8}},       //
+    {"4.1.1", {6, -1, -4, -1, -9, -3, 2, -5}},     //
+    {"4.1.2", {8, -2, -6, -1, -2, -3, 7, -1}},     //
+    {"5", {9, 6, 4, -4, -6, -3, -1, -4}},          //
+    {"6.1.1", {3, 1, -5, -2, -4, -6, 9, -4}},      //
+    {"6.1.2", {8, 1, -3, -2, -1, -2, 4, -3}},      //
+    {"6.2", {7, 7, -2, -3, -8, -9, 7, -6}},        //
+    {"7.1", {3, -9, 4, -6, -5, 9, -6, -7}},        //
+    {"7.2", {2, -3, 1, -8, -4, 7, -4, -7}},        //
+    {"7.3", {8, -3, 9, -2, -7, 2, -4, -6}},        //
+    {"7.4.1", {6, -2, 5, -8, -8, 5, -9, -5}},      //
+    {"7.4.2", {8, -7, 9, -9, -7, 7, -7, -4}},      //
+    {"8", {9, 3, 8, 2, -3, -2, -3, -6}},           //
+    {"9", {7, 4, -9, 3, 8, -9, -2, -6}},           //
+    {"10.1.1", {5, 2, -8, -6, -7, -4, 3, 2}},      //
+    {"10.1.2", {3, 2, -1, -5, -1, -4, 3, 2}},      //
+    {"10.2", {5, 3, -5, -3, -3, -6, 1, 9}},        //
+    {"11", {3, 7, 4, -2, -9, -4, 4, -1}},          //
+    {"12.1.1", {8, 6, 7, -7, -5, -8, -1, 5}},      //
+    {"12.1.2", {1, 8, 2, -4, -4, -5, -5, 8}},      //
+    {"12.2", {2, 4, 8, -1, -5, -4, -1, 1}},        //
+    {"13.1", {1, -7, 5, -5, -7, 8, -7, 3}},        //
+    {"13.2", {8, -1, 2, -4, -3, 8, -8, 6}},        //
+    {"13.3", {8, -3, 2, -4, -4, 5, -7, 6}},        //
+    {"13.4", {9, -8, 5, -2, -3, 4, -3, 1}},        //
+    {"13.5.1", {9, -9, 8, -1, -6, 3, -5, 8}},      //
+    {"13.5.2", {7, -1, 8, -9, -8, 7, -7, 7}},      //
+};
+// clang-format on
+
+TEST(ClassifyCellCensus, EachRepresentativeHasItsConfigurationAndOracleTopology) {
+    oracle::TrilinearOracle oracle;
+    std::set<std::string_view> covered;
+    for (const auto& rep : kRepresentatives) {
+        SCOPED_TRACE(std::string(rep.name));
+        const CellTopology topo = classify(rep.t);
+        const auto& info = kConfigurations[topo.configuration];
+        EXPECT_EQ(topo.configuration_name(), rep.name);
+        EXPECT_EQ(topo.component_count, info.components);
+        EXPECT_EQ(topo.is_tunnel(), info.is_tunnel);
+        EXPECT_FALSE(topo.is_unexpected_pattern);
+        const oracle::OracleResult r = oracle.run(rep.t);
+        ASSERT_FALSE(r.is_skipped);
+        ASSERT_FALSE(r.is_artefact);
+        EXPECT_EQ(testing::compare_with_oracle(rep.t, topo, r), "");
+        covered.insert(rep.name);
+    }
+    EXPECT_EQ(covered.size(), std::size_t(kConfigurationCount));
+}
+
+TEST(ClassifyCellCensus, NamesAreInvariantUnderAll48SymmetriesAndComplement) {
+    oracle::TrilinearOracle oracle;
+    for (const auto& rep : kRepresentatives) {
+        for (const auto& s : cube_symmetries())
+            for (bool negate : {false, true}) {
+                const CellValues t = transformed(rep.t, s, negate);
+                const CellTopology topo = classify(t);
+                ASSERT_EQ(topo.configuration_name(), rep.name)
+                    << testing::describe(t) << (negate ? " complemented" : "");
+                const oracle::OracleResult r = oracle.run(t);
+                if (!r.is_skipped && !r.is_artefact) {
+                    EXPECT_EQ(testing::compare_with_oracle(t, topo, r), "");
+                }
+            }
+    }
+}
+
+// 13.4 is one disk bounded by a single 12-edge loop through every edge —
+// derived from the face pairings, not the "several loops" guessed in
+// paper.md §4 from lattice experiments.
+TEST(ClassifyCellCensus, TunnelComponentsHaveTwoLoopsAnd13Point4IsOneTwelveEdgeLoop) {
+    for (const auto& rep : kRepresentatives) {
+        const CellTopology topo = classify(rep.t);
+        if (topo.is_tunnel()) {
+            int tubes = 0;
+            for (int c = 0; c < topo.component_count; ++c)
+                tubes += topo.components[c].loop_count == 2;
+            EXPECT_EQ(tubes, 1) << rep.name;
+        }
+        if (rep.name == "13.4") {
+            ASSERT_EQ(topo.component_count, 1);
+            ASSERT_EQ(topo.loop_count, 1);
+            EXPECT_EQ(topo.loops[0].edge_count, 12);
+        }
+    }
+}
+
+TEST(ClassifyCellCensus, RandomSweepReachesAll31Configurations) {
+    std::mt19937_64 rng(21);
+    std::array<long long, kConfigurationCount> count{};
+    for (long long i = 0; i < 200000; ++i) ++count[classify(testing::random_cell(rng, i)).configuration];
+    for (int c = 0; c < kConfigurationCount; ++c) {
+        EXPECT_GT(count[c], 0) << kConfigurations[c].name;
+        RecordProperty(std::string("count_") + std::string(kConfigurations[c].name),
+                       std::to_string(count[c]));
+    }
+}
+
+// ---------------------------------------------------------------------------
+// Oracle agreement (the 200 000-cell run is in classify_cell_slow_test).
+
+TEST(ClassifyCellOracle, TwentyThousandRandomCellsMatchTheLattice) {
+    const long long cells = testing::oracle_cell_count(20000);
+    const testing::OracleAgreement a = testing::run_oracle_agreement(cells, 31);
+    EXPECT_EQ(a.agreed, a.compared) << a.first_failures;
+    EXPECT_EQ(a.artefacts, 0);
+    EXPECT_LT(a.skipped, a.cells / 2);
+    if (cells >= 20000) {
+        int seen = 0;
+        for (bool b : a.sign_case_seen) seen += b;
+        EXPECT_EQ(seen, 256);
+    }
+    RecordProperty("compared", std::to_string(a.compared));
+    RecordProperty("skipped", std::to_string(a.skipped));
+}
+
+// ---------------------------------------------------------------------------
+// Structural invariants of regions, components and loops.
+
+void expect_consistent(const CellTopology& topo, const CellValues& t) {
+    SCOPED_TRACE(testing::describe(t));
+    // A tree of regions: components = regions − 1 (paper P6).
+    if (topo.region_count > 0) {
+        EXPECT_EQ(topo.component_count + 1, topo.region_count);
+    }
+    int loop_edges = 0;
+    for (int l = 0; l < topo.loop_count; ++l) {
+        const CellLoop& loop = topo.loops[l];
+        EXPECT_GE(loop.edge_count, 3);
+        loop_edges += loop.edge_count;
+        for (int i = 0; i < loop.edge_count; ++i) {
+            const int e = loop.edges[i], next = loop.edges[(i + 1) % loop.edge_count];
+            const int f = loop.faces[i];
+            const auto fe = cube::face_edges(f);
+            EXPECT_NE(std::find(fe.begin(), fe.end(), e), fe.end());
+            EXPECT_NE(std::find(fe.begin(), fe.end(), next), fe.end());
+            EXPECT_EQ(topo.edge_component[e], loop.component);
+            EXPECT_EQ(topo.edge_loop[e], l);
+        }
+    }
+    EXPECT_EQ(loop_edges, std::popcount(unsigned(topo.cut_edges)));
+    int component_loops = 0;
+    for (int c = 0; c < topo.component_count; ++c) {
+        const CellComponent& comp = topo.components[c];
+        EXPECT_GE(comp.loop_count, 1);
+        component_loops += comp.loop_count;
+        EXPECT_TRUE(topo.positive_region_mask >> comp.positive_region & 1);
+        EXPECT_FALSE(topo.positive_region_mask >> comp.negative_region & 1);
+        EXPECT_NE(comp.edge_mask, 0);
+    }
+    EXPECT_EQ(component_loops, topo.loop_count);
+    for (int e = 0; e < 12; ++e) {
+        const bool cut = (t[cube::kEdgeCorners[e][0]] >= 0) != (t[cube::kEdgeCorners[e][1]] >= 0);
+        EXPECT_EQ(bool(topo.cut_edges >> e & 1), cut);
+        EXPECT_EQ(topo.edge_component[e] >= 0, cut);
+    }
+    EXPECT_GE(topo.centre_region, 0);
+    EXPECT_EQ(bool(topo.positive_region_mask >> topo.centre_region & 1),
+              topo.centre_value >= 0);
+}
+
+TEST(ClassifyCell, RegionsComponentsAndLoopsAreConsistent) {
+    std::mt19937_64 rng(41);
+    for (long long i = 0; i < 50000; ++i) {
+        const CellValues t = testing::random_cell(rng, i);
+        expect_consistent(classify(t), t);
+    }
+}
+
+TEST(ClassifyCell, RegionAtCornersIsTheCornerRegion) {
+    std::mt19937_64 rng(42);
+    for (long long i = 0; i < 5000; ++i) {
+        const CellValues t = testing::random_cell(rng, i);
+        const CellTopology topo = classify(t);
+        for (int k = 0; k < 8; ++k)
+            EXPECT_EQ(region_at(topo, t, corner_position(k)), topo.corner_region[k]);
+    }
+}
+
+// Two cells sharing the face x = 1 / x = 0: same face decision and the same
+// pairing of that face's cut edges into contour segments.
+TEST(ClassifyCell, CellsSharingAFaceAgreeOnIt) {
+    std::mt19937_64 rng(43);
+    std::uniform_int_distribution<int> small(0, 4);
+    std::uniform_real_distribution<double> real(-1.0, 1.0);
+    for (int n = 0; n < 20000; ++n) {
+        // A 2×1×1 block of samples: left cell corners x ∈ {0,1}, right x ∈ {1,2}.
+        double s[3][2][2];
+        for (auto& a : s)
+            for (auto& b : a)
+                for (double& c : b) c = n % 2 ? small(rng) - 2.0 : real(rng);
+        CellCorners left, right;
+        for (int k = 0; k < 8; ++k) {
+            const auto& o = cube::kCornerOffset[k];
+            left.value[k] = s[o[0]][o[1]][o[2]];
+            right.value[k] = s[o[0] + 1][o[1]][o[2]];
+        }
+        const CellTopology a = classify_cell(left), b = classify_cell(right);
+        constexpr int kLeftFace = 1, kRightFace = 0;  // x = 1 of left, x = 0 of right
+        EXPECT_EQ(a.ambiguous_faces >> kLeftFace & 1, b.ambiguous_faces >> kRightFace & 1);
+        EXPECT_EQ(a.faces_joining_positive >> kLeftFace & 1,
+                  b.faces_joining_positive >> kRightFace & 1);
+        // Segment pairs on the shared face, as pairs of local edge slots.
+        const auto segments = [](const CellTopology& t, int face) {
+            const auto fe = cube::face_edges(face);
+            std::set<std::pair<int, int>> out;
+            for (int l = 0; l < t.loop_count; ++l) {
+                const CellLoop& loop = t.loops[l];
+                for (int i = 0; i < loop.edge_count; ++i) {
+                    if (loop.faces[i] != face) continue;
+                    const int x = int(std::find(fe.begin(), fe.end(), loop.edges[i]) - fe.begin());
+                    const int y = int(std::find(fe.begin(), fe.end(),
+                                                loop.edges[(i + 1) % loop.edge_count]) - fe.begin());
+                    out.insert({std::min(x, y), std::max(x, y)});
+                }
+            }
+            return out;
+        };
+        EXPECT_EQ(segments(a, kLeftFace), segments(b, kRightFace));
+    }
+}
+
+// ---------------------------------------------------------------------------
+// Ties: value == iso is positive, i.e. iso → iso − 0⁺. A tied cell must
+// classify exactly as the same cell with every T raised by a tiny δ > 0.
+
+void expect_same_topology(const CellTopology& a, const CellTopology& b) {
+    EXPECT_EQ(a.sign_case, b.sign_case);
+    EXPECT_EQ(a.ambiguous_faces, b.ambiguous_faces);
+    EXPECT_EQ(a.faces_joining_positive, b.faces_joining_positive);
+    EXPECT_EQ(a.corner_region, b.corner_region);
+    EXPECT_EQ(a.component_count, b.component_count);
+    EXPECT_EQ(a.loop_count, b.loop_count);
+    EXPECT_EQ(a.edge_component, b.edge_component);
+    EXPECT_EQ(a.configuration, b.configuration);
+}
+
+TEST(ClassifyCellTies, IntegerCellsAtIntegerIsoResolveAsIsoMinusEpsilon) {
+    std::mt19937_64 rng(51);
+    std::uniform_int_distribution<int> d(0, 4);
+    int corner_ties = 0, face_ties = 0, flat_a7 = 0;
+    for (int n = 0; n < 50000; ++n) {
+        CellCorners c;
+        for (double& x : c.value) x = d(rng);
+        c.isovalue = 2.0;
+        const CellTopology tied = classify_cell(c);
+        CellCorners shifted = c;
+        shifted.isovalue = 2.0 - 1e-7;
+        const CellTopology perturbed = classify_cell(shifted);
+        SCOPED_TRACE(testing::describe(relative_values(c)));
+        expect_same_topology(tied, perturbed);
+        expect_consistent(tied, relative_values(c));
+        for (double x : c.value) corner_ties += x == 2.0;
+        const CellValues t = relative_values(c);
+        flat_a7 += trilinear_monomials(t).a[7] == 0.0;
+        for (int f = 0; f < 6; ++f) {
+            const auto& q = cube::kFaceCorners[f];
+            face_ties += (tied.ambiguous_faces >> f & 1) &&
+                         t[q[0]] * t[q[2]] == t[q[1]] * t[q[3]];
+        }
+    }
+    EXPECT_GT(corner_ties, 10000);
+    EXPECT_GT(face_ties, 100);
+    EXPECT_GT(flat_a7, 100);
+    RecordProperty("face_saddle_ties", std::to_string(face_ties));
+    RecordProperty("a7_zero_cells", std::to_string(flat_a7));
+}
+
+TEST(ClassifyCellTies, HalfIntegerIsoHasNoTiesAndMatchesTheOracle) {
+    std::mt19937_64 rng(52);
+    std::uniform_int_distribution<int> d(0, 5);
+    oracle::TrilinearOracle oracle;
+    int compared = 0;
+    for (int n = 0; n < 5000; ++n) {
+        CellCorners c;
+        for (double& x : c.value) x = d(rng);
+        c.isovalue = 2.5;
+        const CellTopology topo = classify_cell(c);
+        const CellValues t = relative_values(c);
+        expect_consistent(topo, t);
+        const oracle::OracleResult r = oracle.run(t);
+        if (r.is_skipped || r.is_artefact) continue;
+        ++compared;
+        EXPECT_EQ(testing::compare_with_oracle(t, topo, r), "");
+    }
+    EXPECT_GT(compared, 1000);
+}
+
+TEST(ClassifyCellTies, ExactFaceSaddleTieJoinsThePositivePair) {
+    // z = 0 face (V0..V3) = 1, −1, 1, −1: saddle value exactly iso.
+    const CellValues t = {1, -1, 1, -1, -1, -1, -1, -1};
+    const CellTopology topo = classify(t);
+    EXPECT_TRUE(topo.faces_joining_positive >> 4 & 1);
+    EXPECT_EQ(topo.corner_region[0], topo.corner_region[2]);
+    EXPECT_EQ(topo.configuration_name(), "3.2");
+    // Its complement ties too and, by the same rule, joins the new positives.
+    CellValues neg;
+    for (int k = 0; k < 8; ++k) neg[k] = -t[k];
+    const CellTopology c = classify(neg);
+    EXPECT_EQ(c.corner_region[1], c.corner_region[3]);
+}
+
+TEST(ClassifyCellTies, AllCornersOnIsoIsOnePositiveRegion) {
+    const CellTopology topo = classify(CellValues{});
+    EXPECT_EQ(topo.sign_case, 0xFF);
+    EXPECT_EQ(topo.region_count, 1);
+    EXPECT_EQ(topo.component_count, 0);
+    EXPECT_EQ(topo.configuration_name(), "0");
+}
+
+TEST(ClassifyCellTies, CentreOnTheSurfaceIsPositive) {
+    // Mean exactly 0: centre counted positive.
+    const CellValues t = {3, -1, -1, -1, -1, -1, 3, -1};
+    const CellTopology topo = classify(t);
+    EXPECT_EQ(topo.centre_value, 0.0);
+    EXPECT_TRUE(topo.positive_region_mask >> topo.centre_region & 1);
+}
+
+TEST(ClassifyCellTies, QuadraticCellsWithA7ZeroAgreeWithTheOracle) {
+    // a7 = 0 ⇔ f has no uvw term: sample a random quadratic (no cubic term)
+    // field at the corners; all four diagonals are then quadratic.
+    std::mt19937_64 rng(53);
+    std::normal_distribution<double> g(0.0, 1.0);
+    oracle::TrilinearOracle oracle;
+    int compared = 0;
+    for (int n = 0; n < 5000; ++n) {
+        double a[7];
+        for (double& x : a) x = g(rng);
+        CellValues t;
+        for (int k = 0; k < 8; ++k) {
+            const auto& o = cube::kCornerOffset[k];
+            const double u = o[0], v = o[1], w = o[2];
+            t[k] = a[0] + a[1] * u + a[2] * v + a[3] * w + a[4] * u * v + a[5] * v * w +
+                   a[6] * u * w;
+        }
+        // Exact a7 = 0 is not guaranteed by rounding; force it through T6.
+        t[6] = t[2] + t[5] + t[7] - t[1] - t[3] - t[4] + t[0];
+        if (trilinear_monomials(t).a[7] != 0.0) continue;
+        const CellTopology topo = classify(t);
+        expect_consistent(topo, t);
+        const oracle::OracleResult r = oracle.run(t);
+        if (r.is_skipped || r.is_artefact) continue;
+        ++compared;
+        EXPECT_EQ(testing::compare_with_oracle(t, topo, r), "");
+    }
+    // Random quadrics often put a saddle near iso; the oracle skips those.
+    EXPECT_GT(compared, 500);
+}
+
+}  // namespace
+}  // namespace isoray
