@@ -3,6 +3,7 @@ add_executable(isoray_bench
   bench_main.cpp
   marching_cubes_bench.cpp
   classify_cell_bench.cpp
+  octree_build_bench.cpp
 )
 target_link_libraries(isoray_bench PRIVATE isoray::engine benchmark::benchmark
   isoray_warnings)

@@ -21,3 +21,15 @@ if(NOT TARGET isoray_teem)
     IMPORTED_LOCATION "${ISORAY_TEEM_LIBRARY}"
     INTERFACE_INCLUDE_DIRECTORIES "${ISORAY_TEEM_INCLUDE_DIR}")
 endif()
+
+# CGAL (header-only on Debian 12, 5.5): exact predicates, AABB tree and box
+# intersection for engine/score_quality.cpp.
+find_dependency(CGAL)
+# nlohmann-json for report files; PLplot (pngcairo device) for report plots.
+# PLplot's own CMake config imports every binding Debian may not ship, so
+# pkg-config is used instead.
+find_dependency(nlohmann_json 3)
+find_dependency(PkgConfig)
+if(NOT TARGET PkgConfig::ISORAY_PLPLOT)
+  pkg_check_modules(ISORAY_PLPLOT REQUIRED IMPORTED_TARGET plplot)
+endif()

@@ -10,6 +10,11 @@ add_library(isoray_engine
   baselines/marching_cubes.cpp
   plan_cell_vertices.cpp
   dual_contour.cpp
+  # mesh quality scoring and method comparison (issue: scoring)
+  score_quality.cpp
+  read_polygon_soup.cpp
+  compare_methods.cpp
+  plot_report.cpp
   # cell topology (issue 3)
   solve_cubic.cpp
   configuration_table.cpp
@@ -26,7 +31,8 @@ target_include_directories(isoray_engine PUBLIC
 target_compile_features(isoray_engine PUBLIC cxx_std_20)
 target_link_libraries(isoray_engine
   PUBLIC isoray::octree Eigen3::Eigen OpenMesh::Core
-  PRIVATE isoray_teem $<BUILD_INTERFACE:isoray_warnings>)
+  PRIVATE isoray_teem CGAL::CGAL PkgConfig::ISORAY_PLPLOT
+    nlohmann_json::nlohmann_json $<BUILD_INTERFACE:isoray_warnings>)
 # OpenMesh's headers need _USE_MATH_DEFINES on some platforms only; its
 # config adds nothing else we need.
 

@@ -1,10 +1,12 @@
 #include "engine/dual_contour.h"
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <numbers>
 #include <vector>
+#include <string>
 
 #include "engine/classify_cell.h"
 #include "engine/exceptions.h"
@@ -164,6 +166,52 @@ bool root_on_component(const CellValues& t, const TrilinearMonomials& m,
     return found;
 }
 
+// Distance of a cell-local point to the cell's boundary (cell units).
+double depth_inside(const Eigen::Vector3d& p) {
+    double d = 1.0;
+    for (int a = 0; a < 3; ++a) d = std::min({d, p[a], 1.0 - p[a]});
+    return d;
+}
+
+// Points closer than this to the cell boundary (cell units) are moved: a
+// vertex on a face, edge or corner (ties, tangencies) would coincide with
+// its neighbour's.
+constexpr double kMinDepth = 0.02;
+// A vertex closer than this to its cell's boundary (cell units) is taken as
+// lying on it (a tie), and is re-placed on the perturbed surface.
+constexpr double kTieDepth = 1e-9;
+// Smallest distance (cell units) between two vertices of one cell: far
+// above double rounding at any grid coordinate (cell indices < 2^20 leave
+// ~1e-10 of relative precision), far below any feature worth keeping.
+constexpr double kMinSeparation = 1e-9;
+// Perturbation of the isovalue for ties, relative to the cell's max|T|.
+constexpr double kTieOffset = 1e-8;
+
+// The deepest point of component `comp` among the roots on segments
+// parallel to its cut edges, shrunk toward the cell centre by h; `p` is
+// replaced only if a deeper point is found.
+void move_inside(const CellValues& t, const TrilinearMonomials& m,
+                 const CellTopology& topo, int comp, Eigen::Vector3d& p) {
+    if (depth_inside(p) >= kMinDepth) return;
+    const Eigen::Vector3d centre(0.5, 0.5, 0.5);
+    double best = depth_inside(p);
+    for (int e = 0; e < 12; ++e) {
+        if (!((topo.components[std::size_t(comp)].edge_mask >> e) & 1)) continue;
+        const Eigen::Vector3d p0 =
+            corner_position(cube::kEdgeCorners[std::size_t(e)][0]);
+        const Eigen::Vector3d p1 =
+            corner_position(cube::kEdgeCorners[std::size_t(e)][1]);
+        for (double h : {0.5, 0.35, 0.2, 0.1}) {
+            Eigen::Vector3d y;
+            if (!root_on_component(t, m, topo, comp, p0 + h * (centre - p0),
+                                   p1 + h * (centre - p1), y))
+                continue;
+            const double d = depth_inside(y);
+            if (d > best) best = d, p = y;
+        }
+    }
+}
+
 struct CellWork {
     CellCorners corners;
     CellValues values{};
@@ -174,7 +222,8 @@ struct CellWork {
 struct Stats {
     std::size_t tunnel_cells = 0, split_components = 0, inner_triangles = 0,
                 fill_polygons = 0, attachment_fallbacks = 0,
-                placement_fallbacks = 0, inconsistent_loops = 0;
+                placement_fallbacks = 0, inconsistent_loops = 0,
+                tie_vertices = 0;
     Stats& operator+=(const Stats& o) {
         tunnel_cells += o.tunnel_cells;
         split_components += o.split_components;
@@ -183,6 +232,7 @@ struct Stats {
         attachment_fallbacks += o.attachment_fallbacks;
         placement_fallbacks += o.placement_fallbacks;
         inconsistent_loops += o.inconsistent_loops;
+        tie_vertices += o.tie_vertices;
         return *this;
     }
 };
@@ -554,8 +604,93 @@ private:
     }
 
     // Cell-local positions of a cell's planned vertices.
-    void place(const CellWork& w, std::array<Eigen::Vector3d, kMaxCellVertices>& pos,
-               Stats& st) const {
+    // Cell-local positions; where the exact surface piece of a cell has no
+    // interior point (a sample at iso: {f = iso} meets the cell only in a
+    // corner, edge or face), the vertex is placed on the symbolically
+    // perturbed surface f = iso − ε instead, ε = kTieOffset·max|T|, i.e. the
+    // tie convention "value = iso is positive" made geometric. Those
+    // vertices are within ε/|∇f| of the exact surface and strictly inside
+    // the cell, so neighbouring cells never share a position.
+    void place(const CellWork& w,
+               std::array<Eigen::Vector3d, kMaxCellVertices>& pos,
+               std::array<bool, kMaxCellVertices>& is_tie, Stats& st) const {
+        is_tie.fill(false);
+        std::array<bool, kMaxCellVertices> failed{};
+        place_exact(w, pos, failed, st);
+        // A piece whose positive side holds only samples at iso bounds no
+        // volume: flag its vertices so the mesh piece can be recognised.
+        std::array<bool, kMaxComponents> zero_volume{};
+        for (int c = 0; c < w.topo.component_count; ++c) {
+            bool only_ties = true;
+            for (int q = 0; q < 8; ++q)
+                if (w.topo.corner_region[std::size_t(q)] ==
+                        w.topo.components[std::size_t(c)].positive_region &&
+                    w.values[std::size_t(q)] != 0.0)
+                    only_ties = false;
+            zero_volume[std::size_t(c)] = only_ties;
+        }
+        std::array<bool, kMaxCellVertices> pending{};
+        for (int v = 0; v < w.plan.vertex_count; ++v)
+            pending[std::size_t(v)] =
+                depth_inside(pos[std::size_t(v)]) < kTieDepth ||
+                failed[std::size_t(v)];
+        const auto needs_tie = [&](int v) { return pending[std::size_t(v)]; };
+        bool any = false;
+        for (int v = 0; v < w.plan.vertex_count; ++v) {
+            is_tie[std::size_t(v)] =
+                zero_volume[std::size_t(w.plan.vertices[std::size_t(v)].component)];
+            any |= needs_tie(v);
+        }
+        if (!any) {
+            st.attachment_fallbacks += std::size_t(
+                std::count(failed.begin(), failed.end(), true));
+            return;
+        }
+        // Escalate ε until the perturbed piece is wide enough to be found
+        // in double precision (a piece 1e-8 thin can defeat the root
+        // isolation's rounding); the topology must stay the same.
+        for (double rel : {kTieOffset, 10 * kTieOffset, 100 * kTieOffset}) {
+            CellWork p = w;
+            const double eps = rel * value_scale(w.values);
+            for (double& x : p.corners.value) x += eps;
+            p.values = relative_values(p.corners);
+            p.topo = classify_cell(p.corners);
+            if (p.topo.component_count != w.topo.component_count ||
+                p.topo.corner_region != w.topo.corner_region ||
+                p.topo.edge_component != w.topo.edge_component ||
+                p.topo.loop_count != w.topo.loop_count)
+                break;
+            std::array<Eigen::Vector3d, kMaxCellVertices> q{};
+            std::array<bool, kMaxCellVertices> q_failed{};
+            Stats ignored;
+            place_exact(p, q, q_failed, ignored);
+            bool remaining = false;
+            for (int v = 0; v < w.plan.vertex_count; ++v) {
+                if (!needs_tie(v)) continue;
+                if (!q_failed[std::size_t(v)] &&
+                    depth_inside(q[std::size_t(v)]) > 0.0) {
+                    pos[std::size_t(v)] = q[std::size_t(v)];
+                    failed[std::size_t(v)] = false;
+                    pending[std::size_t(v)] = false;
+                    is_tie[std::size_t(v)] = true;
+                    ++st.tie_vertices;
+                } else {
+                    remaining = true;
+                }
+            }
+            if (!remaining) break;
+        }
+        st.attachment_fallbacks +=
+            std::size_t(std::count(failed.begin(), failed.end(), true));
+    }
+
+    // `failed[v]`: no point of v's component could be found for it; v then
+    // holds a stand-in near the right place, off the surface.
+    void place_exact(const CellWork& w,
+                     std::array<Eigen::Vector3d, kMaxCellVertices>& pos,
+                     std::array<bool, kMaxCellVertices>& failed,
+                     Stats& st) const {
+        failed.fill(false);
         const CellPoints pts = place_cell_points(
             w.corners, w.topo, {.mode = params_.placement, .cell = 0});
         st.placement_fallbacks += std::size_t(pts.stats.projected_fallbacks +
@@ -579,6 +714,7 @@ private:
             switch (s.role) {
                 case CellVertexRole::Component:
                     pos[std::size_t(v)] = anchor[std::size_t(comp)];
+                    move_inside(w.values, m, w.topo, comp, pos[std::size_t(v)]);
                     break;
                 case CellVertexRole::Front:
                 case CellVertexRole::Back: {
@@ -601,7 +737,7 @@ private:
                             if (d > best) best = d, bi = a, bj = b;
                         }
                     if (bi < 0) {
-                        ++st.attachment_fallbacks;
+                        failed[std::size_t(v)] = true;
                         pos[std::size_t(v)] = anchor[std::size_t(comp)];
                     } else {
                         pos[std::size_t(v)] =
@@ -611,11 +747,49 @@ private:
                                                    : bj)]
                                 .p_local;
                     }
+                    move_inside(w.values, m, w.topo, comp, pos[std::size_t(v)]);
                     break;
                 }
                 case CellVertexRole::Attachment:
                     break;
             }
+        }
+        // Centre vertices of different components can meet where a body or
+        // face saddle lies exactly at iso (the components touch there): move
+        // a later one to the deepest other point of its component.
+        for (int v = 1; v < w.plan.vertex_count; ++v) {
+            const CellVertexSlot& s = w.plan.vertices[std::size_t(v)];
+            if (s.role == CellVertexRole::Attachment) continue;
+            bool clash = false;
+            for (int u = 0; u < v; ++u)
+                clash |= w.plan.vertices[std::size_t(u)].role !=
+                             CellVertexRole::Attachment &&
+                         (pos[std::size_t(u)] - pos[std::size_t(v)]).norm() < kMinSeparation;
+            if (!clash) continue;
+            double best = -1.0;
+            const Eigen::Vector3d centre(0.5, 0.5, 0.5);
+            for (int e = 0; e < 12; ++e) {
+                if (!((w.topo.components[std::size_t(s.component)].edge_mask >> e) &
+                      1))
+                    continue;
+                const Eigen::Vector3d p0 =
+                    corner_position(cube::kEdgeCorners[std::size_t(e)][0]);
+                const Eigen::Vector3d p1 =
+                    corner_position(cube::kEdgeCorners[std::size_t(e)][1]);
+                for (double h : {0.5, 0.35, 0.2, 0.1, 0.05}) {
+                    Eigen::Vector3d y;
+                    if (!root_on_component(w.values, m, w.topo, s.component,
+                                           p0 + h * (centre - p0),
+                                           p1 + h * (centre - p1), y))
+                        continue;
+                    bool free = true;
+                    for (int u = 0; u < v; ++u)
+                        free &= (pos[std::size_t(u)] - y).norm() >= kMinSeparation;
+                    if (free && depth_inside(y) > best)
+                        best = depth_inside(y), pos[std::size_t(v)] = y;
+                }
+            }
+            if (best < 0) failed[std::size_t(v)] = true;
         }
         // Attachments: the crossing of the cut edge moved into the cell. The
         // edge shrunk toward the cell centre by a fraction h is a segment
@@ -632,20 +806,162 @@ private:
                 corner_position(cube::kEdgeCorners[std::size_t(e)][1]);
             const Eigen::Vector3d centre(0.5, 0.5, 0.5);
             bool ok = false;
-            for (double h = 0.25; h > 1e-4 && !ok; h *= 0.5) {
+            // Thin features (a corner barely across iso) need h down to the
+            // scale of the feature; 40 halvings reach 1e-13.
+            // Vertices of one cell must not coincide (two attachments may
+            // find the same point where the surface pinches toward a tie).
+            const auto is_free = [&](const Eigen::Vector3d& y) {
+                for (int u = 0; u < w.plan.vertex_count; ++u) {
+                    if (u == v) continue;
+                    const bool placed =
+                        w.plan.vertices[std::size_t(u)].role !=
+                            CellVertexRole::Attachment ||
+                        u < v;
+                    if (placed && (pos[std::size_t(u)] - y).norm() < kMinSeparation)
+                        return false;
+                }
+                return true;
+            };
+            for (double h = 0.25; h > 1e-13 && !ok; h *= 0.5) {
                 const Eigen::Vector3d a = p0 + h * (centre - p0);
                 const Eigen::Vector3d b = p1 + h * (centre - p1);
+                Eigen::Vector3d y;
                 ok = root_on_component(w.values, m, w.topo, s.component, a, b,
-                                       pos[std::size_t(v)]);
+                                       y) &&
+                     is_free(y);
+                if (ok) pos[std::size_t(v)] = y;
+            }
+            // A surface that meets the edge only at a corner (a sample at
+            // iso) is not crossed by any parallel segment: take the point of
+            // the component nearest to the edge crossing among the roots on
+            // segments between its positive and negative corners.
+            if (!ok) {
+                const double t0 = w.values[std::size_t(
+                                 cube::kEdgeCorners[std::size_t(e)][0])],
+                             t1 = w.values[std::size_t(
+                                 cube::kEdgeCorners[std::size_t(e)][1])];
+                const Eigen::Vector3d x = p0 + t0 / (t0 - t1) * (p1 - p0);
+                const CellComponent& cc =
+                    w.topo.components[std::size_t(s.component)];
+                double best = std::numeric_limits<double>::infinity();
+                for (int qa = 0; qa < 8; ++qa) {
+                    if (w.topo.corner_region[std::size_t(qa)] != cc.positive_region)
+                        continue;
+                    for (int qb = 0; qb < 8; ++qb) {
+                        if (w.topo.corner_region[std::size_t(qb)] !=
+                            cc.negative_region)
+                            continue;
+                        for (double h : {0.02, 0.1, 0.25}) {
+                            const Eigen::Vector3d a =
+                                corner_position(qa) +
+                                h * (centre - corner_position(qa));
+                            const Eigen::Vector3d b =
+                                corner_position(qb) +
+                                h * (centre - corner_position(qb));
+                            Eigen::Vector3d y;
+                            if (!root_on_component(w.values, m, w.topo,
+                                                   s.component, a, b, y))
+                                continue;
+                            const double d = (y - x).squaredNorm();
+                            if (d < best && depth_inside(y) > 0.0 &&
+                                is_free(y)) {
+                                best = d;
+                                pos[std::size_t(v)] = y;
+                                ok = true;
+                            }
+                        }
+                    }
+                }
+            }
+            // Last, for pieces only ε thin (ties under the perturbation):
+            // from the edge's positive corner toward points between the
+            // centre and its negative corner, distinct per edge.
+            if (!ok) {
+                const int c0 = cube::kEdgeCorners[std::size_t(e)][0];
+                const int c1 = cube::kEdgeCorners[std::size_t(e)][1];
+                const bool first_positive = w.values[std::size_t(c0)] >= 0.0;
+                const Eigen::Vector3d pos_corner =
+                    corner_position(first_positive ? c0 : c1);
+                const Eigen::Vector3d neg_corner =
+                    corner_position(first_positive ? c1 : c0);
+                for (double f : {0.5, 0.25, 0.75, 0.0}) {
+                    Eigen::Vector3d y;
+                    const Eigen::Vector3d target = centre + f * (neg_corner - centre);
+                    if (root_on_component(w.values, m, w.topo, s.component,
+                                          pos_corner, target, y) &&
+                        depth_inside(y) > 0.0 && is_free(y)) {
+                        pos[std::size_t(v)] = y;
+                        ok = true;
+                        break;
+                    }
+                }
             }
             if (!ok) {
-                ++st.attachment_fallbacks;
+                failed[std::size_t(v)] = true;
                 const double t0 = w.values[std::size_t(
                                  cube::kEdgeCorners[std::size_t(e)][0])],
                              t1 = w.values[std::size_t(
                                  cube::kEdgeCorners[std::size_t(e)][1])];
                 const Eigen::Vector3d x = p0 + t0 / (t0 - t1) * (p1 - p0);
                 pos[std::size_t(v)] = x + 1e-3 * (centre - x);
+            }
+        }
+        reshape_fans(w, m, pos);
+    }
+
+    // Smallest area / (longest side)² over the fan triangles of a split
+    // one-loop component with centre position c.
+    static double worst_fan_shape(const CellTopology& topo, const CellLoop& loop,
+                                  const CellVertexPlan& plan,
+                                  const std::array<Eigen::Vector3d,
+                                                   kMaxCellVertices>& pos,
+                                  const Eigen::Vector3d& c) {
+        (void)topo;
+        double worst = std::numeric_limits<double>::infinity();
+        for (int i = 0; i < loop.edge_count; ++i) {
+            const Eigen::Vector3d& a = pos[std::size_t(
+                plan.edge_vertex[std::size_t(loop.edges[std::size_t(i)])])];
+            const Eigen::Vector3d& b = pos[std::size_t(plan.edge_vertex[std::size_t(
+                loop.edges[std::size_t((i + 1) % loop.edge_count)])])];
+            const double longest2 = std::max(
+                {(a - b).squaredNorm(), (a - c).squaredNorm(), (b - c).squaredNorm()});
+            const double area = 0.5 * (a - c).cross(b - c).norm();
+            worst = std::min(worst, longest2 > 0 ? area / longest2 : 0.0);
+        }
+        return worst;
+    }
+
+    // Where the surface contains a line through the fan centre (symmetric
+    // ties), centre and attachments can be collinear; then pick the point of
+    // the component that makes the best-shaped fan.
+    void reshape_fans(const CellWork& w, const TrilinearMonomials& m,
+                      std::array<Eigen::Vector3d, kMaxCellVertices>& pos) const {
+        constexpr double kFlatFan = 1e-6;  // area / longest² of a fan triangle
+        for (int v = 0; v < w.plan.vertex_count; ++v) {
+            const CellVertexSlot& s = w.plan.vertices[std::size_t(v)];
+            if (s.role != CellVertexRole::Component) continue;
+            const CellComponent& cc = w.topo.components[std::size_t(s.component)];
+            if (cc.loop_count != 1) continue;
+            const CellLoop& loop = w.topo.loops[std::size_t(cc.loops[0])];
+            if (w.plan.edge_vertex[std::size_t(loop.edges[0])] == v) continue;  // simple
+            double best = worst_fan_shape(w.topo, loop, w.plan, pos, pos[std::size_t(v)]);
+            if (best >= kFlatFan) continue;
+            const Eigen::Vector3d centre(0.5, 0.5, 0.5);
+            for (int e = 0; e < 12; ++e) {
+                if (!((cc.edge_mask >> e) & 1)) continue;
+                const Eigen::Vector3d p0 =
+                    corner_position(cube::kEdgeCorners[std::size_t(e)][0]);
+                const Eigen::Vector3d p1 =
+                    corner_position(cube::kEdgeCorners[std::size_t(e)][1]);
+                for (double h : {0.5, 0.4, 0.3, 0.2}) {
+                    Eigen::Vector3d y;
+                    if (!root_on_component(w.values, m, w.topo, s.component,
+                                           p0 + h * (centre - p0),
+                                           p1 + h * (centre - p1), y))
+                        continue;
+                    const double shape = worst_fan_shape(w.topo, loop, w.plan, pos, y);
+                    if (shape > best) best = shape, pos[std::size_t(v)] = y;
+                }
             }
         }
     }
@@ -657,6 +973,8 @@ private:
                                  Eigen::Vector3d::Zero());
         mesh.triangles.assign(triangle_total_, {0, 0, 0});
         mesh.quads.assign(quad_total_, {0, 0, 0, 0});
+        suspect_.assign(mesh.points_world.size(), 0);
+        std::vector<std::uint8_t> needs_split(triangle_total_, 0);
         const bool quads = params_.faces == FaceKind::Quads;
         const Stats s = parallel_reduce(
             params_.policy, cells_.size(), kCellGrain, Stats{},
@@ -664,16 +982,23 @@ private:
                 Stats st;
                 CellWork w;
                 std::array<Eigen::Vector3d, kMaxCellVertices> pos{};
+                std::array<bool, kMaxCellVertices> is_tie{};
                 for (std::size_t q = b; q < e; ++q) {
                     const ActiveCell& c = cells_[q];
                     classify(c, w);
-                    place(w, pos, st);
+                    place(w, pos, is_tie, st);
                     build_inner_faces(w.topo, pos, w.plan);
                     st.inner_triangles += w.plan.triangle_count;
                     st.inconsistent_loops += w.plan.inconsistent_loops;
-                    for (int v = 0; v < w.plan.vertex_count; ++v)
+                    for (int v = 0; v < w.plan.vertex_count; ++v) {
                         mesh.points_world[c.first_vertex + std::size_t(v)] =
                             to_world(c, pos[std::size_t(v)]);
+                        suspect_[c.first_vertex + std::size_t(v)] =
+                            is_tie[std::size_t(v)]
+                                ? kTieVertex
+                                : std::uint8_t(depth_inside(pos[std::size_t(v)]) <
+                                               kMinDepth);
+                    }
                     std::size_t t = c.first_triangle, u = c.first_quad;
                     for_each_face(c, w, [&](const std::uint32_t* v, int n,
                                             bool is_fill) {
@@ -683,21 +1008,11 @@ private:
                         } else if (quads) {
                             mesh.quads[u++] = {v[0], v[1], v[2], v[3]};
                         } else {
-                            // Split along the diagonal that maximises the
-                            // smaller angle.
-                            const auto& P = mesh.points_world;
-                            const bool use02 =
-                                std::min(min_angle(P[v[0]], P[v[1]], P[v[2]]),
-                                         min_angle(P[v[0]], P[v[2]], P[v[3]])) >=
-                                std::min(min_angle(P[v[1]], P[v[2]], P[v[3]]),
-                                         min_angle(P[v[1]], P[v[3]], P[v[0]]));
-                            if (use02) {
-                                mesh.triangles[t++] = {v[0], v[1], v[2]};
-                                mesh.triangles[t++] = {v[0], v[2], v[3]};
-                            } else {
-                                mesh.triangles[t++] = {v[1], v[2], v[3]};
-                                mesh.triangles[t++] = {v[1], v[3], v[0]};
-                            }
+                            // Split later, once every vertex is written
+                            // (the neighbours' may not be yet).
+                            needs_split[t] = 1;
+                            mesh.triangles[t++] = {v[0], v[1], v[2]};
+                            mesh.triangles[t++] = {v[0], v[2], v[3]};
                         }
                     });
                 }
@@ -719,18 +1034,44 @@ private:
                                        k + (axis == 2)) -
                               params_.isovalue;
             Eigen::Vector3d p{double(i), double(j), double(k)};
-            p[axis] += v0 / (v0 - v1);
+            const double tb = v0 / (v0 - v1);
+            p[axis] += tb;
             mesh.points_world[cell_vertices_ + b] = view_.to_world(p);
+            suspect_[cell_vertices_ + b] = tb == 0.0 || tb == 1.0;
         }
-        // Points that sit exactly in a cell's positive-only corner (value
-        // == iso) would otherwise be shared; the fill pass writes each vertex
-        // once, so nothing is merged here.
+        // Quads → triangles along the diagonal that maximises the smaller
+        // angle (ties keep the 0–2 diagonal).
+        parallel_for(params_.policy, triangle_total_, kCellGrain * 16,
+                     [&](std::size_t b, std::size_t e) {
+            for (std::size_t t = b; t < e; ++t) {
+                if (!needs_split[t]) continue;
+                const std::uint32_t v[4] = {
+                    mesh.triangles[t][0], mesh.triangles[t][1],
+                    mesh.triangles[t][2], mesh.triangles[t + 1][2]};
+                const auto& P = mesh.points_world;
+                const bool use02 =
+                    std::min(min_angle(P[v[0]], P[v[1]], P[v[2]]),
+                             min_angle(P[v[0]], P[v[2]], P[v[3]])) >=
+                    std::min(min_angle(P[v[1]], P[v[2]], P[v[3]]),
+                             min_angle(P[v[1]], P[v[3]], P[v[0]]));
+                if (!use02) {
+                    mesh.triangles[t] = {v[1], v[2], v[3]};
+                    mesh.triangles[t + 1] = {v[1], v[3], v[0]};
+                }
+            }
+        });
         auto& st = out.stats;
+        st.zero_volume_components =
+            remove_zero_volume_components(mesh, st.dropped_faces);
+        std::size_t dropped_by_weld = 0;
+        st.welded_vertices = weld_coincident(mesh, dropped_by_weld);
+        st.dropped_faces += dropped_by_weld;
         st.inner_triangles = s.inner_triangles;
         st.fill_polygons = s.fill_polygons;
         st.attachment_fallbacks = s.attachment_fallbacks;
         st.placement_fallbacks = s.placement_fallbacks;
         st.inconsistent_loops = s.inconsistent_loops;
+        st.tie_vertices = s.tie_vertices;
         st.vertices = mesh.points_world.size();
         st.boundary_vertices = boundary_keys_.size();
         st.triangles = mesh.triangles.size();
@@ -746,6 +1087,149 @@ private:
     std::vector<std::size_t> row_offset_;
     std::vector<ActiveCell> cells_;
     std::vector<std::uint64_t> boundary_keys_;
+    // Per vertex: 0, 1 = may coincide with another, kTieVertex = placed on
+    // the tie-perturbed surface.
+    std::vector<std::uint8_t> suspect_;
+    static constexpr std::uint8_t kTieVertex = 2;
+
+    // Keeps the vertices referenced by `tris`/`quads`, in order, and remaps.
+    static void compact(IndexedMesh& mesh,
+                        std::vector<std::array<std::uint32_t, 3>>& tris,
+                        std::vector<std::array<std::uint32_t, 4>>& quads,
+                        std::vector<std::uint8_t>* flags) {
+        const auto& P = mesh.points_world;
+        std::vector<std::uint32_t> remap(P.size(), 0);
+        std::vector<std::uint8_t> used(P.size(), 0);
+        for (const auto& t : tris)
+            for (auto x : t) used[x] = 1;
+        for (const auto& q : quads)
+            for (auto x : q) used[x] = 1;
+        std::vector<Eigen::Vector3d> points;
+        std::vector<std::uint8_t> kept_flags;
+        for (std::size_t i = 0; i < P.size(); ++i)
+            if (used[i]) {
+                remap[i] = std::uint32_t(points.size());
+                points.push_back(P[i]);
+                if (flags) kept_flags.push_back((*flags)[i]);
+            }
+        for (auto& t : tris)
+            for (auto& x : t) x = remap[x];
+        for (auto& q : quads)
+            for (auto& x : q) x = remap[x];
+        mesh.points_world = std::move(points);
+        mesh.triangles = std::move(tris);
+        mesh.quads = std::move(quads);
+        if (flags) *flags = std::move(kept_flags);
+    }
+
+    // A connected piece of the mesh all of whose vertices sit on the
+    // tie-perturbed surface bounds no volume of {f ≥ iso} (its positive side
+    // is made of samples equal to iso only, e.g. one sample at iso among
+    // lower ones, where {f = iso} is a single point): it is removed.
+    std::size_t remove_zero_volume_components(IndexedMesh& mesh,
+                                              std::size_t& dropped) {
+        dropped = 0;
+        if (std::find(suspect_.begin(), suspect_.end(), kTieVertex) ==
+            suspect_.end())
+            return 0;
+        std::vector<std::uint32_t> parent(mesh.points_world.size());
+        for (std::size_t i = 0; i < parent.size(); ++i)
+            parent[i] = std::uint32_t(i);
+        const auto find = [&](std::uint32_t x) {
+            while (parent[x] != x) x = parent[x] = parent[parent[x]];
+            return x;
+        };
+        const auto join = [&](std::uint32_t a, std::uint32_t b) {
+            a = find(a), b = find(b);
+            if (a != b) parent[std::max(a, b)] = std::min(a, b);
+        };
+        for (const auto& t : mesh.triangles) join(t[0], t[1]), join(t[1], t[2]);
+        for (const auto& q : mesh.quads)
+            join(q[0], q[1]), join(q[1], q[2]), join(q[2], q[3]);
+        std::vector<std::uint8_t> has_exact(parent.size(), 0);
+        for (std::size_t i = 0; i < parent.size(); ++i)
+            if (suspect_[i] != kTieVertex) has_exact[find(std::uint32_t(i))] = 1;
+        std::size_t removed = 0;
+        for (std::size_t i = 0; i < parent.size(); ++i)
+            removed += find(std::uint32_t(i)) == i && !has_exact[i] &&
+                       suspect_[i] == kTieVertex;
+        if (removed == 0) return 0;
+        std::vector<std::array<std::uint32_t, 3>> tris;
+        std::vector<std::array<std::uint32_t, 4>> quads;
+        for (const auto& t : mesh.triangles)
+            if (has_exact[find(t[0])]) tris.push_back(t);
+            else ++dropped;
+        for (const auto& q : mesh.quads)
+            if (has_exact[find(q[0])]) quads.push_back(q);
+            else ++dropped;
+        compact(mesh, tris, quads, &suspect_);
+        return removed;
+    }
+
+    // Ties (samples equal to iso) and near-ties can leave a component whose
+    // surface inside a cell has no interior point: the set {f = iso} there
+    // is a corner, an edge or a face of the cell (or lies within rounding of
+    // one), and every cell around it puts its vertex on that same spot.
+    // Such vertices are welded into one and the faces they collapse are
+    // dropped, as collapsing a zero-area patch to a point; an isolated
+    // sample at iso among lower ones, the point-sized set {f = iso}, thus
+    // disappears. Only vertices flagged as suspect (closer than kMinDepth to
+    // their cell's boundary, or box crossings at a sample) are compared.
+    std::size_t weld_coincident(IndexedMesh& mesh, std::size_t& dropped) const {
+        dropped = 0;
+        std::vector<std::uint32_t> cand;
+        for (std::size_t i = 0; i < suspect_.size(); ++i)
+            if (suspect_[i]) cand.push_back(std::uint32_t(i));
+        if (cand.size() < 2) return 0;
+        const auto& P = mesh.points_world;
+        const auto less = [&](std::uint32_t a, std::uint32_t b) {
+            const auto& p = P[a];
+            const auto& q = P[b];
+            if (p.x() != q.x()) return p.x() < q.x();
+            if (p.y() != q.y()) return p.y() < q.y();
+            if (p.z() != q.z()) return p.z() < q.z();
+            return a < b;
+        };
+        std::sort(cand.begin(), cand.end(), less);
+        std::vector<std::uint32_t> rep(P.size());
+        for (std::size_t i = 0; i < rep.size(); ++i) rep[i] = std::uint32_t(i);
+        std::size_t welded = 0;
+        for (std::size_t a = 0; a < cand.size();) {
+            std::size_t b = a + 1;
+            while (b < cand.size() && P[cand[b]] == P[cand[a]]) {
+                rep[cand[b]] = cand[a];  // the smallest index of the run
+                ++welded;
+                ++b;
+            }
+            a = b;
+        }
+        if (welded == 0) return 0;
+        std::vector<std::array<std::uint32_t, 3>> tris;
+        tris.reserve(mesh.triangles.size());
+        for (auto t : mesh.triangles) {
+            for (auto& x : t) x = rep[x];
+            if (t[0] == t[1] || t[1] == t[2] || t[0] == t[2]) {
+                ++dropped;
+                continue;
+            }
+            tris.push_back(t);
+        }
+        std::vector<std::array<std::uint32_t, 4>> quads;
+        for (auto q : mesh.quads) {
+            std::uint32_t v[4];
+            int n = 0;
+            for (int i = 0; i < 4; ++i) {
+                const std::uint32_t x = rep[q[std::size_t(i)]];
+                if (n == 0 || v[n - 1] != x) v[n++] = x;
+            }
+            if (n > 1 && v[n - 1] == v[0]) --n;
+            if (n == 4) quads.push_back({v[0], v[1], v[2], v[3]});
+            else if (n == 3) tris.push_back({v[0], v[1], v[2]});
+            else ++dropped;
+        }
+        compact(mesh, tris, quads, nullptr);
+        return welded;
+    }
     std::size_t cell_vertices_ = 0;
     std::size_t triangle_total_ = 0, quad_total_ = 0;
 };

@@ -73,6 +73,17 @@ struct DualContourStats {
     std::size_t attachment_fallbacks = 0;
     std::size_t placement_fallbacks = 0;  //!< place_points fallbacks
     std::size_t inconsistent_loops = 0;   //!< must stay 0 (tested)
+    //! Vertices placed on the perturbed surface f = iso − ε (ε = 1e-8·max|T|
+    //! of the cell, raised to at most 1e-6 where needed) because the exact
+    //! surface piece in their cell has no interior point (ties).
+    std::size_t tie_vertices = 0;
+    //! Vertices welded onto an equal one: ties (samples equal to iso) whose
+    //! surface piece in a cell has no interior point (see dual_contour.cpp).
+    std::size_t welded_vertices = 0;
+    //! Pieces of the mesh bounding no volume of {f ≥ iso} (their positive
+    //! side is only samples equal to iso), removed.
+    std::size_t zero_volume_components = 0;
+    std::size_t dropped_faces = 0;  //!< faces removed by the two rules above
 };
 
 struct DualContourResult {

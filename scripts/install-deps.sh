@@ -9,6 +9,7 @@ packages=(
   libeigen3-dev libopenmesh-dev libtbb-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libcli11-dev nlohmann-json3-dev libteem-dev zlib1g-dev
+  libcgal-dev libplplot-dev plplot-driver-cairo
 )
 
 missing=()

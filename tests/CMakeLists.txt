@@ -19,6 +19,23 @@ target_compile_definitions(isoray_test_support INTERFACE
 
 isoray_add_test(octree/morton_test.cpp unit)
 isoray_add_test(octree/parallel_test.cpp unit)
+# octree tests link isoray::octree only: octree/ must build and pass
+# without the engine (dependency direction engine → octree).
+function(isoray_add_octree_test source label)
+  get_filename_component(name ${source} NAME_WE)
+  add_executable(${name} ${source})
+  target_link_libraries(${name} PRIVATE isoray::octree isoray_test_support
+    GTest::gtest_main isoray_warnings)
+  gtest_discover_tests(${name} PROPERTIES LABELS ${label}
+    DISCOVERY_TIMEOUT 60)
+endfunction()
+isoray_add_octree_test(octree/cell_key_test.cpp unit)
+isoray_add_octree_test(octree/octree_test.cpp unit)
+isoray_add_octree_test(octree/subdivide_test.cpp unit)
+isoray_add_octree_test(octree/dual_traversal_test.cpp unit)
+isoray_add_octree_test(octree/neighbours_test.cpp unit)
+isoray_add_octree_test(octree/coarsen_test.cpp unit)
+isoray_add_octree_test(octree/validate_test.cpp unit)
 isoray_add_test(engine/volume_test.cpp unit)
 isoray_add_test(engine/generate_volume_test.cpp unit)
 isoray_add_test(engine/read_volume_test.cpp unit)
@@ -28,6 +45,8 @@ isoray_add_test(engine/marching_cubes_test.cpp unit)
 isoray_add_test(support/mesh_checks_test.cpp unit)
 isoray_add_test(engine/trilinear_topology_test.cpp unit)
 isoray_add_test(engine/dual_contour_test.cpp unit)
+isoray_add_test(engine/score_quality_test.cpp unit)
+isoray_add_test(engine/compare_methods_test.cpp unit)
 # cell topology (issue 3)
 isoray_add_test(engine/solve_cubic_test.cpp unit)
 isoray_add_test(engine/classify_cell_test.cpp unit)
@@ -41,3 +60,4 @@ endif()
 
 # The reader test writes NRRD files through Teem directly.
 target_link_libraries(read_volume_test PRIVATE isoray_teem)
+target_link_libraries(compare_methods_test PRIVATE nlohmann_json::nlohmann_json)

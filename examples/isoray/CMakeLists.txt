@@ -1,6 +1,6 @@
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
-add_executable(isoray main.cpp)
+add_executable(isoray main.cpp score_commands.cpp)
 target_link_libraries(isoray PRIVATE isoray::engine CLI11::CLI11
   nlohmann_json::nlohmann_json isoray_warnings)
 set_target_properties(isoray PROPERTIES RUNTIME_OUTPUT_DIRECTORY

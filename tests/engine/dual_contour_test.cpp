@@ -42,6 +42,25 @@ double worst_vertex_distance(const VolumeView& v, double iso,
     return worst;
 }
 
+// Vertices are exact (1e-9 voxel) except those the mesher placed on the
+// tie-perturbed surface f = iso − ε (at most stats.tie_vertices of them),
+// whose value residual is bounded by the largest ε used, 1e-6·max|T| of
+// their cell (max|T| ≤ the value range).
+void expect_exact_or_tie_perturbed(const VolumeView& v, double iso,
+                                   const DualContourResult& r) {
+    const ValueRange range = value_range(v);
+    const double bound = 1e-6 * (range.max - range.min);
+    std::size_t inexact = 0;
+    for (const Eigen::Vector3d& p : r.mesh.points_world) {
+        if (test::voxel_distance_to_surface(v, iso, p) <= 1e-9) continue;
+        ++inexact;
+        // Residual |f − iso| from the same independent evaluation.
+        const double g = test::trilinear_value(v, p) - iso;
+        EXPECT_LE(std::abs(g), bound) << p.transpose();
+    }
+    EXPECT_LE(inexact, r.stats.tie_vertices);
+}
+
 void expect_glued_as_classified(const VolumeView& v, double iso,
                                 const IndexedMesh& m) {
     const test::CellGraphTopology ref = test::cell_graph_topology(v, iso);
@@ -100,7 +119,10 @@ TEST(DualContour, AnalyticFieldsMatchIndependentLatticeTopology) {
         EXPECT_EQ(test::euler_characteristic(r.mesh), ref->surface_euler());
         EXPECT_EQ(long(test::connected_components(r.mesh)),
                   ref->surface_components());
-        EXPECT_LE(worst_vertex_distance(v, iso, r.mesh), 1e-9);
+        // Vertices of the padding layer lie in the padded volume's cells;
+        // gyroid samples within rounding of iso at the box corners make
+        // near-ties there.
+        expect_exact_or_tie_perturbed(p.view(), iso, r);
     }
 }
 
@@ -155,8 +177,8 @@ TEST(DualContour, TiesAtSampleValuesStayClosedCleanManifolds) {
                 g.volume.view(), {.isovalue = 0.5, .placement = mode});
             expect_clean_closed(r.mesh);
             expect_glued_as_classified(g.volume.view(), 0.5, r.mesh);
-            EXPECT_LE(worst_vertex_distance(g.volume.view(), 0.5, r.mesh),
-                      1e-9);
+            EXPECT_EQ(r.stats.attachment_fallbacks, 0u);
+            expect_exact_or_tie_perturbed(g.volume.view(), 0.5, r);
         }
         if (HasFailure()) return;
     }
@@ -211,10 +233,13 @@ TEST(DualContour, RealVolumesAreCleanAndExact) {
         const VolumeView v = in.volume.view();
         const DualContourResult open = dual_contour(v, {.isovalue = c.iso});
         expect_clean(open.mesh);
-        EXPECT_LE(worst_vertex_distance(v, c.iso, open.mesh), 1e-9);
+        EXPECT_EQ(open.stats.attachment_fallbacks, 0u);
+        expect_exact_or_tie_perturbed(v, c.iso, open);
         const DualContourResult closed =
             dual_contour(v, {.isovalue = c.iso, .close_boundary = true});
         expect_clean_closed(closed.mesh);
+        const Volume p = test::padded(v, value_range(v).min);
+        expect_exact_or_tie_perturbed(p.view(), c.iso, closed);
         if (HasFailure()) return;
     }
 }

@@ -12,6 +12,12 @@
 //   χ(S) = Σ_cells Σ_components (2 − b) − Σ_faces segments + Σ_edges crossings.
 // Components: union-find over (cell, component), joined across every face
 // segment shared by two cells.
+//
+// Zero-volume components: where samples equal iso exactly, a component can
+// have a positive side made only of samples at iso (an isolated sample at iso
+// among lower ones: {f ≥ iso} is that point). Such a component bounds no
+// volume; the mesher collapses it. `without_zero_volume` leaves out every
+// global component none of whose cell pieces has a positive corner > iso.
 
 #include <map>
 #include <numeric>
@@ -25,9 +31,11 @@ namespace isoray::test {
 struct CellGraphTopology {
     long euler = 0;
     long components = 0;
+    long zero_volume_components = 0;  // left out of the two counts above
 };
 
-inline CellGraphTopology cell_graph_topology(const VolumeView& v, double iso) {
+inline CellGraphTopology cell_graph_topology(const VolumeView& v, double iso,
+                                             bool without_zero_volume = true) {
     const int nx = v.dims().x(), ny = v.dims().y(), nz = v.dims().z();
     const int cx = nx - 1, cy = ny - 1, cz = nz - 1;
     std::vector<CellTopology> cells(std::size_t(cx) * cy * cz);
@@ -51,6 +59,8 @@ inline CellGraphTopology cell_graph_topology(const VolumeView& v, double iso) {
     for (std::size_t q = 0; q < cells.size(); ++q)
         first[q + 1] = first[q] + cells[q].component_count;
     std::vector<std::size_t> parent(first.back());
+    std::vector<long> node_euler(first.back(), 0);
+    std::vector<std::uint8_t> has_volume(first.back(), 0);
     std::iota(parent.begin(), parent.end(), std::size_t{0});
     auto find = [&](std::size_t x) {
         while (parent[x] != x) x = parent[x] = parent[parent[x]];
@@ -60,8 +70,20 @@ inline CellGraphTopology cell_graph_topology(const VolumeView& v, double iso) {
         for (int j = 0; j < cy; ++j)
             for (int i = 0; i < cx; ++i) {
                 const CellTopology& t = cells[id(i, j, k)];
-                for (int c = 0; c < t.component_count; ++c)
-                    out.euler += 2 - t.components[std::size_t(c)].loop_count;
+                const std::size_t base = first[id(i, j, k)];
+                for (int c = 0; c < t.component_count; ++c) {
+                    node_euler[base + std::size_t(c)] +=
+                        2 - t.components[std::size_t(c)].loop_count;
+                    // Does this piece's positive side hold a corner > iso?
+                    const int pr = t.components[std::size_t(c)].positive_region;
+                    for (int q = 0; q < 8; ++q)
+                        if (t.corner_region[std::size_t(q)] == pr &&
+                            v.value(i + cube::kCornerOffset[std::size_t(q)][0],
+                                    j + cube::kCornerOffset[std::size_t(q)][1],
+                                    k + cube::kCornerOffset[std::size_t(q)][2]) >
+                                iso)
+                            has_volume[base + std::size_t(c)] = 1;
+                }
                 for (int l = 0; l < t.loop_count; ++l) {
                     const CellLoop& loop = t.loops[std::size_t(l)];
                     for (int s = 0; s < loop.edge_count; ++s) {
@@ -73,7 +95,8 @@ inline CellGraphTopology cell_graph_topology(const VolumeView& v, double iso) {
                                             n[axis] < (axis == 0 ? cx : axis == 1 ? cy : cz);
                         // Interior faces are counted from their lower cell.
                         if (inside && f % 2 == 0) continue;
-                        --out.euler;
+                        node_euler[base + std::size_t(t.edge_component[std::size_t(
+                            loop.edges[std::size_t(s)])])] -= 1;
                         if (!inside) continue;
                         // The same grid edge in the neighbour: its corners
                         // with the face axis flipped.
@@ -94,16 +117,45 @@ inline CellGraphTopology cell_graph_topology(const VolumeView& v, double iso) {
                     }
                 }
             }
+    // Each cut grid edge, credited to the component crossing it in one cell
+    // that contains it (the cell whose corner V0..V7 it starts from).
     for (int k = 0; k < nz; ++k)
         for (int j = 0; j < ny; ++j)
             for (int i = 0; i < nx; ++i) {
                 const bool p = v.value(i, j, k) >= iso;
-                if (i + 1 < nx) out.euler += (v.value(i + 1, j, k) >= iso) != p;
-                if (j + 1 < ny) out.euler += (v.value(i, j + 1, k) >= iso) != p;
-                if (k + 1 < nz) out.euler += (v.value(i, j, k + 1) >= iso) != p;
+                for (int a = 0; a < 3; ++a) {
+                    const int d[3] = {a == 0, a == 1, a == 2};
+                    const int q[3] = {i + d[0], j + d[1], k + d[2]};
+                    if (q[0] >= nx || q[1] >= ny || q[2] >= nz) continue;
+                    if ((v.value(q[0], q[1], q[2]) >= iso) == p) continue;
+                    // A cell containing the edge: shift back where needed.
+                    const int c[3] = {std::min(i, cx - 1), std::min(j, cy - 1),
+                                std::min(k, cz - 1)};
+                    const int lo[3] = {i - c[0], j - c[1], k - c[2]};
+                    const int corner0 = cube::corner_at(lo[0], lo[1], lo[2]);
+                    const int corner1 = cube::corner_at(lo[0] + d[0], lo[1] + d[1],
+                                                        lo[2] + d[2]);
+                    const int e = cube::edge_between(corner0, corner1);
+                    const std::size_t cell = id(c[0], c[1], c[2]);
+                    node_euler[first[cell] + std::size_t(
+                                   cells[cell].edge_component[std::size_t(e)])] += 1;
+                }
             }
-    for (std::size_t x = 0; x < parent.size(); ++x) out.components += find(x) == x;
+    std::vector<long> set_euler(parent.size(), 0);
+    std::vector<std::uint8_t> set_volume(parent.size(), 0);
+    for (std::size_t x = 0; x < parent.size(); ++x) {
+        set_euler[find(x)] += node_euler[x];
+        set_volume[find(x)] |= has_volume[x];
+    }
+    for (std::size_t x = 0; x < parent.size(); ++x) {
+        if (find(x) != x) continue;
+        if (without_zero_volume && !set_volume[x]) {
+            ++out.zero_volume_components;
+            continue;
+        }
+        out.euler += set_euler[x];
+        ++out.components;
+    }
     return out;
 }
-
 }  // namespace isoray::test

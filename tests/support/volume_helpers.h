@@ -38,6 +38,26 @@ inline double voxel_distance_to_surface(const VolumeView& v, double iso,
     return std::abs(f - iso) / gn;
 }
 
+//! The trilinear interpolant of v at world point p (clamped to the volume).
+inline double trilinear_value(const VolumeView& v, const Eigen::Vector3d& p_world) {
+    const Eigen::Vector3d q = (p_world - v.geometry.origin_world)
+                                  .cwiseQuotient(v.geometry.spacing_world);
+    int c[3];
+    double u[3];
+    for (int a = 0; a < 3; ++a) {
+        c[a] = std::clamp(int(std::floor(q[a])), 0, v.dims()[a] - 2);
+        u[a] = q[a] - c[a];
+    }
+    double f = 0;
+    for (int k = 0; k < 8; ++k) {
+        const int d[3] = {k & 1, (k >> 1) & 1, (k >> 2) & 1};
+        double w = 1;
+        for (int a = 0; a < 3; ++a) w *= d[a] ? u[a] : 1 - u[a];
+        f += w * v.value(c[0] + d[0], c[1] + d[1], c[2] + d[2]);
+    }
+    return f;
+}
+
 //! v with one layer of `outside` around it (float64), origin moved by one
 //! spacing so that world positions are unchanged.
 inline Volume padded(const VolumeView& v, double outside) {

@@ -1,0 +1,135 @@
+#include "octree/subdivide.h"
+
+#include <algorithm>
+#include <cstdint>
+#include <span>
+#include <stdexcept>
+#include <utility>
+
+namespace isoray::octree {
+namespace {
+
+// Cells per task. A predicate call costs from a few ns (MaxLevel) to a few
+// µs (engine field tests); 512 cells keep task overhead (~1 µs) small for
+// the cheap ones while leaving enough tasks for the coarse levels.
+constexpr std::size_t kCellGrain = 512;
+
+// One breadth-first level. Children of cell i are the contiguous run
+// [child_begin[i], child_begin[i] + child_count[i]) of the next level, in
+// child order, so every level stays in Morton order.
+struct Level {
+    std::vector<CellKey> keys;
+    std::vector<std::uint32_t> child_begin;  // counts, then scanned offsets
+    std::vector<std::uint8_t> child_count;   // 0 ⇒ leaf
+    std::vector<std::uint32_t> subtree_leaves;
+    std::vector<std::uint32_t> first_leaf;
+};
+
+int children_in_data(const CellKey& key, const RootBox& box) {
+    int n = 0;
+    for (int k = 0; k < 8; ++k) n += intersects_data(key.child(k), box);
+    return n;
+}
+
+}  // namespace
+
+SubdivideResult subdivide(const SubdivideParams& params,
+                          const ShouldSplit& should_split) {
+    if (params.max_level < 0)
+        throw std::invalid_argument("subdivide: max_level must be ≥ 0");
+    const RootBox box = make_root_box(params.dims_finest);
+    const int max_level = std::min(params.max_level, box.depth);
+    const ExecutionPolicy policy = params.policy;
+
+    // 1. Top-down: decide splits level by level; count, scan, fill children.
+    std::vector<Level> levels(1);
+    levels[0].keys.push_back(CellKey{});
+    SubdivideStats stats;
+    for (int l = 0;; ++l) {
+        Level& cur = levels[static_cast<std::size_t>(l)];
+        const std::size_t n = cur.keys.size();
+        stats.cells_visited += n;
+        cur.child_begin.assign(n, 0);
+        cur.child_count.assign(n, 0);
+        if (l >= max_level) break;
+        stats.predicate_calls += n;
+        parallel_for(policy, n, kCellGrain, [&](std::size_t b, std::size_t e) {
+            for (std::size_t i = b; i < e; ++i) {
+                if (!should_split(cur.keys[i])) continue;
+                const int c = children_in_data(cur.keys[i], box);
+                cur.child_count[i] = static_cast<std::uint8_t>(c);
+                cur.child_begin[i] = static_cast<std::uint32_t>(c);
+            }
+        });
+        const std::uint32_t total =
+            exclusive_scan(std::span<std::uint32_t>(cur.child_begin));
+        if (total == 0) break;
+        Level next;
+        next.keys.resize(total);
+        parallel_for(policy, n, kCellGrain, [&](std::size_t b, std::size_t e) {
+            for (std::size_t i = b; i < e; ++i) {
+                if (cur.child_count[i] == 0) continue;
+                std::uint32_t out = cur.child_begin[i];
+                for (int k = 0; k < 8; ++k) {
+                    const CellKey child = cur.keys[i].child(k);
+                    if (intersects_data(child, box)) next.keys[out++] = child;
+                }
+            }
+        });
+        levels.push_back(std::move(next));
+    }
+
+    // 2. Bottom-up: leaves under each cell.
+    for (std::size_t l = levels.size(); l-- > 0;) {
+        Level& cur = levels[l];
+        const std::size_t n = cur.keys.size();
+        cur.subtree_leaves.assign(n, 1);
+        if (l + 1 == levels.size()) continue;
+        const Level& below = levels[l + 1];
+        parallel_for(policy, n, kCellGrain, [&](std::size_t b, std::size_t e) {
+            for (std::size_t i = b; i < e; ++i) {
+                if (cur.child_count[i] == 0) continue;
+                std::uint32_t sum = 0;
+                for (std::uint32_t j = 0; j < cur.child_count[i]; ++j)
+                    sum += below.subtree_leaves[cur.child_begin[i] + j];
+                cur.subtree_leaves[i] = sum;
+            }
+        });
+    }
+
+    // 3. Top-down: first leaf slot of each cell (a scan over siblings), and
+    //    every leaf written straight into its Morton-order slot.
+    std::vector<CellKey> leaves(levels[0].subtree_leaves[0]);
+    levels[0].first_leaf.assign(1, 0);
+    for (std::size_t l = 0; l < levels.size(); ++l) {
+        Level& cur = levels[l];
+        Level* below = l + 1 < levels.size() ? &levels[l + 1] : nullptr;
+        if (below) below->first_leaf.assign(below->keys.size(), 0);
+        parallel_for(policy, cur.keys.size(), kCellGrain,
+                     [&](std::size_t b, std::size_t e) {
+                         for (std::size_t i = b; i < e; ++i) {
+                             std::uint32_t slot = cur.first_leaf[i];
+                             if (cur.child_count[i] == 0) {
+                                 leaves[slot] = cur.keys[i];
+                                 continue;
+                             }
+                             for (std::uint32_t j = 0; j < cur.child_count[i];
+                                  ++j) {
+                                 const std::uint32_t c = cur.child_begin[i] + j;
+                                 below->first_leaf[c] = slot;
+                                 slot += below->subtree_leaves[c];
+                             }
+                         }
+                     });
+    }
+
+    // 4. Stats.
+    for (const Level& lv : levels)
+        for (std::uint8_t c : lv.child_count) stats.cells_split += c != 0;
+    stats.leaf_count = leaves.size();
+    Octree tree = OctreeBuilder::wrap_sorted(box, std::move(leaves));
+    stats.leaves_per_level = tree.leaves_per_level();
+    return {std::move(tree), std::move(stats)};
+}
+
+}  // namespace isoray::octree
