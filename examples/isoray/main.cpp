@@ -3,6 +3,8 @@
 //   isoray                         main job on the built-in default volume
 //   isoray mesh --in SPEC --iso V --out FILE [...]
 //   isoray info --in SPEC [...]
+//   isoray cells --in SPEC --iso V [...]   configuration census
+//   isoray score MESH [...] / isoray compare --in SPEC ... --report DIR
 //
 // Exit status: 0 success, 1 bad data or I/O failure, 2 usage error. Errors
 // are one line on stderr; no partial output file is ever left behind.
@@ -25,11 +27,15 @@
 
 #include "engine/atomic_file.h"
 #include "engine/baselines/marching_cubes.h"
+#include "engine/cell_census.h"
+#include "engine/configuration_table.h"
+#include "engine/dual_contour.h"
 #include "engine/exceptions.h"
 #include "engine/read_volume.h"
 #include "engine/volume.h"
 #include "engine/write_mesh.h"
 #include "octree/parallel.h"
+#include "score_commands.h"
 
 namespace fs = std::filesystem;
 using isoray::InvalidInput;
@@ -122,7 +128,10 @@ struct MeshOptions {
     InputOptions input;
     std::optional<double> iso;
     std::string out;
-    std::string method = "mc";
+    std::string method = "dual";
+    std::string placement = "projected";
+    std::string faces = "triangles";
+    bool close_boundary = false;
     std::optional<double> adaptive;
     int threads = 0;
     std::string stats_json;
@@ -153,16 +162,24 @@ double choose_isovalue(const MeshOptions& o, const isoray::LoadedVolume& in,
     return iso;
 }
 
+isoray::PlacementMode parse_placement(const std::string& p) {
+    if (p == "projected") return isoray::PlacementMode::Projected;
+    if (p == "diagonal") return isoray::PlacementMode::Diagonal;
+    throw UsageError("unknown --placement '" + p + "' (projected or diagonal)");
+}
+
 int run_mesh(const MeshOptions& o) {
     // Reject what cannot run before any work.
     if (o.adaptive)
         throw UsageError("--adaptive is not implemented yet (the adaptive "
                          "octree mesher is planned); run without it");
-    if (o.method == "dual")
-        throw UsageError("--method dual is not implemented yet; use "
-                         "--method mc");
-    if (o.method != "mc")
+    if (o.method != "mc" && o.method != "dual")
         throw UsageError("unknown --method '" + o.method + "' (mc or dual)");
+    const isoray::PlacementMode placement = parse_placement(o.placement);
+    if (o.faces != "triangles" && o.faces != "quads")
+        throw UsageError("unknown --faces '" + o.faces + "' (triangles or quads)");
+    if (o.method == "mc" && (o.faces == "quads" || o.close_boundary))
+        throw UsageError("--faces quads and --close-boundary need --method dual");
     if (o.threads < 0) throw UsageError("--threads must be >= 0");
     isoray::mesh_format_for(o.out);
 
@@ -177,15 +194,47 @@ int run_mesh(const MeshOptions& o) {
     const double iso = choose_isovalue(o, in, range);
     const double read_seconds = seconds_since(t_read);
 
-    progress.stage("extracting (marching cubes)");
+    isoray::IndexedMesh mesh;
+    std::size_t active_cells = 0;
+    nlohmann::json method_stats;
+    progress.stage(o.method == "mc" ? "extracting (marching cubes)"
+                                    : "extracting (exact dual contouring)");
     const auto t_extract = Clock::now();
-    const isoray::MarchingCubesResult mc = isoray::marching_cubes(
-        view, {.isovalue = iso, .policy = isoray::ExecutionPolicy::Parallel});
+    if (o.method == "mc") {
+        isoray::MarchingCubesResult mc = isoray::marching_cubes(
+            view, {.isovalue = iso, .policy = isoray::ExecutionPolicy::Parallel});
+        mesh = std::move(mc.mesh);
+        active_cells = mc.stats.active_cells;
+    } else {
+        isoray::DualContourResult dc = isoray::dual_contour(
+            view, {.isovalue = iso,
+                   .placement = placement,
+                   .faces = o.faces == "quads" ? isoray::FaceKind::Quads
+                                               : isoray::FaceKind::Triangles,
+                   .close_boundary = o.close_boundary,
+                   .policy = isoray::ExecutionPolicy::Parallel});
+        mesh = std::move(dc.mesh);
+        active_cells = dc.stats.active_cells;
+        const auto& s = dc.stats;
+        method_stats = {{"placement", o.placement},
+                        {"tunnel_cells", s.tunnel_cells},
+                        {"split_components", s.split_components},
+                        {"boundary_vertices", s.boundary_vertices},
+                        {"fill_polygons", s.fill_polygons},
+                        {"inner_triangles", s.inner_triangles},
+                        {"tie_vertices", s.tie_vertices},
+                        {"zero_volume_components", s.zero_volume_components},
+                        {"welded_vertices", s.welded_vertices},
+                        {"attachment_fallbacks", s.attachment_fallbacks},
+                        {"placement_fallbacks", s.placement_fallbacks},
+                        {"active_blocks", s.active_blocks},
+                        {"blocks", s.blocks}};
+    }
     const double extract_seconds = seconds_since(t_extract);
 
     progress.stage("writing " + o.out);
     const auto t_write = Clock::now();
-    isoray::write_mesh(mc.mesh, o.out, {.binary = !o.ascii});
+    isoray::write_mesh(mesh, o.out, {.binary = !o.ascii});
     const double write_seconds = seconds_since(t_write);
     progress.done();
 
@@ -195,10 +244,12 @@ int run_mesh(const MeshOptions& o) {
               << ", " << isoray::dtype_name(view.dtype) << ", range "
               << range.min << " .. " << range.max << ")\n"
               << "isovalue:   " << iso << "\n"
-              << "method:     mc  (threads " << threads << ")\n"
-              << "mesh:       " << mc.mesh.points_world.size() << " vertices, "
-              << mc.mesh.triangles.size() << " triangles, "
-              << mc.stats.active_cells << " active cells\n"
+              << "method:     " << o.method
+              << (o.method == "dual" ? " (" + o.placement + " placement)" : "")
+              << "  (threads " << threads << ")\n"
+              << "mesh:       " << mesh.points_world.size() << " vertices, "
+              << mesh.triangles.size() << " triangles, " << mesh.quads.size()
+              << " quads, " << active_cells << " active cells\n"
               << "output:     " << o.out << "\n"
               << "extract_seconds: " << extract_seconds << "\n";
 
@@ -209,10 +260,11 @@ int run_mesh(const MeshOptions& o) {
         stats["isovalue"] = iso;
         stats["method"] = o.method;
         stats["threads"] = threads;
-        stats["vertices"] = mc.mesh.points_world.size();
-        stats["triangles"] = mc.mesh.triangles.size();
-        stats["quads"] = mc.mesh.quads.size();
-        stats["active_cells"] = mc.stats.active_cells;
+        stats["vertices"] = mesh.points_world.size();
+        stats["triangles"] = mesh.triangles.size();
+        stats["quads"] = mesh.quads.size();
+        stats["active_cells"] = active_cells;
+        if (!method_stats.is_null()) stats["dual"] = method_stats;
         stats["seconds"] = {{"read", read_seconds},
                             {"extract", extract_seconds},
                             {"write", write_seconds}};
@@ -225,6 +277,45 @@ int run_mesh(const MeshOptions& o) {
             return bool(f.flush());
         });
     }
+    return 0;
+}
+
+struct CellsOptions {
+    InputOptions input;
+    std::optional<double> iso;
+    std::string placement = "diagonal";
+};
+
+// The configuration census: how many cells of each of the 31 trilinear
+// configurations a volume holds, tunnels, and points per cell.
+int run_cells(const CellsOptions& o) {
+    const isoray::PlacementMode placement = parse_placement(o.placement);
+    const isoray::LoadedVolume in = o.input.load();
+    const isoray::VolumeView view = in.volume.view();
+    const isoray::ValueRange range = isoray::value_range(view);
+    MeshOptions m;
+    m.iso = o.iso;
+    const double iso = choose_isovalue(m, in, range);
+    const isoray::CensusResult c =
+        isoray::cell_census(view, {.isovalue = iso, .mode = placement});
+    std::cout << "input:        " << in.source << "  (" << format_vec(view.dims())
+              << ")\n"
+              << "isovalue:     " << iso << "\n"
+              << "cells:        " << c.stats.cells << "  (active "
+              << c.stats.active_cells << ")\n"
+              << "tunnel cells: " << c.tunnel_cells << "\n"
+              << "points:       " << c.stats.points << "  (" << o.placement
+              << " placement)\n"
+              << "configuration  cells\n";
+    for (int i = 1; i < isoray::kConfigurationCount; ++i)
+        std::printf("  %-12s %llu\n",
+                    std::string(isoray::kConfigurations[std::size_t(i)].name).c_str(),
+                    static_cast<unsigned long long>(c.per_configuration[std::size_t(i)]));
+    std::cout << "points per active cell\n";
+    for (std::size_t n = 0; n < c.points_per_cell.size(); ++n)
+        if (c.points_per_cell[n] > 0)
+            std::printf("  %2zu: %llu\n", n,
+                        static_cast<unsigned long long>(c.points_per_cell[n]));
     return 0;
 }
 
@@ -283,8 +374,16 @@ int main(int argc, char** argv) {
                          "isovalue (default: the input's suggested one)");
     mesh_cmd->add_option("--out", mesh.out, "OUT.ply|.obj|.off|.stl")
         ->required();
-    mesh_cmd->add_option("--method", mesh.method, "mc | dual")
+    mesh_cmd->add_option("--method", mesh.method, "dual | mc")
         ->capture_default_str();
+    mesh_cmd->add_option("--placement", mesh.placement,
+                         "dual vertices: projected | diagonal")
+        ->capture_default_str();
+    mesh_cmd->add_option("--faces", mesh.faces, "triangles | quads")
+        ->capture_default_str();
+    mesh_cmd->add_flag("--close-boundary", mesh.close_boundary,
+                       "close surfaces that leave the volume (pad with its "
+                       "minimum)");
     mesh_cmd->add_option("--adaptive", mesh.adaptive,
                          "adaptive octree tolerance in voxels");
     mesh_cmd->add_option("--threads", mesh.threads, "worker threads (0 = all)");
@@ -296,17 +395,33 @@ int main(int argc, char** argv) {
     CLI::App* info_cmd = app.add_subcommand("info", "describe a volume");
     info.add_to(info_cmd, true);
 
-    try {
-        app.parse(argc, argv);
-    } catch (const CLI::ParseError& e) {
-        if (e.get_exit_code() == 0) return app.exit(e);
-        std::cerr << "isoray: " << e.what() << " (see --help)\n";
-        return 2;
-    }
+    CellsOptions cells;
+    CLI::App* cells_cmd =
+        app.add_subcommand("cells", "census of the 31 cell configurations");
+    cells.input.add_to(cells_cmd, true);
+    cells_cmd->add_option("--iso", cells.iso,
+                          "isovalue (default: the input's suggested one)");
+    cells_cmd->add_option("--placement", cells.placement,
+                          "points counted with: diagonal | projected")
+        ->capture_default_str();
+
+    isoray::cli::add_score_commands(app);
 
     try {
+        // `score` and `compare` run inside parse (CLI11 callbacks), so the
+        // parse sits in the same error mapping as the other commands.
+        try {
+            app.parse(argc, argv);
+        } catch (const CLI::ParseError& e) {
+            if (e.get_exit_code() == 0) return app.exit(e);
+            std::cerr << "isoray: " << e.what() << " (see --help)\n";
+            return 2;
+        }
+        if (*cells_cmd) return run_cells(cells);
         if (*mesh_cmd) return run_mesh(mesh);
         if (*info_cmd) return run_info(info);
+        if (app.got_subcommand("score") || app.got_subcommand("compare"))
+            return 0;
         // No subcommand: the main job on the built-in default volume.
         MeshOptions job;
         job.input.spec = default_volume_path().string();

@@ -1,3 +1,5 @@
+#include <unistd.h>
+
 #include "score_commands.h"
 
 #include <chrono>
@@ -105,10 +107,12 @@ struct CompareOptions {
     int threads = 0;
 };
 
-// Progress lines on stderr (stdout keeps the results).
+// Progress lines on stderr (stdout keeps the results), only when stderr is
+// a terminal, like the other commands.
 class Progress {
 public:
     void operator()(const std::string& what) const {
+        if (!enabled_) return;
         std::fprintf(stderr, "[isoray %7.2fs] %s\n",
                      std::chrono::duration<double>(Clock::now() - t0_).count(),
                      what.c_str());
@@ -116,6 +120,7 @@ public:
     }
 
 private:
+    bool enabled_ = ::isatty(STDERR_FILENO) == 1;
     Clock::time_point t0_ = Clock::now();
 };
 

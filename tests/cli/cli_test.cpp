@@ -84,7 +84,8 @@ TEST_F(Cli, MeshWritesFileSummaryAndStatsJson) {
     const nlohmann::json j = nlohmann::json::parse(js);
     EXPECT_EQ(j["triangles"].get<std::size_t>(), m.n_faces());
     EXPECT_EQ(j["vertices"].get<std::size_t>(), m.n_vertices());
-    EXPECT_EQ(j["method"], "mc");
+    EXPECT_EQ(j["method"], "dual");
+    EXPECT_EQ(j["dual"]["placement"], "projected");
     EXPECT_EQ(j["threads"], 2);
     EXPECT_GE(j["seconds"]["extract"].get<double>(), 0.0);
     EXPECT_EQ(files(), 2u);
@@ -177,7 +178,9 @@ TEST_F(Cli, UsageErrorsAreExitTwo) {
     for (const std::string& args : {
              in + "--out " + path("o.xyz"),
              in + "--out " + path("o.ply") + " --adaptive 0.5",
-             in + "--out " + path("o.ply") + " --method dual",
+             in + "--out " + path("o.ply") + " --placement sideways",
+             in + "--out " + path("o.ply") + " --faces hexagons",
+             in + "--out " + path("o.ply") + " --method mc --faces quads",
              in + "--out " + path("o.ply") + " --method fancy",
              in + "--out " + path("o.ply") + " --threads -1",
              std::string("mesh --iso 0 --out ") + path("o.ply"),
@@ -191,6 +194,67 @@ TEST_F(Cli, UsageErrorsAreExitTwo) {
                   .out.find("not implemented yet"),
               std::string::npos);
     EXPECT_EQ(files(), 0u);
+}
+
+TEST_F(Cli, DualIsTheDefaultAndMethodsAndFaceKindsAreSelectable) {
+    CliRun r = run("mesh --in gen:torus:32 --out " + path("d.off"));
+    ASSERT_EQ(r.status, 0) << r.out;
+    EXPECT_NE(r.out.find("method:     dual (projected placement)"),
+              std::string::npos)
+        << r.out;
+    r = run("mesh --in gen:torus:32 --method mc --out " + path("m.off"));
+    ASSERT_EQ(r.status, 0) << r.out;
+    EXPECT_NE(r.out.find("method:     mc"), std::string::npos) << r.out;
+    r = run("mesh --in gen:torus:32 --faces quads --placement diagonal --out " +
+            path("q.obj"));
+    ASSERT_EQ(r.status, 0) << r.out;
+    const isoray::IsoMesh q = isoray::read_mesh(dir_ / "q.obj");
+    std::size_t quads = 0;
+    for (const auto f : q.faces()) quads += q.valence(f) == 4;
+    EXPECT_GT(quads, 0u);
+}
+
+TEST_F(Cli, CloseBoundaryClosesSurfacesLeavingTheVolume) {
+    // A sphere larger than the box is cut open by it; closing it gives a
+    // mesh without boundary.
+    CliRun r = run("mesh --in gen:sphere:24:r=1.2 --out " + path("open.off"));
+    ASSERT_EQ(r.status, 0) << r.out;
+    r = run("mesh --in gen:sphere:24:r=1.2 --close-boundary --out " +
+            path("closed.off"));
+    ASSERT_EQ(r.status, 0) << r.out;
+    const isoray::IsoMesh open = isoray::read_mesh(dir_ / "open.off");
+    const isoray::IsoMesh closed = isoray::read_mesh(dir_ / "closed.off");
+    std::size_t open_boundary = 0, closed_boundary = 0;
+    for (const auto e : open.edges()) open_boundary += open.is_boundary(e);
+    for (const auto e : closed.edges()) closed_boundary += closed.is_boundary(e);
+    EXPECT_GT(open_boundary, 0u);
+    EXPECT_EQ(closed_boundary, 0u);
+}
+
+TEST_F(Cli, CellsPrintsTheConfigurationCensus) {
+    // One positive sample in the middle of a 3³ volume: its 8 cells are
+    // each configuration 1 (one corner cut off), one point each.
+    std::ofstream f(dir_ / "one.raw", std::ios::binary);
+    for (int i = 0; i < 27; ++i) f.put(i == 13 ? char(1) : char(0));
+    f.close();
+    const CliRun r = run("cells --in " + path("one.raw") +
+                         " --dims 3 3 3 --dtype uint8 --iso 0.5");
+    ASSERT_EQ(r.status, 0) << r.out;
+    EXPECT_NE(r.out.find("cells:        8  (active 8)"), std::string::npos)
+        << r.out;
+    EXPECT_NE(r.out.find("  1            8\n"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("tunnel cells: 0"), std::string::npos) << r.out;
+}
+
+TEST_F(Cli, ScoreReportsAndMapsErrorsToExitCodes) {
+    ASSERT_EQ(run("mesh --in gen:sphere:24 --out " + path("s.ply")).status, 0);
+    CliRun r = run("score " + path("s.ply") + " --json " + path("s.json"));
+    EXPECT_EQ(r.status, 0) << r.out;
+    EXPECT_TRUE(fs::exists(dir_ / "s.json"));
+    r = run("score " + path("missing.ply"));
+    EXPECT_EQ(r.status, 1) << r.out;
+    r = run("score " + path("s.ply") + " --iso 0");
+    EXPECT_EQ(r.status, 2) << r.out;
 }
 
 TEST_F(Cli, InfoDescribesVolume) {
