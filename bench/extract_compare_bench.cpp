@@ -1,0 +1,199 @@
+// Extraction on the same inputs: Marching Cubes (the uniform baseline) and
+// uniform dual contouring with either vertex placement, at 1 and 2 threads.
+//
+// Benchmarks `Extract/mc`, `Extract/dual_projected` and
+// `Extract/dual_diagonal`, args (shape, res, threads): res is the samples
+// per axis of a generator (ignored, 0, for the NRRD files), threads the TBB
+// worker limit. Counters: cells per second (SetItemsProcessed, all
+// (nx−1)(ny−1)(nz−1) cells), triangles, vertices, minor page faults per
+// iteration, and for the dual benchmarks `ratio_to_mc`.
+//
+// `ratio_to_mc` = this benchmark's mean wall time per iteration / the mean
+// wall time of Marching Cubes on the same input and thread count, **measured
+// in the same process**: the first dual benchmark of an (input, threads)
+// pair times MC once (one warm-up run, then kMcReferenceRuns runs with
+// steady_clock) and caches it, so every repetition of both placements is
+// divided by the same reference (`mc_ref_ms` shows it). On a noisy machine
+// the ratio is steadier than either time; compare it with the ratio of the
+// `Extract/mc` and dual rows of the same run as a check.
+//
+// As in marching_cubes_bench.cpp, each iteration allocates its output
+// afresh, so first-touch page faults are part of every time.
+
+#include <benchmark/benchmark.h>
+#include <sys/resource.h>
+
+#include <chrono>
+#include <cstdint>
+#include <exception>
+#include <map>
+#include <string>
+#include <tuple>
+#include <utility>
+
+#include "engine/baselines/marching_cubes.h"
+#include "engine/dual_contour.h"
+#include "engine/generate_volume.h"
+#include "engine/read_volume.h"
+#include "octree/parallel.h"
+
+namespace isoray {
+namespace {
+
+enum Shape : int { Sphere = 0, Gyroid = 1, Nut = 2, Brainsmall = 3 };
+
+struct Input {
+    Volume volume;
+    double isovalue = 0.0;  // field units
+    std::string name;
+};
+
+Input load_file(const char* file, double fallback_isovalue) {
+    const std::string path = std::string(ISORAY_SHARED_DATA_DIR) + "/" + file;
+    LoadedVolume v = read_volume(path);
+    return {std::move(v.volume),
+            v.suggested_isovalue.value_or(fallback_isovalue), file};
+}
+
+Input load(int shape, int res) {
+    // The fallbacks are the headers' suggested isovalues (nut: the metal;
+    // brainsmall: the skin of the head).
+    if (shape == Nut) return load_file("nut.nhdr", 127.5);
+    if (shape == Brainsmall) return load_file("brainsmall.nhdr", 30.5);
+    const std::string spec =
+        std::string(shape == Sphere ? "gen:sphere:" : "gen:gyroid:") +
+        std::to_string(res);
+    GeneratedVolume g = generate_volume(spec);
+    return {std::move(g.volume), g.default_isovalue, spec};
+}
+
+// Inputs are built once per (shape, res) and kept for the whole run, so
+// generation and file reading stay out of the timings.
+const Input& input(int shape, int res) {
+    static std::map<std::pair<int, int>, Input> cache;
+    auto it = cache.find({shape, res});
+    if (it == cache.end())
+        it = cache.emplace(std::pair{shape, res}, load(shape, res)).first;
+    return it->second;
+}
+
+std::int64_t cell_count(const VolumeView& view) {
+    const Eigen::Vector3i& d = view.dims();
+    return std::int64_t{d.x() - 1} * (d.y() - 1) * (d.z() - 1);
+}
+
+// Minor page faults of this process so far (Linux/POSIX getrusage).
+long minor_page_faults() {
+    rusage usage{};
+    getrusage(RUSAGE_SELF, &usage);
+    return usage.ru_minflt;
+}
+
+double seconds_since(std::chrono::steady_clock::time_point start) {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() -
+                                         start)
+        .count();
+}
+
+constexpr int kMcReferenceRuns = 5;
+
+// Mean MC wall time (seconds) for (shape, res, threads), taken once per
+// process. The caller holds the ThreadLimit for `threads`.
+double mc_reference_seconds(int shape, int res, int threads,
+                            const Input& in) {
+    static std::map<std::tuple<int, int, int>, double> cache;
+    const auto key = std::tuple{shape, res, threads};
+    if (auto it = cache.find(key); it != cache.end()) return it->second;
+    const MarchingCubesParams params{.isovalue = in.isovalue};
+    const VolumeView view = in.volume.view();
+    benchmark::DoNotOptimize(marching_cubes(view, params).mesh.triangles.data());
+    const auto start = std::chrono::steady_clock::now();
+    for (int r = 0; r < kMcReferenceRuns; ++r) {
+        MarchingCubesResult m = marching_cubes(view, params);
+        benchmark::DoNotOptimize(m.mesh.triangles.data());
+        benchmark::ClobberMemory();
+    }
+    const double mean = seconds_since(start) / kMcReferenceRuns;
+    cache.emplace(key, mean);
+    return mean;
+}
+
+enum class Method { Mc, DualProjected, DualDiagonal };
+
+void BM_Extract(benchmark::State& state, Method method) {
+    const int shape = int(state.range(0));
+    const int res = int(state.range(1));
+    const int threads = int(state.range(2));
+    const Input* in = nullptr;
+    try {
+        in = &input(shape, res);
+    } catch (const std::exception& e) {
+        state.SkipWithError(e.what());
+        return;
+    }
+    const VolumeView view = in->volume.view();
+    const ThreadLimit limit(threads);
+    const double mc_ref = method == Method::Mc
+                              ? 0.0
+                              : mc_reference_seconds(shape, res, threads, *in);
+    const DualContourParams dual{
+        .isovalue = in->isovalue,
+        .placement = method == Method::DualDiagonal ? PlacementMode::Diagonal
+                                                    : PlacementMode::Projected,
+        .faces = FaceKind::Triangles,
+        .close_boundary = false,
+        .policy = ExecutionPolicy::Parallel};
+    const MarchingCubesParams mc{.isovalue = in->isovalue};
+    std::size_t triangles = 0, vertices = 0;
+    const long faults_before = minor_page_faults();
+    const auto start = std::chrono::steady_clock::now();
+    for (auto _ : state) {
+        IndexedMesh mesh = method == Method::Mc
+                               ? marching_cubes(view, mc).mesh
+                               : dual_contour(view, dual).mesh;
+        triangles = mesh.triangles.size();
+        vertices = mesh.points_world.size();
+        benchmark::DoNotOptimize(mesh.triangles.data());
+        benchmark::ClobberMemory();
+    }
+    const double mean = seconds_since(start) / double(state.iterations());
+    const long faults = minor_page_faults() - faults_before;
+    state.SetItemsProcessed(state.iterations() * cell_count(view));
+    state.SetLabel(in->name);
+    state.counters["triangles"] = double(triangles);
+    state.counters["vertices"] = double(vertices);
+    state.counters["page_faults"] =
+        benchmark::Counter(double(faults), benchmark::Counter::kAvgIterations);
+    if (method != Method::Mc) {
+        state.counters["ratio_to_mc"] = mean / mc_ref;
+        state.counters["mc_ref_ms"] = mc_ref * 1e3;
+    }
+}
+
+// Thread counts vary fastest, so that the 1- and 2-thread runs of one input
+// are adjacent in the report.
+void extract_args(benchmark::internal::Benchmark* b) {
+    for (int shape : {Sphere, Gyroid})
+        for (int res : {128, 256})
+            for (int threads : {1, 2}) b->Args({shape, res, threads});
+    for (int shape : {Nut, Brainsmall})
+        for (int threads : {1, 2}) b->Args({shape, 0, threads});
+}
+
+void register_extract_benchmarks() {
+    const std::pair<const char*, Method> methods[] = {
+        {"Extract/mc", Method::Mc},
+        {"Extract/dual_projected", Method::DualProjected},
+        {"Extract/dual_diagonal", Method::DualDiagonal}};
+    for (const auto& [name, method] : methods)
+        benchmark::RegisterBenchmark(name, BM_Extract, method)
+            ->ArgNames({"shape", "res", "threads"})
+            ->Apply(extract_args)
+            ->Unit(benchmark::kMillisecond)
+            ->UseRealTime();
+}
+
+const bool registered = (register_extract_benchmarks(), true);
+
+}  // namespace
+}  // namespace isoray
