@@ -13,12 +13,20 @@
 // in the same process**: the first dual benchmark of an (input, threads)
 // pair times MC once (one warm-up run, then kMcReferenceRuns runs with
 // steady_clock) and caches it, so every repetition of both placements is
-// divided by the same reference (`mc_ref_ms` shows it). On a noisy machine
-// the ratio is steadier than either time; compare it with the ratio of the
-// `Extract/mc` and dual rows of the same run as a check.
+// divided by the same reference (`mc_ref_ms` and `mc_ref_page_faults` show
+// it). Compare it with the ratio of the `Extract/mc` and dual rows of the
+// same run as a check.
 //
 // As in marching_cubes_bench.cpp, each iteration allocates its output
-// afresh, so first-touch page faults are part of every time.
+// afresh, so first-touch page faults are part of every time, and how many
+// there are depends on glibc's heap state: the `Extract/mc` rows, which run
+// first, can take a page fault per 4 KiB of output while the later MC
+// reference takes none (glibc raised its mmap threshold when the dual
+// benchmarks freed large blocks). The two MC times then differ by up to
+// 2–3× on a VM. For a like-for-like comparison, keep freed memory in the
+// heap as marching_cubes_bench.cpp describes (GLIBC_TUNABLES with
+// glibc.malloc.mmap_threshold and glibc.malloc.trim_threshold set to
+// 4294967295).
 
 #include <benchmark/benchmark.h>
 #include <sys/resource.h>
@@ -97,25 +105,36 @@ double seconds_since(std::chrono::steady_clock::time_point start) {
 
 constexpr int kMcReferenceRuns = 5;
 
-// Mean MC wall time (seconds) for (shape, res, threads), taken once per
-// process. The caller holds the ThreadLimit for `threads`.
-double mc_reference_seconds(int shape, int res, int threads,
-                            const Input& in) {
-    static std::map<std::tuple<int, int, int>, double> cache;
+struct McReference {
+    double seconds = 0.0;     // mean wall time of one run
+    double page_faults = 0.0;  // mean minor page faults of one run
+};
+
+// MC timing for (shape, res, threads), taken once per process. The caller
+// holds the ThreadLimit for `threads`.
+McReference mc_reference(int shape, int res, int threads, const Input& in) {
+    static std::map<std::tuple<int, int, int>, McReference> cache;
     const auto key = std::tuple{shape, res, threads};
     if (auto it = cache.find(key); it != cache.end()) return it->second;
     const MarchingCubesParams params{.isovalue = in.isovalue};
     const VolumeView view = in.volume.view();
-    benchmark::DoNotOptimize(marching_cubes(view, params).mesh.triangles.data());
+    {
+        const MarchingCubesResult warm_up = marching_cubes(view, params);
+        benchmark::DoNotOptimize(warm_up.mesh.triangles.data());
+    }
+    const long faults_before = minor_page_faults();
     const auto start = std::chrono::steady_clock::now();
     for (int r = 0; r < kMcReferenceRuns; ++r) {
         MarchingCubesResult m = marching_cubes(view, params);
         benchmark::DoNotOptimize(m.mesh.triangles.data());
         benchmark::ClobberMemory();
     }
-    const double mean = seconds_since(start) / kMcReferenceRuns;
-    cache.emplace(key, mean);
-    return mean;
+    const McReference ref{
+        .seconds = seconds_since(start) / kMcReferenceRuns,
+        .page_faults =
+            double(minor_page_faults() - faults_before) / kMcReferenceRuns};
+    cache.emplace(key, ref);
+    return ref;
 }
 
 enum class Method { Mc, DualProjected, DualDiagonal };
@@ -133,9 +152,9 @@ void BM_Extract(benchmark::State& state, Method method) {
     }
     const VolumeView view = in->volume.view();
     const ThreadLimit limit(threads);
-    const double mc_ref = method == Method::Mc
-                              ? 0.0
-                              : mc_reference_seconds(shape, res, threads, *in);
+    const McReference mc_ref = method == Method::Mc
+                                   ? McReference{}
+                                   : mc_reference(shape, res, threads, *in);
     const DualContourParams dual{
         .isovalue = in->isovalue,
         .placement = method == Method::DualDiagonal ? PlacementMode::Diagonal
@@ -165,8 +184,9 @@ void BM_Extract(benchmark::State& state, Method method) {
     state.counters["page_faults"] =
         benchmark::Counter(double(faults), benchmark::Counter::kAvgIterations);
     if (method != Method::Mc) {
-        state.counters["ratio_to_mc"] = mean / mc_ref;
-        state.counters["mc_ref_ms"] = mc_ref * 1e3;
+        state.counters["ratio_to_mc"] = mean / mc_ref.seconds;
+        state.counters["mc_ref_ms"] = mc_ref.seconds * 1e3;
+        state.counters["mc_ref_page_faults"] = mc_ref.page_faults;
     }
 }
 

@@ -176,4 +176,38 @@ inline std::optional<DigitalTopology> stable_trilinear_topology(
     return std::nullopt;
 }
 
+//! Does the lattice reference confirm `expected`? Resolutions s, 2s, 4s, …
+//! up to s_max: the answer is the finest one computed. Coarser lattices miss
+//! thin necks near saddles (seen on random fields: s = 16 and 32 agreeing on
+//! a wrong χ that s = 64 corrects), so a disagreement is only final once the
+//! finest resolution disagrees too; agreement at two consecutive
+//! resolutions ends the search early.
+struct LatticeVerdict {
+    bool confirmed = false;
+    int resolution = 0;  // the finest s computed
+    DigitalTopology topology;
+};
+
+inline LatticeVerdict lattice_confirms(const VolumeView& v, double iso,
+                                       long components, long euler, int s,
+                                       int s_max) {
+    LatticeVerdict out;
+    std::optional<DigitalTopology> previous;
+    for (int r = s; r <= s_max; r *= 2) {
+        const DigitalTopology t = trilinear_topology(v, iso, r);
+        out.resolution = r;
+        out.topology = t;
+        const bool matches = t.surface_components() == components &&
+                             t.surface_euler() == euler;
+        if (matches && previous && *previous == t) {
+            out.confirmed = true;
+            return out;
+        }
+        previous = t;
+    }
+    out.confirmed = out.topology.surface_components() == components &&
+                    out.topology.surface_euler() == euler;
+    return out;
+}
+
 }  // namespace isoray::test
