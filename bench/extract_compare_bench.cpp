@@ -8,23 +8,23 @@
 // (nx−1)(ny−1)(nz−1) cells), triangles, vertices, minor page faults per
 // iteration, and for the dual benchmarks `ratio_to_mc`.
 //
-// `ratio_to_mc` = this benchmark's mean wall time per iteration / the mean
-// wall time of Marching Cubes on the same input and thread count, **measured
-// in the same process**: the first dual benchmark of an (input, threads)
-// pair times MC once (one warm-up run, then kMcReferenceRuns runs with
-// steady_clock) and caches it, so every repetition of both placements is
-// divided by the same reference (`mc_ref_ms` and `mc_ref_page_faults` show
-// it). Compare it with the ratio of the `Extract/mc` and dual rows of the
-// same run as a check.
+// `ratio_to_mc` = this benchmark's wall time / the wall time of Marching
+// Cubes on the same input and thread count, **measured in the same run,
+// interleaved**: every iteration of a dual benchmark first runs MC once
+// outside the benchmark's timer (PauseTiming), and both runs are timed with
+// steady_clock; the ratio is of the sums over the iterations, so both sides
+// see the same load of a shared machine. `mc_ref_ms` is that MC time per
+// iteration, `mc_ref_page_faults` its page faults.
 //
 // As in marching_cubes_bench.cpp, each iteration allocates its output
-// afresh, so first-touch page faults are part of every time, and how many
-// there are depends on glibc's heap state: the `Extract/mc` rows, which run
-// first, can take a page fault per 4 KiB of output while the later MC
-// reference takes none (glibc raised its mmap threshold when the dual
-// benchmarks freed large blocks). The two MC times then differ by up to
-// 2–3× on a VM. For a like-for-like comparison, keep freed memory in the
-// heap as marching_cubes_bench.cpp describes (GLIBC_TUNABLES with
+// afresh, so first-touch page faults are part of every time (`page_faults`
+// per iteration). How many there are depends on glibc's heap state: the
+// `Extract/mc` rows, which run first, can take a page fault per 4 KiB of
+// output, while the interleaved MC reference, run right after a dual
+// extraction freed its large blocks (which raises glibc's mmap threshold),
+// takes none; on a VM that alone can make the two MC times differ 2–3×.
+// For a like-for-like comparison of the rows, keep freed memory in the heap
+// as marching_cubes_bench.cpp describes (GLIBC_TUNABLES with
 // glibc.malloc.mmap_threshold and glibc.malloc.trim_threshold set to
 // 4294967295).
 
@@ -36,7 +36,6 @@
 #include <exception>
 #include <map>
 #include <string>
-#include <tuple>
 #include <utility>
 
 #include "engine/baselines/marching_cubes.h"
@@ -103,40 +102,6 @@ double seconds_since(std::chrono::steady_clock::time_point start) {
         .count();
 }
 
-constexpr int kMcReferenceRuns = 5;
-
-struct McReference {
-    double seconds = 0.0;     // mean wall time of one run
-    double page_faults = 0.0;  // mean minor page faults of one run
-};
-
-// MC timing for (shape, res, threads), taken once per process. The caller
-// holds the ThreadLimit for `threads`.
-McReference mc_reference(int shape, int res, int threads, const Input& in) {
-    static std::map<std::tuple<int, int, int>, McReference> cache;
-    const auto key = std::tuple{shape, res, threads};
-    if (auto it = cache.find(key); it != cache.end()) return it->second;
-    const MarchingCubesParams params{.isovalue = in.isovalue};
-    const VolumeView view = in.volume.view();
-    {
-        const MarchingCubesResult warm_up = marching_cubes(view, params);
-        benchmark::DoNotOptimize(warm_up.mesh.triangles.data());
-    }
-    const long faults_before = minor_page_faults();
-    const auto start = std::chrono::steady_clock::now();
-    for (int r = 0; r < kMcReferenceRuns; ++r) {
-        MarchingCubesResult m = marching_cubes(view, params);
-        benchmark::DoNotOptimize(m.mesh.triangles.data());
-        benchmark::ClobberMemory();
-    }
-    const McReference ref{
-        .seconds = seconds_since(start) / kMcReferenceRuns,
-        .page_faults =
-            double(minor_page_faults() - faults_before) / kMcReferenceRuns};
-    cache.emplace(key, ref);
-    return ref;
-}
-
 enum class Method { Mc, DualProjected, DualDiagonal };
 
 void BM_Extract(benchmark::State& state, Method method) {
@@ -152,9 +117,6 @@ void BM_Extract(benchmark::State& state, Method method) {
     }
     const VolumeView view = in->volume.view();
     const ThreadLimit limit(threads);
-    const McReference mc_ref = method == Method::Mc
-                                   ? McReference{}
-                                   : mc_reference(shape, res, threads, *in);
     const DualContourParams dual{
         .isovalue = in->isovalue,
         .placement = method == Method::DualDiagonal ? PlacementMode::Diagonal
@@ -164,29 +126,47 @@ void BM_Extract(benchmark::State& state, Method method) {
         .policy = ExecutionPolicy::Parallel};
     const MarchingCubesParams mc{.isovalue = in->isovalue};
     std::size_t triangles = 0, vertices = 0;
-    const long faults_before = minor_page_faults();
-    const auto start = std::chrono::steady_clock::now();
+    double own_seconds = 0.0, mc_seconds = 0.0;
+    long own_faults = 0, mc_faults = 0;
     for (auto _ : state) {
-        IndexedMesh mesh = method == Method::Mc
-                               ? marching_cubes(view, mc).mesh
-                               : dual_contour(view, dual).mesh;
-        triangles = mesh.triangles.size();
-        vertices = mesh.points_world.size();
-        benchmark::DoNotOptimize(mesh.triangles.data());
-        benchmark::ClobberMemory();
+        if (method != Method::Mc) {
+            // The MC reference run, outside the benchmark's timer.
+            state.PauseTiming();
+            const long f0 = minor_page_faults();
+            const auto t0 = std::chrono::steady_clock::now();
+            {
+                const MarchingCubesResult r = marching_cubes(view, mc);
+                benchmark::DoNotOptimize(r.mesh.triangles.data());
+                benchmark::ClobberMemory();
+            }
+            mc_seconds += seconds_since(t0);
+            mc_faults += minor_page_faults() - f0;
+            state.ResumeTiming();
+        }
+        const long f0 = minor_page_faults();
+        const auto t0 = std::chrono::steady_clock::now();
+        {
+            const IndexedMesh mesh = method == Method::Mc
+                                         ? marching_cubes(view, mc).mesh
+                                         : dual_contour(view, dual).mesh;
+            triangles = mesh.triangles.size();
+            vertices = mesh.points_world.size();
+            benchmark::DoNotOptimize(mesh.triangles.data());
+            benchmark::ClobberMemory();
+        }
+        own_seconds += seconds_since(t0);
+        own_faults += minor_page_faults() - f0;
     }
-    const double mean = seconds_since(start) / double(state.iterations());
-    const long faults = minor_page_faults() - faults_before;
+    const double iterations = double(state.iterations());
     state.SetItemsProcessed(state.iterations() * cell_count(view));
     state.SetLabel(in->name);
     state.counters["triangles"] = double(triangles);
     state.counters["vertices"] = double(vertices);
-    state.counters["page_faults"] =
-        benchmark::Counter(double(faults), benchmark::Counter::kAvgIterations);
+    state.counters["page_faults"] = double(own_faults) / iterations;
     if (method != Method::Mc) {
-        state.counters["ratio_to_mc"] = mean / mc_ref.seconds;
-        state.counters["mc_ref_ms"] = mc_ref.seconds * 1e3;
-        state.counters["mc_ref_page_faults"] = mc_ref.page_faults;
+        state.counters["ratio_to_mc"] = own_seconds / mc_seconds;
+        state.counters["mc_ref_ms"] = mc_seconds / iterations * 1e3;
+        state.counters["mc_ref_page_faults"] = double(mc_faults) / iterations;
     }
 }
 

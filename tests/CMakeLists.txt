@@ -61,3 +61,12 @@ endif()
 # The reader test writes NRRD files through Teem directly.
 target_link_libraries(read_volume_test PRIVATE isoray_teem)
 target_link_libraries(compare_methods_test PRIVATE nlohmann_json::nlohmann_json)
+
+# Another CMake project can find_package(isoray) and link isoray::engine.
+add_test(NAME InstallConsumer.FindPackageAndLink
+  COMMAND ${CMAKE_COMMAND} -DBINARY_DIR=${PROJECT_BINARY_DIR}
+          -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/install
+          -DWORK=${CMAKE_CURRENT_BINARY_DIR}/install-check
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/install/run_consumer.cmake)
+set_tests_properties(InstallConsumer.FindPackageAndLink PROPERTIES
+  LABELS slow TIMEOUT 600)
