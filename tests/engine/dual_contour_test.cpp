@@ -12,7 +12,7 @@
 #include "engine/generate_volume.h"
 #include "engine/read_volume.h"
 #include "octree/parallel.h"
-#include "tests/support/cell_graph_topology.h"
+#include "tests/support/dual_checks.h"
 #include "tests/support/mesh_checks.h"
 #include "tests/support/trilinear_topology.h"
 #include "tests/support/volume_helpers.h"
@@ -22,55 +22,12 @@ namespace {
 
 using std::numbers::pi;
 
-void expect_clean(const IndexedMesh& m) {
-    EXPECT_TRUE(test::is_two_manifold(m)) << test::describe(m);
-    EXPECT_EQ(test::degenerate_face_count(m), 0u);
-    EXPECT_EQ(test::duplicate_face_count(m), 0u);
-    EXPECT_EQ(test::coincident_vertex_count(m), 0u);
-}
-
-void expect_clean_closed(const IndexedMesh& m) {
-    EXPECT_TRUE(test::is_closed(m)) << test::describe(m);
-    expect_clean(m);
-}
-
-double worst_vertex_distance(const VolumeView& v, double iso,
-                             const IndexedMesh& m) {
-    double worst = 0;
-    for (const Eigen::Vector3d& p : m.points_world)
-        worst = std::max(worst, test::voxel_distance_to_surface(v, iso, p));
-    return worst;
-}
-
-// Vertices are exact (1e-9 voxel) except those the mesher placed on the
-// tie-perturbed surface f = iso − ε (at most stats.tie_vertices of them),
-// whose value residual is bounded by the largest ε used, 1e-6·max|T| of
-// their cell (max|T| ≤ the value range).
-void expect_exact_or_tie_perturbed(const VolumeView& v, double iso,
-                                   const DualContourResult& r) {
-    const ValueRange range = value_range(v);
-    const double bound = 1e-6 * (range.max - range.min);
-    std::size_t inexact = 0;
-    for (const Eigen::Vector3d& p : r.mesh.points_world) {
-        if (test::voxel_distance_to_surface(v, iso, p) <= 1e-9) continue;
-        ++inexact;
-        // Residual |f − iso| from the same independent evaluation.
-        const double g = test::trilinear_value(v, p) - iso;
-        EXPECT_LE(std::abs(g), bound) << p.transpose();
-    }
-    EXPECT_LE(inexact, r.stats.tie_vertices);
-}
-
-void expect_glued_as_classified(const VolumeView& v, double iso,
-                                const IndexedMesh& m) {
-    const test::CellGraphTopology ref = test::cell_graph_topology(v, iso);
-    EXPECT_EQ(test::euler_characteristic(m), ref.euler);
-    EXPECT_EQ(long(test::connected_components(m)), ref.components);
-}
-
-std::filesystem::path shared(const std::string& name) {
-    return std::filesystem::path(ISORAY_SHARED_DATA_DIR) / name;
-}
+using test::expect_clean;
+using test::expect_clean_closed;
+using test::expect_exact_or_tie_perturbed;
+using test::expect_glued_as_classified;
+using test::shared;
+using test::worst_vertex_distance;
 
 TEST(DualContour, SphereIsClosedWithAnalyticAreaAndExactVertices) {
     const GeneratedVolume g = generate_volume("gen:sphere:128");
@@ -100,31 +57,6 @@ TEST(DualContour, TorusIsClosedWithAnalyticAreaAndExactVertices) {
     EXPECT_LE(worst_vertex_distance(v, 0.0, r.mesh), 1e-9);
 }
 
-// Analytic fields closed by padding, against the independent lattice
-// topology of the padded volume.
-TEST(DualContour, AnalyticFieldsMatchIndependentLatticeTopology) {
-    for (const char* spec : {"gen:gyroid:24", "gen:marschner-lobb:33",
-                             "gen:tangle:28", "gen:spheres:32:gap=0.5",
-                             "gen:torus:24"}) {
-        SCOPED_TRACE(spec);
-        const GeneratedVolume g = generate_volume(spec);
-        const VolumeView v = g.volume.view();
-        const double iso = g.default_isovalue;
-        const DualContourResult r =
-            dual_contour(v, {.isovalue = iso, .close_boundary = true});
-        expect_clean_closed(r.mesh);
-        const Volume p = test::padded(v, value_range(v).min);
-        const auto ref = test::stable_trilinear_topology(p.view(), iso, 4);
-        ASSERT_TRUE(ref) << "lattice reference unstable";
-        EXPECT_EQ(test::euler_characteristic(r.mesh), ref->surface_euler());
-        EXPECT_EQ(long(test::connected_components(r.mesh)),
-                  ref->surface_components());
-        // Vertices of the padding layer lie in the padded volume's cells;
-        // gyroid samples within rounding of iso at the box corners make
-        // near-ties there.
-        expect_exact_or_tie_perturbed(p.view(), iso, r);
-    }
-}
 
 TEST(DualContour, RandomBorderedFieldsAreClosedManifoldsGluedAsClassified) {
     for (int seed = 1; seed <= 200; ++seed) {
@@ -144,60 +76,7 @@ TEST(DualContour, RandomBorderedFieldsAreClosedManifoldsGluedAsClassified) {
     }
 }
 
-// The independent reference on random fields: dense trilinear up-sampling
-// with digital topology (tests/support/trilinear_topology.h).
-TEST(DualContour, RandomBorderedFieldsMatchIndependentLatticeTopology) {
-    int escalated = 0;
-    for (int seed = 1; seed <= 60; ++seed) {
-        const int n = 4 + seed % 3;  // 4³ … 6³: up to 64 per cell stays cheap
-        const std::string spec = "gen:random:" + std::to_string(n) +
-                                 ":seed=" + std::to_string(seed) + ":border=1";
-        SCOPED_TRACE(spec);
-        const GeneratedVolume g = generate_volume(spec);
-        const DualContourResult r =
-            dual_contour(g.volume.view(), {.isovalue = 0.5});
-        const test::LatticeVerdict verdict = test::lattice_confirms(
-            g.volume.view(), 0.5, long(test::connected_components(r.mesh)),
-            test::euler_characteristic(r.mesh), 8, 64);
-        EXPECT_TRUE(verdict.confirmed)
-            << "lattice at s=" << verdict.resolution << ": "
-            << verdict.topology.surface_components() << " components, chi "
-            << verdict.topology.surface_euler() << "; mesh "
-            << test::connected_components(r.mesh) << ", chi "
-            << test::euler_characteristic(r.mesh);
-        escalated += verdict.resolution > 16;
-    }
-    RecordProperty("escalated_beyond_16", escalated);
-}
 
-// Real volumes closed by padding, against the lattice reference.
-TEST(DualContour, RealVolumesMatchIndependentLatticeTopology) {
-    struct Case {
-        const char* file;
-        double iso;
-    };
-    for (const Case c : {Case{"nut.nhdr", 127.5}, Case{"heart.nhdr", 100.5},
-                         Case{"water.nhdr", 0.05}, Case{"imide.nhdr", 0.25},
-                         Case{"em_1c3w.nhdr", 0.09}}) {
-        SCOPED_TRACE(c.file);
-        if (!std::filesystem::exists(shared(c.file)))
-            GTEST_SKIP() << "shared data not present";
-        const LoadedVolume in = read_volume(shared(c.file).string());
-        const VolumeView v = in.volume.view();
-        const DualContourResult r =
-            dual_contour(v, {.isovalue = c.iso, .close_boundary = true});
-        const Volume p = test::padded(v, value_range(v).min);
-        const test::LatticeVerdict verdict = test::lattice_confirms(
-            p.view(), c.iso, long(test::connected_components(r.mesh)),
-            test::euler_characteristic(r.mesh), 2, 8);
-        EXPECT_TRUE(verdict.confirmed)
-            << "lattice at s=" << verdict.resolution << ": "
-            << verdict.topology.surface_components() << " components, chi "
-            << verdict.topology.surface_euler() << "; mesh "
-            << test::connected_components(r.mesh) << ", chi "
-            << test::euler_characteristic(r.mesh);
-    }
-}
 
 TEST(DualContour, DiagonalPlacementGivesTheSameTopology) {
     for (int seed = 1; seed <= 60; ++seed) {

@@ -1,0 +1,68 @@
+#pragma once
+// Mesh expectations shared by the dual-contouring suites (gtest assertions
+// on top of tests/support/mesh_checks.h).
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <string>
+
+#include "engine/dual_contour.h"
+#include "tests/support/cell_graph_topology.h"
+#include "tests/support/mesh_checks.h"
+#include "tests/support/volume_helpers.h"
+
+namespace isoray::test {
+
+inline void expect_clean(const IndexedMesh& m) {
+    EXPECT_TRUE(is_two_manifold(m)) << describe(m);
+    EXPECT_EQ(degenerate_face_count(m), 0u);
+    EXPECT_EQ(duplicate_face_count(m), 0u);
+    EXPECT_EQ(coincident_vertex_count(m), 0u);
+}
+
+inline void expect_clean_closed(const IndexedMesh& m) {
+    EXPECT_TRUE(is_closed(m)) << describe(m);
+    expect_clean(m);
+}
+
+inline double worst_vertex_distance(const VolumeView& v, double iso,
+                             const IndexedMesh& m) {
+    double worst = 0;
+    for (const Eigen::Vector3d& p : m.points_world)
+        worst = std::max(worst, voxel_distance_to_surface(v, iso, p));
+    return worst;
+}
+
+// Vertices are exact (1e-9 voxel) except those the mesher placed on the
+// tie-perturbed surface f = iso − ε (at most stats.tie_vertices of them),
+// whose value residual is bounded by the largest ε used, 1e-6·max|T| of
+// their cell (max|T| ≤ the value range).
+inline void expect_exact_or_tie_perturbed(const VolumeView& v, double iso,
+                                   const DualContourResult& r) {
+    const ValueRange range = value_range(v);
+    const double bound = 1e-6 * (range.max - range.min);
+    std::size_t inexact = 0;
+    for (const Eigen::Vector3d& p : r.mesh.points_world) {
+        if (voxel_distance_to_surface(v, iso, p) <= 1e-9) continue;
+        ++inexact;
+        // Residual |f − iso| from the same independent evaluation.
+        const double g = trilinear_value(v, p) - iso;
+        EXPECT_LE(std::abs(g), bound) << p.transpose();
+    }
+    EXPECT_LE(inexact, r.stats.tie_vertices);
+}
+
+inline void expect_glued_as_classified(const VolumeView& v, double iso,
+                                const IndexedMesh& m) {
+    const CellGraphTopology ref = cell_graph_topology(v, iso);
+    EXPECT_EQ(euler_characteristic(m), ref.euler);
+    EXPECT_EQ(long(connected_components(m)), ref.components);
+}
+
+inline std::filesystem::path shared(const std::string& name) {
+    return std::filesystem::path(ISORAY_SHARED_DATA_DIR) / name;
+}
+
+}  // namespace isoray::test
