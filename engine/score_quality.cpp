@@ -861,6 +861,7 @@ SelfIntersectionReport score_self_intersections(const IndexedMesh& m,
     std::sort(faces.begin(), faces.end());
     r.faces_involved = std::size_t(
         std::unique(faces.begin(), faces.end()) - faces.begin());
+    r.pairs = std::move(hits);
     return r;
 }
 

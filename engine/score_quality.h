@@ -88,6 +88,7 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include "engine/indexed_mesh.h"
@@ -223,6 +224,9 @@ struct SelfIntersectionReport {
     std::size_t intersecting_face_pairs = 0;
     std::size_t faces_involved = 0;
     std::size_t candidate_pairs = 0;  //!< overlapping boxes examined
+    //! The intersecting pairs (face indices in triangles-then-quads order,
+    //! smaller first), sorted; for locating defects.
+    std::vector<std::pair<std::uint32_t, std::uint32_t>> pairs;
     bool operator==(const SelfIntersectionReport&) const = default;
 };
 
