@@ -966,6 +966,85 @@ private:
         }
     }
 
+    // Orientation agreement of a split component's inner faces with the
+    // field: the smallest cos(normal, −∇f) over its triangles (1 is ideal,
+    // < 0 means a fan triangle is folded over).
+    static double inner_face_agreement(const CellWork& w,
+                                       const TrilinearMonomials& m,
+                                       const std::array<Eigen::Vector3d,
+                                                        kMaxCellVertices>& pos,
+                                       int component) {
+        double worst = 1.0;
+        for (int t = 0; t < w.plan.triangle_count; ++t) {
+            const auto& tri = w.plan.triangles[std::size_t(t)];
+            if (w.plan.vertices[std::size_t(tri[0])].component != component)
+                continue;
+            const Eigen::Vector3d& a = pos[std::size_t(tri[0])];
+            const Eigen::Vector3d& b = pos[std::size_t(tri[1])];
+            const Eigen::Vector3d& c = pos[std::size_t(tri[2])];
+            const Eigen::Vector3d n = (b - a).cross(c - a);
+            const Eigen::Vector3d g = -trilinear_gradient(m, (a + b + c) / 3.0);
+            const double d = n.norm() * g.norm();
+            worst = std::min(worst, d > 0 ? n.dot(g) / d : -1.0);
+        }
+        return worst;
+    }
+
+    // Fans and pillows of split components (saddle-shaped sheets of 3.2,
+    // 6.2 and the tunnels) fold over when their centre sits badly: move a
+    // centre to the point of its component, among the roots on segments
+    // parallel to its cut edges, that best aligns the inner faces with
+    // −∇f. Topology is untouched (same faces, another point on the same
+    // component, still exact).
+    void unfold_inner_faces(CellWork& w,
+                            std::array<Eigen::Vector3d, kMaxCellVertices>& pos) const {
+        if (w.plan.split_components == 0) return;
+        constexpr double kGoodAgreement = 0.3;  // cos of ~73°
+        const TrilinearMonomials m = trilinear_monomials(w.values);
+        const Eigen::Vector3d centre(0.5, 0.5, 0.5);
+        for (int v = 0; v < w.plan.vertex_count; ++v) {
+            const CellVertexSlot& s = w.plan.vertices[std::size_t(v)];
+            if (s.role == CellVertexRole::Attachment) continue;
+            const CellComponent& cc = w.topo.components[std::size_t(s.component)];
+            // Simple components have no inner faces.
+            bool split = false;
+            for (int u = 0; u < w.plan.vertex_count; ++u)
+                split |= w.plan.vertices[std::size_t(u)].component == s.component &&
+                         w.plan.vertices[std::size_t(u)].role ==
+                             CellVertexRole::Attachment;
+            if (!split) continue;
+            double best = inner_face_agreement(w, m, pos, s.component);
+            if (best >= kGoodAgreement) continue;
+            const Eigen::Vector3d original = pos[std::size_t(v)];
+            Eigen::Vector3d chosen = original;
+            for (int e = 0; e < 12; ++e) {
+                if (!((cc.edge_mask >> e) & 1)) continue;
+                const Eigen::Vector3d p0 =
+                    corner_position(cube::kEdgeCorners[std::size_t(e)][0]);
+                const Eigen::Vector3d p1 =
+                    corner_position(cube::kEdgeCorners[std::size_t(e)][1]);
+                for (double h : {0.5, 0.4, 0.3, 0.2}) {
+                    Eigen::Vector3d y;
+                    if (!root_on_component(w.values, m, w.topo, s.component,
+                                           p0 + h * (centre - p0),
+                                           p1 + h * (centre - p1), y))
+                        continue;
+                    bool free = depth_inside(y) >= kMinDepth;
+                    for (int u = 0; u < w.plan.vertex_count && free; ++u)
+                        free = u == v ||
+                               (pos[std::size_t(u)] - y).norm() >= kMinSeparation;
+                    if (!free) continue;
+                    pos[std::size_t(v)] = y;
+                    build_inner_faces(w.topo, pos, w.plan);
+                    const double a = inner_face_agreement(w, m, pos, s.component);
+                    if (a > best) best = a, chosen = y;
+                }
+            }
+            pos[std::size_t(v)] = chosen;
+            build_inner_faces(w.topo, pos, w.plan);
+        }
+    }
+
     // 5. Write vertices and faces at their offsets.
     void fill(DualContourResult& out) {
         IndexedMesh& mesh = out.mesh;
@@ -988,6 +1067,13 @@ private:
                     classify(c, w);
                     place(w, pos, is_tie, st);
                     build_inner_faces(w.topo, pos, w.plan);
+                    // Cells touching a tie keep their placement: its
+                    // vertices were chosen to stay apart at the ε scale.
+                    if (std::none_of(is_tie.begin(), is_tie.end(),
+                                     [](bool b) { return b; }) &&
+                        std::none_of(w.values.begin(), w.values.end(),
+                                     [](double x) { return x == 0.0; }))
+                        unfold_inner_faces(w, pos);
                     st.inner_triangles += w.plan.triangle_count;
                     st.inconsistent_loops += w.plan.inconsistent_loops;
                     for (int v = 0; v < w.plan.vertex_count; ++v) {

@@ -19,7 +19,12 @@ ToOpenMeshResult to_openmesh(const IndexedMesh& in) {
         for (std::uint32_t i : idx) face.push_back(vh[i]);
         if (m.add_face(face).is_valid()) return;
         ++out.stats.faces_split_off;
-        for (auto& h : face) h = m.add_vertex(m.point(h));
+        for (auto& h : face) {
+            // Copy first: add_vertex may reallocate the point array that
+            // m.point(h) refers into.
+            const IsoMesh::Point p = m.point(h);
+            h = m.add_vertex(p);
+        }
         m.add_face(face);
     };
     for (const auto& t : in.triangles) add(t);
