@@ -3,6 +3,7 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
+#include <initializer_list>
 #include <limits>
 #include <numbers>
 #include <vector>
@@ -187,29 +188,43 @@ constexpr double kMinSeparation = 1e-9;
 // Perturbation of the isovalue for ties, relative to the cell's max|T|.
 constexpr double kTieOffset = 1e-8;
 
-// The deepest point of component `comp` among the roots on segments
-// parallel to its cut edges, shrunk toward the cell centre by h; `p` is
-// replaced only if a deeper point is found.
-void move_inside(const CellValues& t, const TrilinearMonomials& m,
-                 const CellTopology& topo, int comp, Eigen::Vector3d& p) {
-    if (depth_inside(p) >= kMinDepth) return;
+// Candidate points of component `comp`: for each of its cut edges, the
+// edge shrunk toward the cell centre by each fraction h of `shrink` is a
+// segment parallel to it; every root there with the component's two regions
+// on its sides is passed to `visit(y)`, edges in order, then h in order.
+template <class Visit>
+void for_each_component_point(const CellValues& t, const TrilinearMonomials& m,
+                              const CellTopology& topo, int comp,
+                              std::initializer_list<double> shrink,
+                              Visit&& visit) {
     const Eigen::Vector3d centre(0.5, 0.5, 0.5);
-    double best = depth_inside(p);
     for (int e = 0; e < 12; ++e) {
         if (!((topo.components[std::size_t(comp)].edge_mask >> e) & 1)) continue;
         const Eigen::Vector3d p0 =
             corner_position(cube::kEdgeCorners[std::size_t(e)][0]);
         const Eigen::Vector3d p1 =
             corner_position(cube::kEdgeCorners[std::size_t(e)][1]);
-        for (double h : {0.5, 0.35, 0.2, 0.1}) {
+        for (double h : shrink) {
             Eigen::Vector3d y;
-            if (!root_on_component(t, m, topo, comp, p0 + h * (centre - p0),
-                                   p1 + h * (centre - p1), y))
-                continue;
-            const double d = depth_inside(y);
-            if (d > best) best = d, p = y;
+            if (root_on_component(t, m, topo, comp, p0 + h * (centre - p0),
+                                  p1 + h * (centre - p1), y))
+                visit(y);
         }
     }
+}
+
+// The deepest point of component `comp` among the roots on segments
+// parallel to its cut edges, shrunk toward the cell centre by h; `p` is
+// replaced only if a deeper point is found.
+void move_inside(const CellValues& t, const TrilinearMonomials& m,
+                 const CellTopology& topo, int comp, Eigen::Vector3d& p) {
+    if (depth_inside(p) >= kMinDepth) return;
+    double best = depth_inside(p);
+    for_each_component_point(t, m, topo, comp, {0.5, 0.35, 0.2, 0.1},
+                             [&](const Eigen::Vector3d& y) {
+                                 const double d = depth_inside(y);
+                                 if (d > best) best = d, p = y;
+                             });
 }
 
 struct CellWork {
@@ -767,28 +782,15 @@ private:
                          (pos[std::size_t(u)] - pos[std::size_t(v)]).norm() < kMinSeparation;
             if (!clash) continue;
             double best = -1.0;
-            const Eigen::Vector3d centre(0.5, 0.5, 0.5);
-            for (int e = 0; e < 12; ++e) {
-                if (!((w.topo.components[std::size_t(s.component)].edge_mask >> e) &
-                      1))
-                    continue;
-                const Eigen::Vector3d p0 =
-                    corner_position(cube::kEdgeCorners[std::size_t(e)][0]);
-                const Eigen::Vector3d p1 =
-                    corner_position(cube::kEdgeCorners[std::size_t(e)][1]);
-                for (double h : {0.5, 0.35, 0.2, 0.1, 0.05}) {
-                    Eigen::Vector3d y;
-                    if (!root_on_component(w.values, m, w.topo, s.component,
-                                           p0 + h * (centre - p0),
-                                           p1 + h * (centre - p1), y))
-                        continue;
+            for_each_component_point(
+                w.values, m, w.topo, s.component, {0.5, 0.35, 0.2, 0.1, 0.05},
+                [&](const Eigen::Vector3d& y) {
                     bool free = true;
                     for (int u = 0; u < v; ++u)
                         free &= (pos[std::size_t(u)] - y).norm() >= kMinSeparation;
                     if (free && depth_inside(y) > best)
                         best = depth_inside(y), pos[std::size_t(v)] = y;
-                }
-            }
+                });
             if (best < 0) failed[std::size_t(v)] = true;
         }
         // Attachments: the crossing of the cut edge moved into the cell. The
@@ -946,23 +948,13 @@ private:
             if (w.plan.edge_vertex[std::size_t(loop.edges[0])] == v) continue;  // simple
             double best = worst_fan_shape(w.topo, loop, w.plan, pos, pos[std::size_t(v)]);
             if (best >= kFlatFan) continue;
-            const Eigen::Vector3d centre(0.5, 0.5, 0.5);
-            for (int e = 0; e < 12; ++e) {
-                if (!((cc.edge_mask >> e) & 1)) continue;
-                const Eigen::Vector3d p0 =
-                    corner_position(cube::kEdgeCorners[std::size_t(e)][0]);
-                const Eigen::Vector3d p1 =
-                    corner_position(cube::kEdgeCorners[std::size_t(e)][1]);
-                for (double h : {0.5, 0.4, 0.3, 0.2}) {
-                    Eigen::Vector3d y;
-                    if (!root_on_component(w.values, m, w.topo, s.component,
-                                           p0 + h * (centre - p0),
-                                           p1 + h * (centre - p1), y))
-                        continue;
-                    const double shape = worst_fan_shape(w.topo, loop, w.plan, pos, y);
+            for_each_component_point(
+                w.values, m, w.topo, s.component, {0.5, 0.4, 0.3, 0.2},
+                [&](const Eigen::Vector3d& y) {
+                    const double shape =
+                        worst_fan_shape(w.topo, loop, w.plan, pos, y);
                     if (shape > best) best = shape, pos[std::size_t(v)] = y;
-                }
-            }
+                });
         }
     }
 
@@ -1001,11 +993,9 @@ private:
         if (w.plan.split_components == 0) return;
         constexpr double kGoodAgreement = 0.3;  // cos of ~73°
         const TrilinearMonomials m = trilinear_monomials(w.values);
-        const Eigen::Vector3d centre(0.5, 0.5, 0.5);
         for (int v = 0; v < w.plan.vertex_count; ++v) {
             const CellVertexSlot& s = w.plan.vertices[std::size_t(v)];
             if (s.role == CellVertexRole::Attachment) continue;
-            const CellComponent& cc = w.topo.components[std::size_t(s.component)];
             // Simple components have no inner faces.
             bool split = false;
             for (int u = 0; u < w.plan.vertex_count; ++u)
@@ -1015,31 +1005,20 @@ private:
             if (!split) continue;
             double best = inner_face_agreement(w, m, pos, s.component);
             if (best >= kGoodAgreement) continue;
-            const Eigen::Vector3d original = pos[std::size_t(v)];
-            Eigen::Vector3d chosen = original;
-            for (int e = 0; e < 12; ++e) {
-                if (!((cc.edge_mask >> e) & 1)) continue;
-                const Eigen::Vector3d p0 =
-                    corner_position(cube::kEdgeCorners[std::size_t(e)][0]);
-                const Eigen::Vector3d p1 =
-                    corner_position(cube::kEdgeCorners[std::size_t(e)][1]);
-                for (double h : {0.5, 0.4, 0.3, 0.2}) {
-                    Eigen::Vector3d y;
-                    if (!root_on_component(w.values, m, w.topo, s.component,
-                                           p0 + h * (centre - p0),
-                                           p1 + h * (centre - p1), y))
-                        continue;
+            Eigen::Vector3d chosen = pos[std::size_t(v)];
+            for_each_component_point(
+                w.values, m, w.topo, s.component, {0.5, 0.4, 0.3, 0.2},
+                [&](const Eigen::Vector3d& y) {
                     bool free = depth_inside(y) >= kMinDepth;
                     for (int u = 0; u < w.plan.vertex_count && free; ++u)
                         free = u == v ||
                                (pos[std::size_t(u)] - y).norm() >= kMinSeparation;
-                    if (!free) continue;
+                    if (!free) return;
                     pos[std::size_t(v)] = y;
                     build_inner_faces(w.topo, pos, w.plan);
                     const double a = inner_face_agreement(w, m, pos, s.component);
                     if (a > best) best = a, chosen = y;
-                }
-            }
+                });
             pos[std::size_t(v)] = chosen;
             build_inner_faces(w.topo, pos, w.plan);
         }
