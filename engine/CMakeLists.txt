@@ -10,6 +10,7 @@ add_library(isoray_engine
   baselines/marching_cubes.cpp
   plan_cell_vertices.cpp
   dual_contour.cpp
+  split_quads.cpp
   # mesh quality scoring and method comparison (issue: scoring)
   score_quality.cpp
   read_polygon_soup.cpp

@@ -13,6 +13,7 @@
 #include "engine/exceptions.h"
 #include "engine/plan_cell_vertices.h"
 #include "engine/solve_cubic.h"
+#include "engine/split_quads.h"
 
 namespace isoray {
 namespace {
@@ -124,18 +125,6 @@ constexpr std::array<EdgeRing, 12> build_edge_rings() {
     return out;
 }
 constexpr auto kEdgeRings = build_edge_rings();
-
-double min_angle(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
-                 const Eigen::Vector3d& c) {
-    const auto angle = [](const Eigen::Vector3d& p, const Eigen::Vector3d& q,
-                          const Eigen::Vector3d& r) {
-        const Eigen::Vector3d u = q - p, v = r - p;
-        const double nu = u.norm(), nv = v.norm();
-        if (nu == 0 || nv == 0) return 0.0;
-        return std::acos(std::clamp(u.dot(v) / (nu * nv), -1.0, 1.0));
-    };
-    return std::min({angle(a, b, c), angle(b, c, a), angle(c, a, b)});
-}
 
 // The root of f on segment a → b whose two sides are the regions of
 // component `comp`, nearest the segment's middle.
@@ -579,8 +568,9 @@ private:
     }
 
     // 4. Face counts → scan.
+    // Faces are built as triangles and quads; Triangles mode splits the
+    // quads at the very end (split_quads), once every vertex is final.
     void count_faces() {
-        const bool quads = params_.faces == FaceKind::Quads;
         std::vector<std::uint32_t> tris(cells_.size()), qs(cells_.size());
         parallel_for(params_.policy, cells_.size(), kCellGrain,
                      [&](std::size_t b, std::size_t e) {
@@ -593,8 +583,8 @@ private:
                 std::uint32_t nt = 0, nq = 0;
                 for_each_face(cells_[q], w,
                               [&](const std::uint32_t*, int n, bool) {
-                                  if (n == 4 && quads) ++nq;
-                                  else nt += n == 4 ? 2 : 1;
+                                  if (n == 4) ++nq;
+                                  else ++nt;
                               });
                 tris[q] = nt;
                 qs[q] = nq;
@@ -1032,8 +1022,8 @@ private:
         mesh.triangles.assign(triangle_total_, {0, 0, 0});
         mesh.quads.assign(quad_total_, {0, 0, 0, 0});
         suspect_.assign(mesh.points_world.size(), 0);
-        std::vector<std::uint8_t> needs_split(triangle_total_, 0);
-        const bool quads = params_.faces == FaceKind::Quads;
+        if (params_.record_vertex_cells)
+            vertex_cell_.assign(mesh.points_world.size(), kNoCell);
         const Stats s = parallel_reduce(
             params_.policy, cells_.size(), kCellGrain, Stats{},
             [&](std::size_t b, std::size_t e) {
@@ -1058,6 +1048,9 @@ private:
                     for (int v = 0; v < w.plan.vertex_count; ++v) {
                         mesh.points_world[c.first_vertex + std::size_t(v)] =
                             to_world(c, pos[std::size_t(v)]);
+                        if (params_.record_vertex_cells)
+                            vertex_cell_[c.first_vertex + std::size_t(v)] =
+                                cell_id(c);
                         suspect_[c.first_vertex + std::size_t(v)] =
                             is_tie[std::size_t(v)]
                                 ? kTieVertex
@@ -1068,17 +1061,10 @@ private:
                     for_each_face(c, w, [&](const std::uint32_t* v, int n,
                                             bool is_fill) {
                         st.fill_polygons += is_fill;
-                        if (n == 3) {
+                        if (n == 3)
                             mesh.triangles[t++] = {v[0], v[1], v[2]};
-                        } else if (quads) {
+                        else
                             mesh.quads[u++] = {v[0], v[1], v[2], v[3]};
-                        } else {
-                            // Split later, once every vertex is written
-                            // (the neighbours' may not be yet).
-                            needs_split[t] = 1;
-                            mesh.triangles[t++] = {v[0], v[1], v[2]};
-                            mesh.triangles[t++] = {v[0], v[2], v[3]};
-                        }
                     });
                 }
                 return st;
@@ -1104,33 +1090,15 @@ private:
             mesh.points_world[cell_vertices_ + b] = view_.to_world(p);
             suspect_[cell_vertices_ + b] = tb == 0.0 || tb == 1.0;
         }
-        // Quads → triangles along the diagonal that maximises the smaller
-        // angle (ties keep the 0–2 diagonal).
-        parallel_for(params_.policy, triangle_total_, kCellGrain * 16,
-                     [&](std::size_t b, std::size_t e) {
-            for (std::size_t t = b; t < e; ++t) {
-                if (!needs_split[t]) continue;
-                const std::uint32_t v[4] = {
-                    mesh.triangles[t][0], mesh.triangles[t][1],
-                    mesh.triangles[t][2], mesh.triangles[t + 1][2]};
-                const auto& P = mesh.points_world;
-                const bool use02 =
-                    std::min(min_angle(P[v[0]], P[v[1]], P[v[2]]),
-                             min_angle(P[v[0]], P[v[2]], P[v[3]])) >=
-                    std::min(min_angle(P[v[1]], P[v[2]], P[v[3]]),
-                             min_angle(P[v[1]], P[v[3]], P[v[0]]));
-                if (!use02) {
-                    mesh.triangles[t] = {v[1], v[2], v[3]};
-                    mesh.triangles[t + 1] = {v[1], v[3], v[0]};
-                }
-            }
-        });
         auto& st = out.stats;
         st.zero_volume_components =
             remove_zero_volume_components(mesh, st.dropped_faces);
         std::size_t dropped_by_weld = 0;
         st.welded_vertices = weld_coincident(mesh, dropped_by_weld);
         st.dropped_faces += dropped_by_weld;
+        if (params_.faces == FaceKind::Triangles)
+            split_quads(mesh, params_.policy);
+        out.vertex_cell = std::move(vertex_cell_);
         st.inner_triangles = s.inner_triangles;
         st.fill_polygons = s.fill_polygons;
         st.attachment_fallbacks = s.attachment_fallbacks;
@@ -1156,9 +1124,17 @@ private:
     // the tie-perturbed surface.
     std::vector<std::uint8_t> suspect_;
     static constexpr std::uint8_t kTieVertex = 2;
+    // Per vertex with record_vertex_cells: its cell (see DualContourResult).
+    std::vector<std::int64_t> vertex_cell_;
+
+    std::int64_t cell_id(const ActiveCell& c) const {
+        return ((std::int64_t(c.k) - grid_.lo) * grid_.ncy +
+                (std::int64_t(c.j) - grid_.lo)) * grid_.ncx +
+               (std::int64_t(c.i) - grid_.lo);
+    }
 
     // Keeps the vertices referenced by `tris`/`quads`, in order, and remaps.
-    static void compact(IndexedMesh& mesh,
+    void compact(IndexedMesh& mesh,
                         std::vector<std::array<std::uint32_t, 3>>& tris,
                         std::vector<std::array<std::uint32_t, 4>>& quads,
                         std::vector<std::uint8_t>* flags) {
@@ -1171,12 +1147,15 @@ private:
             for (auto x : q) used[x] = 1;
         std::vector<Eigen::Vector3d> points;
         std::vector<std::uint8_t> kept_flags;
+        std::vector<std::int64_t> kept_cells;
         for (std::size_t i = 0; i < P.size(); ++i)
             if (used[i]) {
                 remap[i] = std::uint32_t(points.size());
                 points.push_back(P[i]);
                 if (flags) kept_flags.push_back((*flags)[i]);
+                if (!vertex_cell_.empty()) kept_cells.push_back(vertex_cell_[i]);
             }
+        if (!vertex_cell_.empty()) vertex_cell_ = std::move(kept_cells);
         for (auto& t : tris)
             for (auto& x : t) x = remap[x];
         for (auto& q : quads)
@@ -1240,7 +1219,7 @@ private:
     // sample at iso among lower ones, the point-sized set {f = iso}, thus
     // disappears. Only vertices flagged as suspect (closer than kMinDepth to
     // their cell's boundary, or box crossings at a sample) are compared.
-    std::size_t weld_coincident(IndexedMesh& mesh, std::size_t& dropped) const {
+    std::size_t weld_coincident(IndexedMesh& mesh, std::size_t& dropped) {
         dropped = 0;
         std::vector<std::uint32_t> cand;
         for (std::size_t i = 0; i < suspect_.size(); ++i)

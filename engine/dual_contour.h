@@ -25,8 +25,8 @@
 //! attachment vertices, normals from the positive (≥ iso) to the negative
 //! side; across every interior face segment whose ends attach to different
 //! vertices a fill polygon; inside split components fans and pillows.
-//! Quads are kept or split along the diagonal that maximises the smaller
-//! angle. A surface that leaves the volume ends on the box: one vertex per
+//! Quads are kept, or (FaceKind::Triangles) split by split_quads after all
+//! other triangles. A surface that leaves the volume ends on the box: one vertex per
 //! cut box edge at its exact crossing and polygons from the dual vertices
 //! to it; `close_boundary` instead pads the volume virtually with one layer
 //! of its minimum value, which closes every surface.
@@ -36,6 +36,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <vector>
 
 #include "engine/indexed_mesh.h"
 #include "engine/place_points.h"
@@ -53,6 +54,8 @@ struct DualContourParams {
     //! Pad the volume with one layer of its minimum value (below iso for any
     //! non-empty surface), so that every surface is closed.
     bool close_boundary = false;
+    //! Fill DualContourResult::vertex_cell (for adaptive_contour).
+    bool record_vertex_cells = false;
     ExecutionPolicy policy = ExecutionPolicy::Parallel;
 };
 
@@ -86,9 +89,17 @@ struct DualContourStats {
     std::size_t dropped_faces = 0;  //!< faces removed by the two rules above
 };
 
+//! `DualContourResult::vertex_cell` of a crossing on the volume's box.
+inline constexpr std::int64_t kNoCell = -1;
+
 struct DualContourResult {
     IndexedMesh mesh;
     DualContourStats stats;
+    //! With `record_vertex_cells`: per vertex, the cell it belongs to, as
+    //! (i − lo) + n_x·((j − lo) + n_y·(k − lo)) over the cell grid (n = dims
+    //! − 1 cells per axis and lo = 0; with close_boundary n = dims + 1 and
+    //! lo = −1), or kNoCell for a box crossing. Empty otherwise.
+    std::vector<std::int64_t> vertex_cell;
 };
 
 //! \throw InvalidInput if any dimension is < 2 or the isovalue is not
