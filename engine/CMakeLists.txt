@@ -11,6 +11,8 @@ add_library(isoray_engine
   plan_cell_vertices.cpp
   dual_contour.cpp
   split_quads.cpp
+  build_octree.cpp
+  adaptive_contour.cpp
   # mesh quality scoring and method comparison (issue: scoring)
   score_quality.cpp
   read_polygon_soup.cpp

@@ -1,0 +1,95 @@
+#pragma once
+//! \file
+//! \brief Adaptive octree dual contouring with exact ray-intersection
+//! vertices: coarse leaves where the surface is a flat disk, the finest
+//! level's exact per-cell topology where it is complex, crack-free across
+//! any mix of levels (Sreevalsan-Nair, Linsen & Hamann, GRAPP 2006 / JVRB
+//! 2007, which claims the extension to adaptive grids; octree connection
+//! after Ju, Losasso, Schaefer & Warren, SIGGRAPH 2002).
+//!
+//! Pipeline:
+//! 1. The uniform exact dual mesh (dual_contour, quads kept, vertex cells
+//!    recorded) — the fine surface; see build_octree.h for why it is the
+//!    right reference for topology.
+//! 2. build_octree: leaves as coarse as the topology rules and the
+//!    tolerance allow.
+//! 3. One vertex per coarse leaf holding surface, by ray intersection with
+//!    the **finest piecewise-trilinear field**: each of the leaf's four main
+//!    diagonals is the chain of the diagonals of the fine cells it crosses,
+//!    and each fine cell's cubic is solved (solve_cubic, end signs from the
+//!    corner samples). Of all crossings the one nearest the mean of the
+//!    leaf's fine vertices is kept; it is on the surface (|f − iso| within
+//!    the cubic solver's bound) and inside the leaf. If no diagonal meets the
+//!    surface, the fine vertex nearest that mean — itself a ray point of its
+//!    fine cell — is used (`vertex_fallbacks`). Finest leaves keep their fine
+//!    vertices (several per cell where the topology needs them).
+//! 4. Faces: every fine polygon with its vertices replaced by their leaf's
+//!    vertex; polygons that collapse to fewer than three vertices vanish.
+//!    This is the dual contour over the octree's minimal edges: a fine
+//!    crossing inside a coarse leaf, or inside the face between two leaves,
+//!    collapses; one on a minimal edge becomes the polygon of the (three or
+//!    four) leaves around it, so leaves of any size share vertices and there
+//!    are no T-junctions or cracks (tested against for_each_minimal_edge).
+//!    A leaf with several vertices owns each crossing by the fine plan.
+//! 5. Triangles mode splits the quads by split_quads.
+//!
+//! With tolerance 0 no surface cell is coarse and the result is the
+//! uniform mesh bit for bit. Output is deterministic for any thread count.
+
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include "engine/build_octree.h"
+#include "engine/dual_contour.h"
+#include "engine/indexed_mesh.h"
+#include "engine/place_points.h"
+#include "engine/volume.h"
+#include "octree/octree.h"
+#include "octree/parallel.h"
+
+namespace isoray {
+
+struct AdaptiveContourParams {
+    double isovalue = 0.0;   //!< field units; value ≥ iso is positive
+    double tolerance = 0.5;  //!< voxels: two-sided distance bound (see
+                             //!< build_octree.h for the estimate)
+    PlacementMode placement = PlacementMode::Projected;  //!< finest leaves
+    FaceKind faces = FaceKind::Triangles;
+    bool close_boundary = false;  //!< as in DualContourParams
+    ExecutionPolicy policy = ExecutionPolicy::Parallel;
+};
+
+struct AdaptiveContourStats {
+    DualContourStats fine;      //!< the uniform mesh of step 1
+    BuildOctreeStats octree;
+    std::size_t coarse_vertices = 0;
+    std::size_t diagonal_crossings = 0;  //!< found on coarse diagonals
+    std::size_t vertex_fallbacks = 0;    //!< see step 3
+    std::size_t collapsed_faces = 0;     //!< fine faces inside leaves
+    //! Remapped polygons with a repeated non-adjacent vertex: impossible
+    //! when the leaf rules hold; counted (and dropped) so tests assert 0.
+    std::size_t pinched_faces = 0;
+    std::size_t vertices = 0;
+    std::size_t triangles = 0;
+    std::size_t quads = 0;
+};
+
+//! Output vertex that is a box crossing (not in any leaf).
+inline constexpr std::uint32_t kNoLeaf = 0xffffffffu;
+
+struct AdaptiveContourResult {
+    IndexedMesh mesh;
+    AdaptiveContourStats stats;
+    octree::Octree tree;  //!< over the cell grid (padded with close_boundary)
+    int lo = 0;           //!< octree index x = sample index i − lo
+    //! Per output vertex: its leaf (index into tree.leaves()), or kNoLeaf.
+    std::vector<std::uint32_t> vertex_leaf;
+};
+
+//! \throw InvalidInput as dual_contour, and for a negative or non-finite
+//! tolerance.
+AdaptiveContourResult adaptive_contour(const VolumeView& volume,
+                                       const AdaptiveContourParams& params);
+
+}  // namespace isoray

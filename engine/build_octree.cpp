@@ -1,0 +1,418 @@
+#include "engine/build_octree.h"
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <limits>
+#include <Eigen/Geometry>
+
+#include "engine/exceptions.h"
+#include "octree/morton.h"
+#include "octree/subdivide.h"
+
+namespace isoray {
+namespace {
+
+using octree::CellKey;
+using octree::IndexXyz;
+
+// Fine cells handed to one task when indexing (a few dozen ns each).
+constexpr std::size_t kIndexGrain = 4096;
+
+}  // namespace
+
+OctreeGridSampler::OctreeGridSampler(const VolumeView& v, int lo_)
+    : view(v), lo(lo_), outside(lo_ < 0 ? value_range(v).min : 0.0) {}
+
+double OctreeGridSampler::operator()(long x, long y, long z) const {
+    const long i = x + lo, j = y + lo, k = z + lo;
+    const auto& d = view.dims();
+    if (i < 0 || j < 0 || k < 0 || i >= d.x() || j >= d.y() || k >= d.z())
+        return outside;
+    return view.value(int(i), int(j), int(k));
+}
+
+Eigen::Vector3d OctreeGridSampler::to_index(const Eigen::Vector3d& world) const {
+    const auto& g = view.geometry;
+    return (world - g.origin_world).cwiseQuotient(g.spacing_world) -
+           Eigen::Vector3d::Constant(double(lo));
+}
+
+Eigen::Vector3d OctreeGridSampler::to_world(const Eigen::Vector3d& index) const {
+    return view.to_world(index + Eigen::Vector3d::Constant(double(lo)));
+}
+
+std::pair<std::size_t, std::size_t> FineSurface::cells_in(
+    const CellKey& key) const {
+    const std::uint64_t c0 = octree::finest_code(key, box.depth);
+    const std::uint64_t c1 = c0 + octree::finest_cell_count(key, box.depth);
+    const auto by_code = [](const FineCell& c, std::uint64_t x) {
+        return c.code < x;
+    };
+    const auto b = std::lower_bound(cells.begin(), cells.end(), c0, by_code);
+    const auto e = std::lower_bound(b, cells.end(), c1, by_code);
+    return {std::size_t(b - cells.begin()), std::size_t(e - cells.begin())};
+}
+
+FineSurface index_fine_surface(const VolumeView& volume,
+                               const DualContourResult& fine, double isovalue,
+                               bool close_boundary) {
+    const IndexedMesh& mesh = fine.mesh;
+    const std::size_t nv = mesh.points_world.size();
+    if (fine.vertex_cell.size() != nv)
+        throw InvalidInput("index_fine_surface: the fine mesh has no vertex "
+                           "cells (dual_contour record_vertex_cells)");
+    FineSurface s;
+    s.lo = close_boundary ? -1 : 0;
+    const long extra = close_boundary ? 1 : -1;
+    const IndexXyz n{std::uint32_t(volume.dims().x() + extra),
+                     std::uint32_t(volume.dims().y() + extra),
+                     std::uint32_t(volume.dims().z() + extra)};
+    s.box = octree::make_root_box(n);
+
+    // Cells in vertex order (each cell's vertices are consecutive), then
+    // sorted by Morton code.
+    for (std::size_t v = 0; v < nv;) {
+        const std::int64_t id = fine.vertex_cell[v];
+        std::size_t w = v + 1;
+        while (w < nv && fine.vertex_cell[w] == id) ++w;
+        if (id != kNoCell) {
+            FineCell c;
+            c.x = std::uint32_t(id % n[0]);
+            c.y = std::uint32_t((id / n[0]) % n[1]);
+            c.z = std::uint32_t(id / (std::int64_t(n[0]) * n[1]));
+            c.code = octree::morton_encode(c.x, c.y, c.z);
+            c.first_vertex = std::uint32_t(v);
+            c.vertex_count = std::uint32_t(w - v);
+            s.cells.push_back(c);
+        }
+        v = w;
+    }
+    std::sort(s.cells.begin(), s.cells.end(),
+              [](const FineCell& a, const FineCell& b) { return a.code < b.code; });
+    s.vertex_cell.assign(nv, kNoFineCell);
+    for (std::size_t c = 0; c < s.cells.size(); ++c)
+        for (std::uint32_t k = 0; k < s.cells[c].vertex_count; ++k)
+            s.vertex_cell[s.cells[c].first_vertex + k] = std::uint32_t(c);
+
+    // Vertex → faces, counted then filled (face order within a vertex is
+    // face order).
+    const std::size_t nt = mesh.triangles.size();
+    s.face_offset.assign(nv + 1, 0);
+    for (const auto& t : mesh.triangles)
+        for (auto x : t) ++s.face_offset[x + 1];
+    for (const auto& q : mesh.quads)
+        for (auto x : q) ++s.face_offset[x + 1];
+    for (std::size_t v = 0; v < nv; ++v) s.face_offset[v + 1] += s.face_offset[v];
+    s.faces.assign(s.face_offset[nv], 0);
+    std::vector<std::uint32_t> cursor(s.face_offset.begin(),
+                                      s.face_offset.end() - 1);
+    for (std::size_t f = 0; f < nt; ++f)
+        for (auto x : mesh.triangles[f]) s.faces[cursor[x]++] = std::uint32_t(f);
+    for (std::size_t f = 0; f < mesh.quads.size(); ++f)
+        for (auto x : mesh.quads[f]) s.faces[cursor[x]++] = std::uint32_t(nt + f);
+
+    // Rule 1: one vertex, only plain quads of four cells, no tie sample.
+    const OctreeGridSampler sample(volume, s.lo);
+    parallel_for(ExecutionPolicy::Parallel, s.cells.size(), kIndexGrain,
+                 [&](std::size_t b, std::size_t e) {
+        for (std::size_t c = b; c < e; ++c) {
+            FineCell& cell = s.cells[c];
+            bool ok = cell.vertex_count == 1;
+            for (int q = 0; q < 8 && ok; ++q)
+                ok = sample(cell.x + (q & 1), cell.y + (q >> 1 & 1),
+                            cell.z + (q >> 2 & 1)) != isovalue;
+            const std::uint32_t v = cell.first_vertex;
+            for (std::uint32_t i = s.face_offset[v];
+                 ok && i < s.face_offset[v + 1]; ++i) {
+                const std::uint32_t f = s.faces[i];
+                if (f < nt) {
+                    ok = false;
+                    break;
+                }
+                const auto& quad = mesh.quads[f - nt];
+                for (int a = 0; a < 4 && ok; ++a) {
+                    const std::uint32_t ca = s.vertex_cell[quad[std::size_t(a)]];
+                    ok = ca != kNoFineCell;
+                    for (int b2 = 0; b2 < a && ok; ++b2)
+                        ok = ca != s.vertex_cell[quad[std::size_t(b2)]];
+                }
+            }
+            cell.is_simple = ok;
+        }
+    });
+    s.complex_prefix.assign(s.cells.size() + 1, 0);
+    for (std::size_t c = 0; c < s.cells.size(); ++c)
+        s.complex_prefix[c + 1] = s.complex_prefix[c] + !s.cells[c].is_simple;
+    return s;
+}
+
+namespace {
+
+class Refiner {
+public:
+    Refiner(const VolumeView& volume, const FineSurface& s,
+            const IndexedMesh& mesh, const BuildOctreeParams& p)
+        : s_(s), mesh_(mesh), p_(p), sample_(volume, s.lo) {}
+
+    bool operator()(const CellKey& key) {
+        ++calls_;
+        const auto [b, e] = s_.cells_in(key);
+        if (b == e) {
+            ++empty_;
+            return false;
+        }
+        if (p_.tolerance <= 0) return count(zero_tol_);
+        if (s_.complex_prefix[e] != s_.complex_prefix[b])
+            return count(complex_);
+        if (!octree::inside_data(key, s_.box)) return count(outside_);
+        const int crossing_rule = check_crossings(key);
+        if (crossing_rule == 1) return count(edges_);
+        if (crossing_rule == 2) return count(faces_);
+        if (!is_disk(key, b, e)) return count(not_disk_);
+        if (flatness(key) > 0.5 * p_.tolerance) return count(not_flat_);
+        return false;
+    }
+
+    void report(BuildOctreeStats& st) const {
+        st.predicate_calls = calls_;
+        st.empty_cells = empty_;
+        st.complex_cells = complex_;
+        st.outside_data = outside_;
+        st.edge_crossings = edges_;
+        st.face_crossings = faces_;
+        st.not_disk = not_disk_;
+        st.not_flat = not_flat_;
+        st.zero_tolerance = zero_tol_;
+    }
+
+private:
+    static bool count(std::atomic<std::size_t>& c) {
+        c.fetch_add(1, std::memory_order_relaxed);
+        return true;
+    }
+    bool positive(double v) const { return v >= p_.isovalue; }
+
+    // 0 = fine, 1 = an edge crossed twice or more, 2 = a face with four
+    // crossed edges or no crossed edge at all.
+    int check_crossings(const CellKey& key) const {
+        const int depth = s_.box.depth;
+        const IndexXyz m = octree::min_corner_finest(key, depth);
+        const long size = long(octree::size_finest(key, depth));
+        bool crossed[12] = {};
+        bool any = false;
+        for (int edge = 0; edge < 12; ++edge) {
+            const int a = edge / 4, ob = edge & 1, oc = (edge >> 1) & 1;
+            long p[3] = {long(m[0]), long(m[1]), long(m[2])};
+            p[(a + 1) % 3] += ob * size;
+            p[(a + 2) % 3] += oc * size;
+            int changes = 0;
+            bool prev = positive(sample_(p[0], p[1], p[2]));
+            for (long t = 1; t <= size; ++t) {
+                ++p[a];
+                const bool cur = positive(sample_(p[0], p[1], p[2]));
+                changes += cur != prev;
+                prev = cur;
+            }
+            if (changes > 1) return 1;
+            crossed[edge] = changes == 1;
+            any = any || crossed[edge];
+        }
+        if (!any) return 2;
+        for (int axis = 0; axis < 3; ++axis)
+            for (int side = 0; side < 2; ++side) {
+                int n = 0;
+                for (int edge = 0; edge < 12; ++edge) {
+                    const int a = edge / 4, ob = edge & 1, oc = (edge >> 1) & 1;
+                    if ((axis == (a + 1) % 3 && ob == side) ||
+                        (axis == (a + 2) % 3 && oc == side))
+                        n += crossed[edge];
+                }
+                if (n > 2) return 2;
+            }
+        return 0;
+    }
+
+    // Rule 5 on the fine mesh; every cell in [b, e) is simple (one vertex,
+    // plain quads only).
+    bool is_disk(const CellKey& key, std::size_t b, std::size_t e) const {
+        const std::uint64_t c0 = octree::finest_code(key, s_.box.depth);
+        const std::uint64_t c1 =
+            c0 + octree::finest_cell_count(key, s_.box.depth);
+        const std::size_t nt = mesh_.triangles.size();
+        const auto local = [&](std::uint32_t v) -> long {
+            const std::uint32_t c = s_.vertex_cell[v];
+            if (c == kNoFineCell) return -1;
+            const std::uint64_t code = s_.cells[c].code;
+            return code >= c0 && code < c1 ? long(c - b) : -1;
+        };
+        std::vector<std::uint32_t> parent(e - b);
+        for (std::size_t i = 0; i < parent.size(); ++i)
+            parent[i] = std::uint32_t(i);
+        const auto find = [&](std::uint32_t x) {
+            while (parent[x] != x) x = parent[x] = parent[parent[x]];
+            return x;
+        };
+        long crossings = 0, arcs = 0;
+        std::uint32_t neighbours[16];
+        for (std::size_t c = b; c < e; ++c) {
+            const std::uint32_t u = s_.cells[c].first_vertex;
+            int nn = 0;
+            for (std::uint32_t i = s_.face_offset[u]; i < s_.face_offset[u + 1];
+                 ++i) {
+                const auto& q = mesh_.quads[s_.faces[i] - nt];
+                int at = 0;
+                while (q[std::size_t(at)] != u) ++at;
+                // The quad is counted by its first vertex inside K.
+                bool first = true;
+                for (int k = 0; k < at; ++k)
+                    if (local(q[std::size_t(k)]) >= 0) first = false;
+                crossings += first;
+                for (int d : {1, 3}) {
+                    const std::uint32_t w = q[std::size_t((at + d) % 4)];
+                    if (std::find(neighbours, neighbours + nn, w) ==
+                            neighbours + nn &&
+                        nn < 16)
+                        neighbours[nn++] = w;
+                }
+            }
+            for (int i = 0; i < nn; ++i) {
+                const long wl = local(neighbours[i]);
+                if (wl < 0) {
+                    ++arcs;
+                } else if (neighbours[i] > u) {
+                    ++arcs;
+                    const std::uint32_t ra = find(std::uint32_t(c - b)),
+                                        rb = find(std::uint32_t(wl));
+                    if (ra != rb) parent[std::max(ra, rb)] = std::min(ra, rb);
+                }
+            }
+        }
+        for (std::size_t i = 0; i < parent.size(); ++i)
+            if (find(std::uint32_t(i)) != 0) return false;
+        const long disks = long(e - b);
+        return crossings - arcs + disks == 1;
+    }
+
+    // Rule 6: the largest distance (voxels) of the fine vertices in the
+    // window of twice K's size around K from their least-squares plane.
+    double flatness(const CellKey& key) const {
+        const int depth = s_.box.depth;
+        const long size = long(octree::size_finest(key, depth));
+        const IndexXyz m = octree::min_corner_finest(key, depth);
+        // Half the cell's size, at least one cell: a margin of one cell only
+        // was measured to let faces stray past the tolerance (sphere 128³ at
+        // 0.1: 0.146 voxels).
+        const long half = std::max(1L, size / 2);
+        long lo[3], hi[3];
+        for (int a = 0; a < 3; ++a) {
+            lo[a] = long(m[std::size_t(a)]) - half;
+            hi[a] = long(m[std::size_t(a)]) + size + half;
+        }
+        std::vector<Eigen::Vector3d> pts, normals;
+        const long side = 1L << key.level;
+        for (int dz = -1; dz <= 1; ++dz)
+            for (int dy = -1; dy <= 1; ++dy)
+                for (int dx = -1; dx <= 1; ++dx) {
+                    const long ijk[3] = {long(key.ijk[0]) + dx,
+                                         long(key.ijk[1]) + dy,
+                                         long(key.ijk[2]) + dz};
+                    if (std::min({ijk[0], ijk[1], ijk[2]}) < 0 ||
+                        std::max({ijk[0], ijk[1], ijk[2]}) >= side)
+                        continue;
+                    const CellKey nb{key.level,
+                                     {std::uint32_t(ijk[0]),
+                                      std::uint32_t(ijk[1]),
+                                      std::uint32_t(ijk[2])}};
+                    const auto [b, e] = s_.cells_in(nb);
+                    for (std::size_t c = b; c < e; ++c) {
+                        const FineCell& cell = s_.cells[c];
+                        const long xyz[3] = {long(cell.x), long(cell.y),
+                                             long(cell.z)};
+                        bool in = true;
+                        for (int a = 0; a < 3; ++a)
+                            in = in && xyz[a] >= lo[a] && xyz[a] < hi[a];
+                        if (!in) continue;
+                        for (std::uint32_t k = 0; k < cell.vertex_count; ++k) {
+                            const std::uint32_t v = cell.first_vertex + k;
+                            pts.push_back(to_index(v));
+                            for (std::uint32_t i = s_.face_offset[v];
+                                 i < s_.face_offset[v + 1]; ++i)
+                                normals.push_back(area_vector(s_.faces[i]));
+                        }
+                    }
+                }
+        // A height field over one direction: otherwise points near a line
+        // (a thin needle) or two folds could fit a plane yet be far from the
+        // chords that replace them.
+        Eigen::Vector3d up = Eigen::Vector3d::Zero();
+        for (const auto& n : normals) up += n;
+        for (const auto& n : normals)
+            if (!(n.dot(up) > 0)) return std::numeric_limits<double>::infinity();
+        if (pts.size() < 4) return 0.0;
+        Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+        for (const auto& q : pts) mean += q;
+        mean /= double(pts.size());
+        Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+        for (const auto& q : pts) cov += (q - mean) * (q - mean).transpose();
+        const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);
+        const Eigen::Vector3d normal = eig.eigenvectors().col(0);
+        double worst = 0.0;
+        for (const auto& q : pts)
+            worst = std::max(worst, std::abs(normal.dot(q - mean)));
+        return worst;
+    }
+
+    // Twice the area vector of fine face f (index space); its direction is
+    // the face normal (from positive to negative).
+    Eigen::Vector3d area_vector(std::uint32_t f) const {
+        const std::size_t nt = mesh_.triangles.size();
+        if (f < nt) {
+            const auto& t = mesh_.triangles[f];
+            return (to_index(t[1]) - to_index(t[0]))
+                .cross(to_index(t[2]) - to_index(t[0]));
+        }
+        const auto& q = mesh_.quads[f - nt];
+        return (to_index(q[2]) - to_index(q[0]))
+            .cross(to_index(q[3]) - to_index(q[1]));
+    }
+
+    // Fine vertex v in octree index space (voxels).
+    Eigen::Vector3d to_index(std::uint32_t v) const {
+        return sample_.to_index(mesh_.points_world[v]);
+    }
+
+    const FineSurface& s_;
+    const IndexedMesh& mesh_;
+    BuildOctreeParams p_;
+    OctreeGridSampler sample_;
+    std::atomic<std::size_t> calls_{0}, empty_{0}, complex_{0}, outside_{0},
+        edges_{0}, faces_{0}, not_disk_{0}, not_flat_{0}, zero_tol_{0};
+};
+
+}  // namespace
+
+BuildOctreeResult build_octree(const VolumeView& volume,
+                               const FineSurface& surface,
+                               const IndexedMesh& fine_mesh,
+                               const BuildOctreeParams& params) {
+    Refiner refine(volume, surface, fine_mesh, params);
+    octree::SubdivideParams sp;
+    sp.dims_finest = surface.box.dims_finest;
+    sp.policy = params.policy;
+    auto sub = octree::subdivide(
+        sp, [&refine](const CellKey& key) { return refine(key); });
+    BuildOctreeResult r{std::move(sub.tree), {}};
+    refine.report(r.stats);
+    r.stats.leaves = r.tree.leaf_count();
+    r.stats.leaves_per_level = r.tree.leaves_per_level();
+    for (const CellKey& leaf : r.tree.leaves())
+        if (leaf.level < r.tree.depth()) {
+            const auto [b, e] = surface.cells_in(leaf);
+            r.stats.coarse_surface_leaves += b != e;
+        }
+    return r;
+}
+
+}  // namespace isoray
