@@ -9,6 +9,7 @@
 #include <sstream>
 #include <system_error>
 
+#include "engine/adaptive_contour.h"
 #include "engine/atomic_file.h"
 #include "engine/baselines/marching_cubes.h"
 #include "engine/dual_contour.h"
@@ -106,17 +107,6 @@ json to_json_object(const QualityReport& q) {
     return j;
 }
 
-std::string adaptive_note(const std::vector<double>& tolerances) {
-    std::ostringstream s;
-    s << "adaptive: not available yet";
-    if (!tolerances.empty()) {
-        s << " (requested tolerances";
-        for (double t : tolerances) s << " " << t;
-        s << " voxels were not run)";
-    }
-    return s.str();
-}
-
 // The accuracy shown in tables and plots: analytic when available.
 const AccuracyReport* headline_accuracy(const QualityReport& q) {
     if (q.analytic) return &*q.analytic;
@@ -163,11 +153,24 @@ std::vector<MethodSpec> standard_methods() {
     return m;
 }
 
-bool adaptive_available() { return false; }
-
 std::vector<MethodSpec> adaptive_methods(const std::vector<double>& tolerances) {
-    (void)tolerances;
-    return {};
+    std::vector<MethodSpec> m;
+    for (double tol : tolerances) {
+        if (!(tol >= 0) || !std::isfinite(tol))
+            throw InvalidInput("compare: adaptive tolerances must be finite "
+                               "numbers of voxels >= 0");
+        std::ostringstream name;
+        name << "adaptive-" << tol;
+        m.push_back({name.str(), "adaptive", tol,
+                     [tol](const VolumeView& v, double iso,
+                           ExecutionPolicy policy) {
+                         return adaptive_contour(v, {.isovalue = iso,
+                                                     .tolerance = tol,
+                                                     .policy = policy})
+                             .mesh;
+                     }});
+    }
+    return m;
 }
 
 ComparisonReport compare_methods(const VolumeView& volume,
@@ -184,8 +187,6 @@ ComparisonReport compare_methods(const VolumeView& volume,
     r.geometry = volume.geometry;
     r.isovalue = params.isovalue;
     r.requested_tolerances = params.tolerances;
-    r.adaptive_available = adaptive_available();
-    if (!r.adaptive_available) r.notes.push_back(adaptive_note(params.tolerances));
 
     const std::size_t n = methods.size();
     for (std::size_t i = 0; i < n; ++i) {
@@ -242,10 +243,7 @@ std::string comparison_report_json(const ComparisonReport& r) {
     j["origin_world"] = {g.origin_world.x(), g.origin_world.y(),
                          g.origin_world.z()};
     j["isovalue"] = r.isovalue;
-    j["adaptive"] = {{"available", r.adaptive_available},
-                     {"requested_tolerances", r.requested_tolerances}};
-    if (!r.adaptive_available)
-        j["adaptive"]["status"] = adaptive_note(r.requested_tolerances);
+    j["adaptive"] = {{"tolerances", r.requested_tolerances}};
     j["notes"] = r.notes;
     j["methods"] = json::array();
     for (const MethodOutcome& m : r.methods) {
@@ -336,24 +334,22 @@ std::vector<std::filesystem::path> write_comparison_report(
     }
 
     // 2. Plots.
-    std::string note;
-    if (!r.adaptive_available) note = "adaptive: not available yet";
     PlotSpec angles{.title = "Minimum angle per triangle",
                     .x_label = "minimum angle (degrees, 1° bins)",
                     .y_label = "% of triangles",
                     .series = {},
-                    .note = note};
+                    .note = {}};
     PlotSpec valence{.title = "Vertex valence",
                      .x_label = "valence (distinct edge neighbours)",
                      .y_label = "% of vertices",
                      .series = {},
-                     .note = note};
+                     .note = {}};
     PlotSpec error{.title = "Error versus triangle count",
                    .x_label = "triangles",
                    .y_label = "RMS two-sided distance (voxels)",
                    .series = {},
                    .log_x = true,
-                   .note = note};
+                   .note = {}};
     std::vector<PlotSeries> adaptive_series;
     for (const MethodOutcome& m : r.methods) {
         if (!m.ok) continue;

@@ -6,10 +6,8 @@
 //!
 //! A method is one `MethodSpec` entry: a name and an extraction function.
 //! `standard_methods()` lists Marching Cubes and the uniform dual mesher with
-//! both placements; `adaptive_methods(tolerances)` will list one entry per
-//! tolerance once the adaptive mesher exists (today it returns none and
-//! `adaptive_available()` is false, which the report states for every
-//! requested tolerance).
+//! both placements; `adaptive_methods(tolerances)` one adaptive octree mesh
+//! (adaptive_contour, projected placement) per tolerance.
 
 #include <Eigen/Core>
 #include <filesystem>
@@ -39,16 +37,13 @@ struct MethodSpec {
 //! with diagonal placement (triangles, open at the volume's box).
 std::vector<MethodSpec> standard_methods();
 
-//! True once the adaptive octree mesher exists.
-bool adaptive_available();
-
-//! One method per tolerance when `adaptive_available()`, else none.
+//! One method "adaptive-<tol>" per tolerance (voxels), in the given order.
+//! \throw InvalidInput for a negative or non-finite tolerance.
 std::vector<MethodSpec> adaptive_methods(const std::vector<double>& tolerances);
 
 struct CompareParams {
     double isovalue = 0.0;  //!< field units
-    //! Requested adaptive tolerances (voxels), reported even when the
-    //! adaptive mesher is not available.
+    //! Adaptive tolerances (voxels) of the methods, for the report.
     std::vector<double> tolerances{};
     std::optional<AnalyticField> field{};  //!< analytic reference, if any
     bool check_self_intersections = true;
@@ -76,8 +71,7 @@ struct ComparisonReport {
     VolumeGeometry geometry{};
     double isovalue = 0.0;
     std::vector<double> requested_tolerances{};
-    bool adaptive_available = false;
-    std::vector<std::string> notes{};  //!< e.g. "adaptive: not available yet"
+    std::vector<std::string> notes{};
     std::vector<MethodOutcome> methods{};
 };
 

@@ -25,6 +25,7 @@
 #include <string>
 #include <vector>
 
+#include "engine/adaptive_contour.h"
 #include "engine/atomic_file.h"
 #include "engine/baselines/marching_cubes.h"
 #include "engine/cell_census.h"
@@ -135,9 +136,10 @@ isoray::PlacementMode parse_placement(const std::string& p) {
 
 int run_mesh(const MeshOptions& o) {
     // Reject what cannot run before any work.
-    if (o.adaptive)
-        throw UsageError("--adaptive is not implemented yet (the adaptive "
-                         "octree mesher is planned); run without it");
+    if (o.adaptive && !(*o.adaptive >= 0 && std::isfinite(*o.adaptive)))
+        throw UsageError("--adaptive needs a tolerance in voxels >= 0");
+    if (o.adaptive && o.method != "dual")
+        throw UsageError("--adaptive needs --method dual");
     if (o.method != "mc" && o.method != "dual")
         throw UsageError("unknown --method '" + o.method + "' (mc or dual)");
     const isoray::PlacementMode placement = parse_placement(o.placement);
@@ -163,6 +165,7 @@ int run_mesh(const MeshOptions& o) {
     std::size_t active_cells = 0;
     nlohmann::json method_stats;
     progress.stage(o.method == "mc" ? "extracting (marching cubes)"
+                   : o.adaptive     ? "extracting (adaptive octree dual contouring)"
                                     : "extracting (exact dual contouring)");
     const auto t_extract = Clock::now();
     if (o.method == "mc") {
@@ -170,6 +173,35 @@ int run_mesh(const MeshOptions& o) {
             view, {.isovalue = iso, .policy = isoray::ExecutionPolicy::Parallel});
         mesh = std::move(mc.mesh);
         active_cells = mc.stats.active_cells;
+    } else if (o.adaptive) {
+        isoray::AdaptiveContourResult ac = isoray::adaptive_contour(
+            view, {.isovalue = iso,
+                   .tolerance = *o.adaptive,
+                   .placement = placement,
+                   .faces = o.faces == "quads" ? isoray::FaceKind::Quads
+                                               : isoray::FaceKind::Triangles,
+                   .close_boundary = o.close_boundary,
+                   .policy = isoray::ExecutionPolicy::Parallel});
+        mesh = std::move(ac.mesh);
+        active_cells = ac.stats.fine.active_cells;
+        const auto& s = ac.stats;
+        method_stats = {{"placement", o.placement},
+                        {"tolerance_voxels", *o.adaptive},
+                        {"uniform_triangles",
+                         s.fine.triangles + 2 * s.fine.quads},
+                        {"leaves", s.octree.leaves},
+                        {"leaves_per_level", s.octree.leaves_per_level},
+                        {"coarse_vertices", s.coarse_vertices},
+                        {"vertex_fallbacks", s.vertex_fallbacks},
+                        {"collapsed_faces", s.collapsed_faces},
+                        {"pinched_faces", s.pinched_faces},
+                        {"split_because",
+                         {{"complex_cells", s.octree.complex_cells},
+                          {"outside_data", s.octree.outside_data},
+                          {"edge_crossings", s.octree.edge_crossings},
+                          {"face_crossings", s.octree.face_crossings},
+                          {"not_disk", s.octree.not_disk},
+                          {"not_flat", s.octree.not_flat}}}};
     } else {
         isoray::DualContourResult dc = isoray::dual_contour(
             view, {.isovalue = iso,
@@ -211,8 +243,12 @@ int run_mesh(const MeshOptions& o) {
               << "isovalue:   " << iso << "\n"
               << "method:     " << o.method
               << (o.method == "dual" ? " (" + o.placement + " placement)" : "")
-              << "  (threads " << threads << ")\n"
-              << "mesh:       " << mesh.points_world.size() << " vertices, "
+              << "  (threads " << threads << ")\n";
+    if (o.adaptive)
+        std::cout << "adaptive:   tolerance " << *o.adaptive << " voxels, "
+                  << method_stats["uniform_triangles"].get<std::size_t>()
+                  << " triangles in the uniform mesh\n";
+    std::cout << "mesh:       " << mesh.points_world.size() << " vertices, "
               << mesh.triangles.size() << " triangles, " << mesh.quads.size()
               << " quads, " << active_cells << " active cells\n"
               << "output:     " << o.out << "\n"
@@ -229,7 +265,8 @@ int run_mesh(const MeshOptions& o) {
         stats["triangles"] = mesh.triangles.size();
         stats["quads"] = mesh.quads.size();
         stats["active_cells"] = active_cells;
-        if (!method_stats.is_null()) stats["dual"] = method_stats;
+        if (!method_stats.is_null())
+            stats[o.adaptive ? "adaptive" : "dual"] = method_stats;
         stats["seconds"] = {{"read", read_seconds},
                             {"extract", extract_seconds},
                             {"write", write_seconds}};
@@ -350,7 +387,8 @@ int main(int argc, char** argv) {
                        "close surfaces that leave the volume (pad with its "
                        "minimum)");
     mesh_cmd->add_option("--adaptive", mesh.adaptive,
-                         "adaptive octree tolerance in voxels");
+                         "adaptive octree mesh: largest distance to the "
+                         "uniform surface, voxels (0 = uniform mesh)");
     mesh_cmd->add_option("--threads", mesh.threads, "worker threads (0 = all)");
     mesh_cmd->add_option("--stats-json", mesh.stats_json,
                          "write timings and counts as JSON");

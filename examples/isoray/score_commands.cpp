@@ -201,9 +201,6 @@ void run_compare(const CompareOptions& o) {
     const double iso = o.volume.isovalue(in);
     std::vector<MethodSpec> methods = standard_methods();
     for (MethodSpec& m : adaptive_methods(o.tolerances)) methods.push_back(std::move(m));
-    if (!adaptive_available())
-        progress("adaptive: not available yet; running " +
-                 std::to_string(methods.size()) + " uniform methods");
 
     ComparisonReport report = compare_methods(
         in.volume.view(), methods,

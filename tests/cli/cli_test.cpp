@@ -177,7 +177,8 @@ TEST_F(Cli, UsageErrorsAreExitTwo) {
     const std::string in = "mesh --in gen:sphere:16 --iso 0 ";
     for (const std::string& args : {
              in + "--out " + path("o.xyz"),
-             in + "--out " + path("o.ply") + " --adaptive 0.5",
+             in + "--out " + path("o.ply") + " --adaptive -0.5",
+             in + "--out " + path("o.ply") + " --adaptive 0.5 --method mc",
              in + "--out " + path("o.ply") + " --placement sideways",
              in + "--out " + path("o.ply") + " --faces hexagons",
              in + "--out " + path("o.ply") + " --method mc --faces quads",
@@ -190,9 +191,6 @@ TEST_F(Cli, UsageErrorsAreExitTwo) {
         const CliRun r = run(args);
         EXPECT_EQ(r.status, 2) << r.out;
     }
-    EXPECT_NE(run(in + "--out " + path("o.ply") + " --adaptive 0.5")
-                  .out.find("not implemented yet"),
-              std::string::npos);
     EXPECT_EQ(files(), 0u);
 }
 
@@ -212,6 +210,24 @@ TEST_F(Cli, DualIsTheDefaultAndMethodsAndFaceKindsAreSelectable) {
     std::size_t quads = 0;
     for (const auto f : q.faces()) quads += q.valence(f) == 4;
     EXPECT_GT(quads, 0u);
+}
+
+TEST_F(Cli, AdaptiveGivesFewerTrianglesAndReportsItsOctree) {
+    CliRun r = run("mesh --in gen:sphere:64 --out " + path("u.off"));
+    ASSERT_EQ(r.status, 0) << r.out;
+    r = run("mesh --in gen:sphere:64 --adaptive 0.5 --out " + path("a.off") +
+            " --stats-json " + path("a.json"));
+    ASSERT_EQ(r.status, 0) << r.out;
+    EXPECT_NE(r.out.find("adaptive:   tolerance 0.5 voxels"), std::string::npos)
+        << r.out;
+    const isoray::IsoMesh u = isoray::read_mesh(dir_ / "u.off");
+    const isoray::IsoMesh a = isoray::read_mesh(dir_ / "a.off");
+    EXPECT_LT(2 * a.n_faces(), u.n_faces());
+    std::ifstream f(dir_ / "a.json");
+    const nlohmann::json j = nlohmann::json::parse(f);
+    EXPECT_EQ(j["adaptive"]["tolerance_voxels"].get<double>(), 0.5);
+    EXPECT_GT(j["adaptive"]["coarse_vertices"].get<std::size_t>(), 0u);
+    EXPECT_EQ(j["adaptive"]["pinched_faces"].get<std::size_t>(), 0u);
 }
 
 TEST_F(Cli, CloseBoundaryClosesSurfacesLeavingTheVolume) {

@@ -97,8 +97,22 @@ TEST(CompareMethods, StandardListIsMcAndBothDualPlacements) {
     EXPECT_EQ(m[0].name, "mc");
     EXPECT_EQ(m[1].name, "dual-projected");
     EXPECT_EQ(m[2].name, "dual-diagonal");
-    EXPECT_FALSE(adaptive_available());
-    EXPECT_TRUE(adaptive_methods({0.1, 0.5}).empty());
+}
+
+TEST(CompareMethods, AdaptiveListHasOneMethodPerTolerance) {
+    const std::vector<MethodSpec> m = adaptive_methods({0.1, 0.5});
+    ASSERT_EQ(m.size(), 2u);
+    EXPECT_EQ(m[0].name, "adaptive-0.1");
+    EXPECT_EQ(m[1].name, "adaptive-0.5");
+    EXPECT_EQ(m[1].family, "adaptive");
+    EXPECT_EQ(m[1].tolerance, 0.5);
+    const GeneratedVolume g = generate_volume("gen:sphere:32");
+    const IndexedMesh coarse = m[1].extract(g.volume.view(), 0.0,
+                                            ExecutionPolicy::Parallel);
+    const IndexedMesh fine = standard_methods()[1].extract(
+        g.volume.view(), 0.0, ExecutionPolicy::Parallel);
+    EXPECT_LT(coarse.triangles.size(), fine.triangles.size());
+    EXPECT_THROW(adaptive_methods({-1.0}), InvalidInput);
 }
 
 TEST(CompareMethods, FailedMethodIsRecordedAndOthersRun) {
@@ -122,10 +136,8 @@ TEST(CompareMethods, FailedMethodIsRecordedAndOthersRun) {
     EXPECT_EQ(r.methods[1].error, "no mesh today");
     EXPECT_TRUE(r.methods[2].ok);
     EXPECT_FALSE(steps.empty());
-    // The requested tolerance is reported, not silently dropped.
-    ASSERT_FALSE(r.notes.empty());
-    EXPECT_NE(r.notes[0].find("adaptive: not available yet"), std::string::npos);
-    EXPECT_NE(r.notes[0].find("0.25"), std::string::npos);
+    ASSERT_EQ(r.notes.size(), 1u);
+    EXPECT_NE(r.notes[0].find("broken: extraction failed"), std::string::npos);
     const std::string md = comparison_report_markdown(r);
     EXPECT_NE(md.find("failed: no mesh today"), std::string::npos);
 }
@@ -147,8 +159,7 @@ TEST(CompareMethods, ReportFilesAgreeWithScoringTheWrittenMeshes) {
 
     const nlohmann::json j = nlohmann::json::parse(read_text(dir.path() / "report.json"));
     EXPECT_EQ(j["input"], spec);
-    EXPECT_FALSE(j["adaptive"]["available"].get<bool>());
-    EXPECT_EQ(j["adaptive"]["requested_tolerances"].size(), 2u);
+    EXPECT_EQ(j["adaptive"]["tolerances"].size(), 2u);
     ASSERT_EQ(j["methods"].size(), r.methods.size());
 
     const std::string md = read_text(dir.path() / "report.md");
