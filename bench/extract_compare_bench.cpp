@@ -40,67 +40,22 @@
 
 #include "engine/baselines/marching_cubes.h"
 #include "engine/dual_contour.h"
-#include "engine/generate_volume.h"
-#include "engine/read_volume.h"
+#include "bench/bench_inputs.h"
 #include "octree/parallel.h"
 
 namespace isoray {
 namespace {
 
-enum Shape : int { Sphere = 0, Gyroid = 1, Nut = 2, Brainsmall = 3 };
+using bench::Brainsmall;
+using bench::Gyroid;
+using bench::Input;
+using bench::Nut;
+using bench::Sphere;
+using bench::cell_count;
+using bench::input;
+using bench::minor_page_faults;
+using bench::seconds_since;
 
-struct Input {
-    Volume volume;
-    double isovalue = 0.0;  // field units
-    std::string name;
-};
-
-Input load_file(const char* file, double fallback_isovalue) {
-    const std::string path = std::string(ISORAY_SHARED_DATA_DIR) + "/" + file;
-    LoadedVolume v = read_volume(path);
-    return {std::move(v.volume),
-            v.suggested_isovalue.value_or(fallback_isovalue), file};
-}
-
-Input load(int shape, int res) {
-    // The fallbacks are the headers' suggested isovalues (nut: the metal;
-    // brainsmall: the skin of the head).
-    if (shape == Nut) return load_file("nut.nhdr", 127.5);
-    if (shape == Brainsmall) return load_file("brainsmall.nhdr", 30.5);
-    const std::string spec =
-        std::string(shape == Sphere ? "gen:sphere:" : "gen:gyroid:") +
-        std::to_string(res);
-    GeneratedVolume g = generate_volume(spec);
-    return {std::move(g.volume), g.default_isovalue, spec};
-}
-
-// Inputs are built once per (shape, res) and kept for the whole run, so
-// generation and file reading stay out of the timings.
-const Input& input(int shape, int res) {
-    static std::map<std::pair<int, int>, Input> cache;
-    auto it = cache.find({shape, res});
-    if (it == cache.end())
-        it = cache.emplace(std::pair{shape, res}, load(shape, res)).first;
-    return it->second;
-}
-
-std::int64_t cell_count(const VolumeView& view) {
-    const Eigen::Vector3i& d = view.dims();
-    return std::int64_t{d.x() - 1} * (d.y() - 1) * (d.z() - 1);
-}
-
-// Minor page faults of this process so far (Linux/POSIX getrusage).
-long minor_page_faults() {
-    rusage usage{};
-    getrusage(RUSAGE_SELF, &usage);
-    return usage.ru_minflt;
-}
-
-double seconds_since(std::chrono::steady_clock::time_point start) {
-    return std::chrono::duration<double>(std::chrono::steady_clock::now() -
-                                         start)
-        .count();
-}
 
 enum class Method { Mc, DualProjected, DualDiagonal };
 

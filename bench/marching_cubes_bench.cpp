@@ -20,53 +20,20 @@
 #include <utility>
 
 #include "engine/baselines/marching_cubes.h"
-#include "engine/generate_volume.h"
-#include "engine/read_volume.h"
+#include "bench/bench_inputs.h"
 #include "octree/parallel.h"
 
 namespace isoray {
 namespace {
 
-enum Shape : int { Sphere = 0, Gyroid = 1, Brainsmall = 2 };
-
-struct Input {
-    Volume volume;
-    double isovalue = 0.0;  // field units
-    std::string name;
-};
-
-Input load(int shape, int res) {
-    if (shape == Brainsmall) {
-        const std::string path =
-            std::string(ISORAY_SHARED_DATA_DIR) + "/brainsmall.nhdr";
-        LoadedVolume v = read_volume(path);
-        // 30.5 is the header's suggested isovalue (the skin of the head).
-        return {std::move(v.volume), v.suggested_isovalue.value_or(30.5),
-                "brainsmall.nhdr"};
-    }
-    const std::string spec =
-        std::string(shape == Sphere ? "gen:sphere:" : "gen:gyroid:") +
-        std::to_string(res);
-    GeneratedVolume g = generate_volume(spec);
-    return {std::move(g.volume), g.default_isovalue, spec};
-}
-
-// Inputs are built once per (shape, res) and kept for the whole run, so
-// generation and file reading stay out of the timings.
-const Input& input(int shape, int res) {
-    static std::map<std::pair<int, int>, Input> cache;
-    auto it = cache.find({shape, res});
-    if (it == cache.end())
-        it = cache.emplace(std::pair{shape, res}, load(shape, res)).first;
-    return it->second;
-}
-
-// Minor page faults of this process so far (Linux/POSIX getrusage).
-long minor_page_faults() {
-    rusage usage{};
-    getrusage(RUSAGE_SELF, &usage);
-    return usage.ru_minflt;
-}
+using bench::Brainsmall;
+using bench::Gyroid;
+using bench::Input;
+using bench::Nut;
+using bench::Sphere;
+using bench::cell_count;
+using bench::input;
+using bench::minor_page_faults;
 
 // Args: shape (Shape), res (samples per axis; ignored for brainsmall),
 // threads (TBB worker limit).

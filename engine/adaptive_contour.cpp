@@ -1,6 +1,7 @@
 #include "engine/adaptive_contour.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <limits>
 
@@ -127,7 +128,14 @@ AdaptiveContourResult adaptive_contour(const VolumeView& volume,
     dp.close_boundary = params.close_boundary;
     dp.record_vertex_cells = true;
     dp.policy = params.policy;
+    using Clock = std::chrono::steady_clock;
+    const auto since = [](Clock::time_point t) {
+        return std::chrono::duration<double>(Clock::now() - t).count();
+    };
+    auto t = Clock::now();
     DualContourResult fine = dual_contour(volume, dp);
+    const double fine_seconds = since(t);
+    t = Clock::now();
     const FineSurface surface = index_fine_surface(
         volume, fine, params.isovalue, params.close_boundary);
     BuildOctreeParams bp;
@@ -140,6 +148,9 @@ AdaptiveContourResult adaptive_contour(const VolumeView& volume,
 
     AdaptiveContourResult out{{}, {}, std::move(built.tree), surface.lo, {}};
     AdaptiveContourStats& st = out.stats;
+    st.seconds.fine_mesh = fine_seconds;
+    st.seconds.build_octree = since(t);
+    t = Clock::now();
     st.fine = fine.stats;
     st.octree = std::move(built.stats);
     const octree::Octree& tree = out.tree;
@@ -176,6 +187,8 @@ AdaptiveContourResult adaptive_contour(const VolumeView& volume,
         st.vertex_fallbacks += c.is_fallback;
     }
     st.coarse_vertices = coarse.size();
+    st.seconds.place = since(t);
+    t = Clock::now();
 
     // Fine vertex → leaf → output representative.
     const std::size_t nv = fine.mesh.points_world.size();
@@ -248,6 +261,7 @@ AdaptiveContourResult adaptive_contour(const VolumeView& volume,
     st.vertices = mesh.points_world.size();
     st.triangles = mesh.triangles.size();
     st.quads = mesh.quads.size();
+    st.seconds.connect = since(t);
     return out;
 }
 

@@ -73,6 +73,14 @@ struct AdaptiveContourStats {
     std::size_t vertices = 0;
     std::size_t triangles = 0;
     std::size_t quads = 0;
+    //! Wall time of each step of the file comment (steady clock), seconds:
+    //! for benchmarks' per-stage counters, never for tests.
+    struct Seconds {
+        double fine_mesh = 0;    //!< step 1
+        double build_octree = 0;  //!< step 2, with indexing the fine mesh
+        double place = 0;        //!< step 3
+        double connect = 0;      //!< steps 4–5
+    } seconds;
 };
 
 //! Output vertex that is a box crossing (not in any leaf).

@@ -145,8 +145,10 @@ TEST(CompareMethods, FailedMethodIsRecordedAndOthersRun) {
 TEST(CompareMethods, ReportFilesAgreeWithScoringTheWrittenMeshes) {
     const std::string spec = "gen:torus:24";
     const GeneratedVolume g = generate_volume(spec);
+    std::vector<MethodSpec> methods = standard_methods();
+    for (MethodSpec& m : adaptive_methods({0.1, 0.5})) methods.push_back(std::move(m));
     ComparisonReport r = compare_methods(
-        g.volume.view(), standard_methods(),
+        g.volume.view(), methods,
         {.isovalue = 0.0, .tolerances = {0.1, 0.5}, .field = analytic_field_for(spec)});
     r.source = spec;
     const TempDir dir;
@@ -164,6 +166,11 @@ TEST(CompareMethods, ReportFilesAgreeWithScoringTheWrittenMeshes) {
 
     const std::string md = read_text(dir.path() / "report.md");
     EXPECT_NE(md.find("| method | triangles |"), std::string::npos);
+    EXPECT_NE(md.find("| adaptive-0.5 |"), std::string::npos) << md;
+    ASSERT_EQ(r.methods.size(), 5u);
+    EXPECT_TRUE(r.methods[4].ok);
+    EXPECT_EQ(j["methods"][4]["family"], "adaptive");
+    EXPECT_LT(r.methods[4].quality.topology.faces, r.methods[1].quality.topology.faces);
 
     for (std::size_t i = 0; i < r.methods.size(); ++i) {
         const MethodOutcome& m = r.methods[i];

@@ -1,0 +1,110 @@
+// Adaptive octree dual contouring against the uniform exact dual mesh on
+// the same inputs, at the tolerances of the acceptance table.
+//
+// `Adaptive/contour`, args (shape, res, tol_percent, threads): tol_percent
+// is the tolerance in hundredths of a voxel. Each iteration runs the
+// uniform mesher (dual_contour, projected placement, triangles) outside the
+// timer and then adaptive_contour inside it, both timed with steady_clock,
+// so `ratio_to_uniform` (adaptive wall time / uniform wall time, sums over
+// the iterations) compares two runs made side by side under the same load.
+// Counters: triangles and `triangle_ratio` (adaptive / uniform), and the
+// per-stage milliseconds of AdaptiveContourStats::seconds — `fine_ms` (the
+// uniform mesh it starts from, with quads and vertex cells), `octree_ms`
+// (indexing + build_octree), `place_ms` (coarse vertices by ray
+// intersection), `connect_ms` (polygons and the quad split) — and the
+// octree's leaf count.
+
+#include <benchmark/benchmark.h>
+
+#include <chrono>
+#include <exception>
+
+#include "bench/bench_inputs.h"
+#include "engine/adaptive_contour.h"
+#include "engine/dual_contour.h"
+#include "octree/parallel.h"
+
+namespace isoray {
+namespace {
+
+using bench::seconds_since;
+
+void BM_Adaptive(benchmark::State& state) {
+    const int shape = int(state.range(0));
+    const int res = int(state.range(1));
+    const double tol = double(state.range(2)) / 100.0;
+    const int threads = int(state.range(3));
+    const bench::Input* in = nullptr;
+    try {
+        in = &bench::input(shape, res);
+    } catch (const std::exception& e) {
+        state.SkipWithError(e.what());
+        return;
+    }
+    const VolumeView view = in->volume.view();
+    const ThreadLimit limit(threads);
+    const DualContourParams uniform{.isovalue = in->isovalue};
+    const AdaptiveContourParams adaptive{.isovalue = in->isovalue,
+                                         .tolerance = tol};
+    std::size_t triangles = 0, uniform_triangles = 0, leaves = 0;
+    double own = 0, reference = 0;
+    AdaptiveContourStats::Seconds stage{};
+    for (auto _ : state) {
+        state.PauseTiming();
+        auto t0 = std::chrono::steady_clock::now();
+        {
+            const DualContourResult r = dual_contour(view, uniform);
+            uniform_triangles = r.mesh.triangles.size();
+            benchmark::DoNotOptimize(r.mesh.triangles.data());
+        }
+        reference += seconds_since(t0);
+        state.ResumeTiming();
+        t0 = std::chrono::steady_clock::now();
+        {
+            const AdaptiveContourResult r = adaptive_contour(view, adaptive);
+            triangles = r.mesh.triangles.size();
+            leaves = r.stats.octree.leaves;
+            stage.fine_mesh += r.stats.seconds.fine_mesh;
+            stage.build_octree += r.stats.seconds.build_octree;
+            stage.place += r.stats.seconds.place;
+            stage.connect += r.stats.seconds.connect;
+            benchmark::DoNotOptimize(r.mesh.triangles.data());
+        }
+        own += seconds_since(t0);
+    }
+    const double ms = 1e3 / double(state.iterations());
+    state.SetItemsProcessed(state.iterations() * bench::cell_count(view));
+    state.SetLabel(in->name);
+    state.counters["triangles"] = double(triangles);
+    state.counters["uniform_triangles"] = double(uniform_triangles);
+    state.counters["triangle_ratio"] =
+        double(triangles) / double(uniform_triangles);
+    state.counters["ratio_to_uniform"] = own / reference;
+    state.counters["uniform_ms"] = reference * ms;
+    state.counters["fine_ms"] = stage.fine_mesh * ms;
+    state.counters["octree_ms"] = stage.build_octree * ms;
+    state.counters["place_ms"] = stage.place * ms;
+    state.counters["connect_ms"] = stage.connect * ms;
+    state.counters["leaves"] = double(leaves);
+}
+
+void adaptive_args(benchmark::internal::Benchmark* b) {
+    const std::pair<int, int> inputs[] = {
+        {bench::Sphere, 128}, {bench::Torus, 128}, {bench::MarschnerLobb, 64},
+        {bench::Nut, 0},      {bench::Brainsmall, 0}};
+    for (const auto& [shape, res] : inputs)
+        for (int tol : {10, 25, 50, 100})
+            for (int threads : {1, 2}) b->Args({shape, res, tol, threads});
+}
+
+const bool registered = [] {
+    benchmark::RegisterBenchmark("Adaptive/contour", BM_Adaptive)
+        ->ArgNames({"shape", "res", "tol_percent", "threads"})
+        ->Apply(adaptive_args)
+        ->Unit(benchmark::kMillisecond)
+        ->UseRealTime();
+    return true;
+}();
+
+}  // namespace
+}  // namespace isoray
