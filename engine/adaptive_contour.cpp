@@ -4,6 +4,10 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <optional>
+#include <vector>
+
+#include <Eigen/Geometry>
 
 #include "engine/cell_field.h"
 #include "engine/cube.h"
@@ -21,13 +25,18 @@ using octree::IndexXyz;
 constexpr std::size_t kLeafGrain = 64;
 // Fine vertices handed to one task for the leaf look-up (a binary search).
 constexpr std::size_t kVertexGrain = 8192;
+// Octree rebuilds for folded leaves; each splits every folded leaf, so the
+// folds move to finer leaves (the finest level has none to fix).
+constexpr int kMaxRounds = 8;
 
 struct CoarseLeaf {
     std::uint32_t leaf = 0;
     std::size_t cell_begin = 0, cell_end = 0;  //!< FineSurface::cells range
     std::uint32_t representative = 0;          //!< smallest fine vertex
     Eigen::Vector3d position_index = Eigen::Vector3d::Zero();
-    bool is_fallback = false;
+    bool is_fallback = false;            //!< no diagonal crossing either
+    bool is_projected_fallback = false;  //!< normal ray missed
+    Eigen::Vector3d normal_world = Eigen::Vector3d::Zero();  //!< unnormalised
     int crossings = 0;
 };
 
@@ -40,7 +49,7 @@ public:
 
     // Step 3 of the file comment, in octree index space (voxels).
     void place(const CellKey& key, int depth, const IndexedMesh& fine,
-               CoarseLeaf& out) const {
+               PlacementMode mode, CoarseLeaf& out) const {
         Eigen::Vector3d target = Eigen::Vector3d::Zero();
         std::size_t n = 0;
         for (std::size_t c = out.cell_begin; c < out.cell_end; ++c)
@@ -50,6 +59,11 @@ public:
         target /= double(n);
         const IndexXyz m = octree::min_corner_finest(key, depth);
         const long size = long(octree::size_finest(key, depth));
+        out.normal_world = leaf_normal(fine, out);
+        if (mode == PlacementMode::Projected &&
+            place_on_normal_ray(m, size, target, out))
+            return;
+        if (mode == PlacementMode::Projected) out.is_projected_fallback = true;
         double best = std::numeric_limits<double>::infinity();
         // The four main diagonals, from corners 000, 100, 010, 001.
         for (int start : {0, 1, 2, 4}) {
@@ -63,16 +77,9 @@ public:
                 for (int ax = 0; ax < 3; ++ax)
                     cell[ax] = long(m[std::size_t(ax)]) +
                                (o[ax] ? size - 1 - t : t);
-                CellValues tv{};
+                const CellValues tv = cell_values(cell);
                 bool pos = false, neg = false;
-                for (int q = 0; q < 8; ++q) {
-                    const auto& off = cube::kCornerOffset[std::size_t(q)];
-                    tv[std::size_t(q)] = grid_(cell[0] + off[0],
-                                                cell[1] + off[1],
-                                                cell[2] + off[2]) -
-                                         iso_;
-                    (tv[std::size_t(q)] >= 0 ? pos : neg) = true;
-                }
+                for (double x : tv) (x >= 0 ? pos : neg) = true;
                 if (!(pos && neg)) continue;
                 const Cubic cubic =
                     segment_cubic(trilinear_monomials(tv), a, b);
@@ -94,8 +101,13 @@ public:
                 }
             }
         }
-        if (out.crossings > 0) return;
-        out.is_fallback = true;
+        // Projected mode falls back to whichever is nearer q: a diagonal
+        // crossing or a fine vertex (a ray point of its fine cell).
+        if (out.crossings > 0 && mode == PlacementMode::Diagonal) return;
+        if (out.crossings == 0) {
+            out.is_fallback = true;
+            best = std::numeric_limits<double>::infinity();
+        }
         for (std::size_t c = out.cell_begin; c < out.cell_end; ++c)
             for (std::uint32_t k = 0; k < s_.cells[c].vertex_count; ++k) {
                 const Eigen::Vector3d p = grid_.to_index(
@@ -109,6 +121,112 @@ public:
     }
 
 private:
+    // The leaf's surface normal: the sum of its fine faces' area vectors
+    // (world units; every face of a coarse leaf's fine vertices is a quad).
+    Eigen::Vector3d leaf_normal(const IndexedMesh& fine,
+                                const CoarseLeaf& leaf) const {
+        const std::size_t nt = fine.triangles.size();
+        Eigen::Vector3d normal = Eigen::Vector3d::Zero();
+        for (std::size_t c = leaf.cell_begin; c < leaf.cell_end; ++c) {
+            const std::uint32_t v = s_.cells[c].first_vertex;
+            for (std::uint32_t i = s_.face_offset[v]; i < s_.face_offset[v + 1];
+                 ++i) {
+                const std::uint32_t f = s_.faces[i];
+                if (f < nt) continue;
+                const auto& q = fine.quads[f - nt];
+                const auto p = [&](int k) {
+                    return fine.points_world[q[std::size_t(k)]];
+                };
+                normal += (p(2) - p(0)).cross(p(3) - p(1));
+            }
+        }
+        return normal;
+    }
+
+    // T = f − iso at the corners of fine cell c (cube.h order).
+    CellValues cell_values(const long* c) const {
+        CellValues tv{};
+        for (int q = 0; q < 8; ++q) {
+            const auto& off = cube::kCornerOffset[std::size_t(q)];
+            tv[std::size_t(q)] =
+                grid_(c[0] + off[0], c[1] + off[1], c[2] + off[2]) - iso_;
+        }
+        return tv;
+    }
+
+    // Projected mode: the line through `target` along the leaf's surface
+    // normal (the sum of its fine faces' area vectors), clipped to the leaf
+    // and walked fine cell by fine cell (the pieces between the line's
+    // crossings with the grid planes); each piece's cubic is solved and the
+    // root nearest `target` kept. False if the line meets no surface.
+    bool place_on_normal_ray(const IndexXyz& m, long size,
+                             const Eigen::Vector3d& target,
+                             CoarseLeaf& out) const {
+        Eigen::Vector3d normal =
+            out.normal_world.cwiseProduct(grid_.view.geometry.spacing_world);
+        if (!(normal.norm() > 0)) return false;
+        normal.normalize();
+        // Clip target + s·normal to the leaf box [m, m + size]³.
+        double s0 = -std::numeric_limits<double>::infinity();
+        double s1 = std::numeric_limits<double>::infinity();
+        for (int a = 0; a < 3; ++a) {
+            const double lo = double(m[std::size_t(a)]);
+            const double hi = lo + double(size);
+            if (normal[a] == 0) {
+                if (target[a] < lo || target[a] > hi) return false;
+                continue;
+            }
+            double ta = (lo - target[a]) / normal[a];
+            double tb = (hi - target[a]) / normal[a];
+            if (ta > tb) std::swap(ta, tb);
+            s0 = std::max(s0, ta);
+            s1 = std::min(s1, tb);
+        }
+        if (!(s0 < s1)) return false;
+        // Breaks where the line crosses a grid plane.
+        std::vector<double> breaks = {s0, s1};
+        for (int a = 0; a < 3; ++a) {
+            if (normal[a] == 0) continue;
+            const double lo = double(m[std::size_t(a)]);
+            for (long k = 1; k < size; ++k) {
+                const double t = (lo + double(k) - target[a]) / normal[a];
+                if (t > s0 && t < s1) breaks.push_back(t);
+            }
+        }
+        std::sort(breaks.begin(), breaks.end());
+        double best = std::numeric_limits<double>::infinity();
+        bool found = false;
+        for (std::size_t i = 0; i + 1 < breaks.size(); ++i) {
+            const double ta = breaks[i], tb = breaks[i + 1];
+            if (!(tb > ta)) continue;
+            const Eigen::Vector3d mid = target + 0.5 * (ta + tb) * normal;
+            long c[3];
+            for (int a = 0; a < 3; ++a)
+                c[a] = std::clamp(long(std::floor(mid[a])),
+                                  long(m[std::size_t(a)]),
+                                  long(m[std::size_t(a)]) + size - 1);
+            const CellValues tv = cell_values(c);
+            const Eigen::Vector3d origin{static_cast<double>(c[0]),
+                                         static_cast<double>(c[1]),
+                                         static_cast<double>(c[2])};
+            const Eigen::Vector3d a = target + ta * normal - origin;
+            const Eigen::Vector3d b = target + tb * normal - origin;
+            const CubicRoots roots =
+                solve_cubic(segment_cubic(trilinear_monomials(tv), a, b));
+            for (int r = 0; r < roots.count; ++r) {
+                const double t = roots.t[std::size_t(r)];
+                const Eigen::Vector3d p = origin + a + t * (b - a);
+                const double d = (p - target).squaredNorm();
+                if (d < best) {
+                    best = d;
+                    out.position_index = p;
+                    found = true;
+                }
+            }
+        }
+        return found;
+    }
+
     const FineSurface& s_;
     double iso_;
     OctreeGridSampler grid_;
@@ -143,101 +261,145 @@ AdaptiveContourResult adaptive_contour(const VolumeView& volume,
     bp.tolerance = params.tolerance;
     bp.close_boundary = params.close_boundary;
     bp.policy = params.policy;
-    BuildOctreeResult built =
-        build_octree(volume, surface, fine.mesh, bp);
-
-    AdaptiveContourResult out{{}, {}, std::move(built.tree), surface.lo, {}};
-    AdaptiveContourStats& st = out.stats;
-    st.seconds.fine_mesh = fine_seconds;
-    st.seconds.build_octree = since(t);
-    t = Clock::now();
-    st.fine = fine.stats;
-    st.octree = std::move(built.stats);
-    const octree::Octree& tree = out.tree;
-    const int depth = tree.depth();
-
-    // Coarse leaves holding surface, in leaf order.
-    std::vector<CoarseLeaf> coarse;
-    std::vector<std::uint32_t> coarse_of_leaf(tree.leaf_count(), kNoLeaf);
-    for (std::size_t l = 0; l < tree.leaf_count(); ++l) {
-        const CellKey key = tree.leaves()[l];
-        if (key.level == depth) continue;
-        const auto [b, e] = surface.cells_in(key);
-        if (b == e) continue;
-        CoarseLeaf c;
-        c.leaf = std::uint32_t(l);
-        c.cell_begin = b;
-        c.cell_end = e;
-        c.representative = std::numeric_limits<std::uint32_t>::max();
-        for (std::size_t q = b; q < e; ++q)
-            c.representative =
-                std::min(c.representative, surface.cells[q].first_vertex);
-        coarse_of_leaf[l] = std::uint32_t(coarse.size());
-        coarse.push_back(c);
-    }
     const LeafPlacer placer(volume, surface, params.isovalue);
-    parallel_for(params.policy, coarse.size(), kLeafGrain,
-                 [&](std::size_t b, std::size_t e) {
-        for (std::size_t c = b; c < e; ++c)
-            placer.place(tree.leaves()[coarse[c].leaf], depth, fine.mesh,
-                         coarse[c]);
-    });
-    for (const CoarseLeaf& c : coarse) {
-        st.diagonal_crossings += std::size_t(c.crossings);
-        st.vertex_fallbacks += c.is_fallback;
-    }
-    st.coarse_vertices = coarse.size();
-    st.seconds.place = since(t);
-    t = Clock::now();
-
-    // Fine vertex → leaf → output representative.
     const std::size_t nv = fine.mesh.points_world.size();
-    std::vector<std::uint32_t> leaf_of(nv, kNoLeaf), rep(nv, 0);
-    parallel_for(params.policy, nv, kVertexGrain,
-                 [&](std::size_t b, std::size_t e) {
-        for (std::size_t v = b; v < e; ++v) {
-            rep[v] = std::uint32_t(v);
-            const std::uint32_t c = surface.vertex_cell[v];
-            if (c == kNoFineCell) continue;
-            const FineCell& cell = surface.cells[c];
-            const auto leaf = tree.find_leaf({cell.x, cell.y, cell.z});
-            leaf_of[v] = leaf->index;
-            const std::uint32_t k = coarse_of_leaf[leaf->index];
-            if (k != kNoLeaf) rep[v] = coarse[k].representative;
-        }
-    });
-    std::vector<Eigen::Vector3d> position = fine.mesh.points_world;
-    for (const CoarseLeaf& c : coarse)
-        position[c.representative] = placer.grid().to_world(c.position_index);
 
-    // Faces with their vertices replaced; a polygon keeps its vertices in
-    // order with runs of one vertex merged (cyclically).
+    AdaptiveContourStats st;
+    std::optional<octree::Octree> final_tree;
+    st.fine = fine.stats;
+    st.seconds.fine_mesh = fine_seconds;
+    std::vector<std::uint32_t> leaf_of(nv, kNoLeaf), rep(nv, 0);
+    std::vector<Eigen::Vector3d> position;
     std::vector<std::array<std::uint32_t, 3>> tris;
     std::vector<std::array<std::uint32_t, 4>> quads;
-    const auto emit = [&](const std::uint32_t* f, int n) {
-        std::uint32_t v[4];
-        int k = 0;
-        for (int i = 0; i < n; ++i) {
-            const std::uint32_t x = rep[f[i]];
-            if (k == 0 || v[k - 1] != x) v[k++] = x;
-        }
-        while (k > 1 && v[k - 1] == v[0]) --k;
-        if (k < 3) {
-            ++st.collapsed_faces;
-            return;
-        }
-        for (int i = 0; i < k; ++i)
-            for (int j = 0; j < i; ++j)
-                if (v[i] == v[j]) {
-                    ++st.pinched_faces;
-                    return;
-                }
-        if (k == 3) tris.push_back({v[0], v[1], v[2]});
-        else quads.push_back({v[0], v[1], v[2], v[3]});
-    };
-    for (const auto& t : fine.mesh.triangles) emit(t.data(), 3);
-    for (const auto& q : fine.mesh.quads) emit(q.data(), 4);
+    for (int round = 0;; ++round) {
+        BuildOctreeResult built = build_octree(volume, surface, fine.mesh, bp);
+        final_tree.emplace(std::move(built.tree));
+        st.octree = std::move(built.stats);
+        st.seconds.build_octree += since(t);
+        t = Clock::now();
+        const octree::Octree& tree = *final_tree;
+        const int depth = tree.depth();
 
+        // Coarse leaves holding surface, in leaf order.
+        std::vector<CoarseLeaf> coarse;
+        std::vector<std::uint32_t> coarse_of_leaf(tree.leaf_count(), kNoLeaf);
+        for (std::size_t l = 0; l < tree.leaf_count(); ++l) {
+            const CellKey key = tree.leaves()[l];
+            if (key.level == depth) continue;
+            const auto [b, e] = surface.cells_in(key);
+            if (b == e) continue;
+            CoarseLeaf c;
+            c.leaf = std::uint32_t(l);
+            c.cell_begin = b;
+            c.cell_end = e;
+            c.representative = std::numeric_limits<std::uint32_t>::max();
+            for (std::size_t q = b; q < e; ++q)
+                c.representative =
+                    std::min(c.representative, surface.cells[q].first_vertex);
+            coarse_of_leaf[l] = std::uint32_t(coarse.size());
+            coarse.push_back(c);
+        }
+        parallel_for(params.policy, coarse.size(), kLeafGrain,
+                     [&](std::size_t b, std::size_t e) {
+            for (std::size_t c = b; c < e; ++c)
+                placer.place(tree.leaves()[coarse[c].leaf], depth, fine.mesh,
+                             params.placement, coarse[c]);
+        });
+        st.diagonal_crossings = st.vertex_fallbacks = st.projected_fallbacks = 0;
+        for (const CoarseLeaf& c : coarse) {
+            st.diagonal_crossings += std::size_t(c.crossings);
+            st.vertex_fallbacks += c.is_fallback;
+            st.projected_fallbacks += c.is_projected_fallback;
+        }
+        st.coarse_vertices = coarse.size();
+        st.seconds.place += since(t);
+        t = Clock::now();
+
+        // Fine vertex → leaf → output representative.
+        parallel_for(params.policy, nv, kVertexGrain,
+                     [&](std::size_t b, std::size_t e) {
+            for (std::size_t v = b; v < e; ++v) {
+                rep[v] = std::uint32_t(v);
+                leaf_of[v] = kNoLeaf;
+                const std::uint32_t c = surface.vertex_cell[v];
+                if (c == kNoFineCell) continue;
+                const FineCell& cell = surface.cells[c];
+                const auto leaf = tree.find_leaf({cell.x, cell.y, cell.z});
+                leaf_of[v] = leaf->index;
+                const std::uint32_t k = coarse_of_leaf[leaf->index];
+                if (k != kNoLeaf) rep[v] = coarse[k].representative;
+            }
+        });
+        position = fine.mesh.points_world;
+        for (const CoarseLeaf& c : coarse)
+            position[c.representative] =
+                placer.grid().to_world(c.position_index);
+
+        // Faces with their vertices replaced; a polygon keeps its vertices
+        // in order with runs of one vertex merged (cyclically).
+        tris.clear();
+        quads.clear();
+        st.collapsed_faces = st.pinched_faces = 0;
+        const auto emit = [&](const std::uint32_t* f, int n) {
+            std::uint32_t v[4];
+            int k = 0;
+            for (int i = 0; i < n; ++i) {
+                const std::uint32_t x = rep[f[i]];
+                if (k == 0 || v[k - 1] != x) v[k++] = x;
+            }
+            while (k > 1 && v[k - 1] == v[0]) --k;
+            if (k < 3) {
+                ++st.collapsed_faces;
+                return;
+            }
+            for (int i = 0; i < k; ++i)
+                for (int j = 0; j < i; ++j)
+                    if (v[i] == v[j]) {
+                        ++st.pinched_faces;
+                        return;
+                    }
+            if (k == 3) tris.push_back({v[0], v[1], v[2]});
+            else quads.push_back({v[0], v[1], v[2], v[3]});
+        };
+        for (const auto& f : fine.mesh.triangles) emit(f.data(), 3);
+        for (const auto& f : fine.mesh.quads) emit(f.data(), 4);
+
+        // Folds: a face around a coarse vertex facing against the leaf's
+        // surface normal. Such leaves are split and the octree rebuilt.
+        std::vector<std::uint8_t> folded(coarse.size(), 0);
+        const auto check = [&](const std::uint32_t* f, int n) {
+            const auto p = [&](int i) { return position[f[i]]; };
+            const Eigen::Vector3d area =
+                n == 3 ? Eigen::Vector3d((p(1) - p(0)).cross(p(2) - p(0)))
+                       : Eigen::Vector3d((p(2) - p(0)).cross(p(3) - p(1)));
+            for (int i = 0; i < n; ++i) {
+                if (leaf_of[f[i]] == kNoLeaf) continue;
+                const std::uint32_t k = coarse_of_leaf[leaf_of[f[i]]];
+                if (k != kNoLeaf && !(area.dot(coarse[k].normal_world) > 0))
+                    folded[k] = 1;
+            }
+        };
+        for (const auto& f : tris) check(f.data(), 3);
+        for (const auto& f : quads) check(f.data(), 4);
+        std::size_t n_folded = 0;
+        for (std::size_t k = 0; k < coarse.size(); ++k)
+            if (folded[k]) {
+                ++n_folded;
+                bp.force_split.push_back(tree.leaves()[coarse[k].leaf]);
+            }
+        st.seconds.connect += since(t);
+        t = Clock::now();
+        if (n_folded == 0 || round + 1 == kMaxRounds) {
+            st.folded_leaves = n_folded;
+            st.rounds = round + 1;
+            break;
+        }
+        st.refined_folds += n_folded;
+    }
+
+    AdaptiveContourResult out{{}, std::move(st), std::move(*final_tree),
+                              surface.lo, {}};
     // Keep the referenced vertices, in fine order.
     std::vector<std::uint32_t> index(nv, kNoLeaf);
     for (const auto& t : tris)
@@ -258,10 +420,10 @@ AdaptiveContourResult adaptive_contour(const VolumeView& volume,
     mesh.triangles = std::move(tris);
     mesh.quads = std::move(quads);
     if (params.faces == FaceKind::Triangles) split_quads(mesh, params.policy);
-    st.vertices = mesh.points_world.size();
-    st.triangles = mesh.triangles.size();
-    st.quads = mesh.quads.size();
-    st.seconds.connect = since(t);
+    out.stats.vertices = mesh.points_world.size();
+    out.stats.triangles = mesh.triangles.size();
+    out.stats.quads = mesh.quads.size();
+    out.stats.seconds.connect += since(t);
     return out;
 }
 

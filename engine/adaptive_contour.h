@@ -14,15 +14,23 @@
 //! 2. build_octree: leaves as coarse as the topology rules and the
 //!    tolerance allow.
 //! 3. One vertex per coarse leaf holding surface, by ray intersection with
-//!    the **finest piecewise-trilinear field**: each of the leaf's four main
-//!    diagonals is the chain of the diagonals of the fine cells it crosses,
-//!    and each fine cell's cubic is solved (solve_cubic, end signs from the
-//!    corner samples). Of all crossings the one nearest the mean of the
-//!    leaf's fine vertices is kept; it is on the surface (|f − iso| within
-//!    the cubic solver's bound) and inside the leaf. If no diagonal meets the
-//!    surface, the fine vertex nearest that mean — itself a ray point of its
-//!    fine cell — is used (`vertex_fallbacks`). Finest leaves keep their fine
-//!    vertices (several per cell where the topology needs them).
+//!    the **finest piecewise-trilinear field**, walking the fine cells a ray
+//!    crosses and solving each fine cell's cubic (solve_cubic), so the point
+//!    is on the surface (|f − iso| within the solver's bound) and inside the
+//!    leaf:
+//!    - `Diagonal` (the paper's rays): the leaf's four main diagonals, each
+//!      the chain of the diagonals of the fine cells it crosses (end signs
+//!      from the corner samples); of all crossings the one nearest the mean
+//!      q of the leaf's fine vertices is kept;
+//!    - `Projected` (default): the line through q along the leaf's surface
+//!      normal (sum of its fine faces' area vectors), clipped to the leaf;
+//!      the root nearest q. It keeps the vertex near the middle of its patch,
+//!      which matters for triangle shape and self-intersections; if it meets
+//!      no surface the diagonals are used (`projected_fallbacks`).
+//!    If no ray meets the surface, the fine vertex nearest q — itself a ray
+//!    point of its fine cell — is used (`vertex_fallbacks`). Finest leaves
+//!    keep their fine vertices (several per cell where the topology needs
+//!    them), placed by the same mode.
 //! 4. Faces: every fine polygon with its vertices replaced by their leaf's
 //!    vertex; polygons that collapse to fewer than three vertices vanish.
 //!    This is the dual contour over the octree's minimal edges: a fine
@@ -31,7 +39,10 @@
 //!    four) leaves around it, so leaves of any size share vertices and there
 //!    are no T-junctions or cracks (tested against for_each_minimal_edge).
 //!    A leaf with several vertices owns each crossing by the fine plan.
-//! 5. Triangles mode splits the quads by split_quads.
+//! 5. A coarse vertex one of whose faces faces against the leaf's surface
+//!    normal (a fold, which could make faces cross) has its leaf split and
+//!    steps 2–4 are redone, until there is none (at most 8 rounds).
+//! 6. Triangles mode splits the quads by split_quads.
 //!
 //! With tolerance 0 no surface cell is coarse and the result is the
 //! uniform mesh bit for bit. Output is deterministic for any thread count.
@@ -54,7 +65,7 @@ struct AdaptiveContourParams {
     double isovalue = 0.0;   //!< field units; value ≥ iso is positive
     double tolerance = 0.5;  //!< voxels: two-sided distance bound (see
                              //!< build_octree.h for the estimate)
-    PlacementMode placement = PlacementMode::Projected;  //!< finest leaves
+    PlacementMode placement = PlacementMode::Projected;  //!< every leaf
     FaceKind faces = FaceKind::Triangles;
     bool close_boundary = false;  //!< as in DualContourParams
     ExecutionPolicy policy = ExecutionPolicy::Parallel;
@@ -66,10 +77,20 @@ struct AdaptiveContourStats {
     std::size_t coarse_vertices = 0;
     std::size_t diagonal_crossings = 0;  //!< found on coarse diagonals
     std::size_t vertex_fallbacks = 0;    //!< see step 3
+    //! Projected placement: leaves whose normal ray met no surface and took
+    //! the diagonal point.
+    std::size_t projected_fallbacks = 0;
     std::size_t collapsed_faces = 0;     //!< fine faces inside leaves
     //! Remapped polygons with a repeated non-adjacent vertex: impossible
     //! when the leaf rules hold; counted (and dropped) so tests assert 0.
     std::size_t pinched_faces = 0;
+    //! Coarse leaves split because a face around their vertex faced against
+    //! their surface normal (a fold), over all rounds, and the octree builds
+    //! that took (1 = no fold). `folded_leaves`: folds left after the last
+    //! round (tested to be 0).
+    std::size_t refined_folds = 0;
+    int rounds = 0;
+    std::size_t folded_leaves = 0;
     std::size_t vertices = 0;
     std::size_t triangles = 0;
     std::size_t quads = 0;

@@ -154,7 +154,11 @@ class Refiner {
 public:
     Refiner(const VolumeView& volume, const FineSurface& s,
             const IndexedMesh& mesh, const BuildOctreeParams& p)
-        : s_(s), mesh_(mesh), p_(p), sample_(volume, s.lo) {}
+        : s_(s), mesh_(mesh), p_(p), sample_(volume, s.lo) {
+        for (const CellKey& k : p_.force_split)
+            forced_.push_back({octree::finest_code(k, s_.box.depth), k.level});
+        std::sort(forced_.begin(), forced_.end());
+    }
 
     bool operator()(const CellKey& key) {
         ++calls_;
@@ -164,6 +168,7 @@ public:
             return false;
         }
         if (p_.tolerance <= 0) return count(zero_tol_);
+        if (is_forced(key)) return count(forced_count_);
         if (s_.complex_prefix[e] != s_.complex_prefix[b])
             return count(complex_);
         if (!octree::inside_data(key, s_.box)) return count(outside_);
@@ -185,6 +190,7 @@ public:
         st.not_disk = not_disk_;
         st.not_flat = not_flat_;
         st.zero_tolerance = zero_tol_;
+        st.forced = forced_count_;
     }
 
 private:
@@ -193,6 +199,18 @@ private:
         return true;
     }
     bool positive(double v) const { return v >= p_.isovalue; }
+
+    // True iff `key` contains (or is) a cell of force_split.
+    bool is_forced(const CellKey& key) const {
+        const std::uint64_t c0 = octree::finest_code(key, s_.box.depth);
+        const std::uint64_t c1 =
+            c0 + octree::finest_cell_count(key, s_.box.depth);
+        auto it = std::lower_bound(forced_.begin(), forced_.end(),
+                                   std::pair<std::uint64_t, int>{c0, 0});
+        for (; it != forced_.end() && it->first < c1; ++it)
+            if (it->second >= key.level) return true;
+        return false;
+    }
 
     // 0 = fine, 1 = an edge crossed twice or more, 2 = a face with four
     // crossed edges or no crossed edge at all.
@@ -334,6 +352,7 @@ private:
                         for (int a = 0; a < 3; ++a)
                             in = in && xyz[a] >= lo[a] && xyz[a] < hi[a];
                         if (!in) continue;
+                        add_edge_crossings(cell, pts);
                         for (std::uint32_t k = 0; k < cell.vertex_count; ++k) {
                             const std::uint32_t v = cell.first_vertex + k;
                             pts.push_back(to_index(v));
@@ -364,6 +383,25 @@ private:
         return worst;
     }
 
+    // The exact crossings (linear along a grid edge) on the three edges
+    // from the cell's min corner: with the fine vertices they sample the
+    // surface densely enough to see bumps between cell centres (e.g. the
+    // closing wall in the padding, 0.1 voxel high on Marschner–Lobb).
+    void add_edge_crossings(const FineCell& cell,
+                            std::vector<Eigen::Vector3d>& pts) const {
+        const long x = cell.x, y = cell.y, z = cell.z;
+        const double t0 = sample_(x, y, z) - p_.isovalue;
+        const Eigen::Vector3d origin{double(x), double(y), double(z)};
+        for (int a = 0; a < 3; ++a) {
+            const double t1 = sample_(x + (a == 0), y + (a == 1), z + (a == 2)) -
+                              p_.isovalue;
+            if ((t0 >= 0) == (t1 >= 0)) continue;
+            Eigen::Vector3d p = origin;
+            p[a] += t0 / (t0 - t1);
+            pts.push_back(p);
+        }
+    }
+
     // Twice the area vector of fine face f (index space); its direction is
     // the face normal (from positive to negative).
     Eigen::Vector3d area_vector(std::uint32_t f) const {
@@ -388,7 +426,9 @@ private:
     BuildOctreeParams p_;
     OctreeGridSampler sample_;
     std::atomic<std::size_t> calls_{0}, empty_{0}, complex_{0}, outside_{0},
-        edges_{0}, faces_{0}, not_disk_{0}, not_flat_{0}, zero_tol_{0};
+        edges_{0}, faces_{0}, not_disk_{0}, not_flat_{0}, zero_tol_{0},
+        forced_count_{0};
+    std::vector<std::pair<std::uint64_t, int>> forced_;  // (code, level)
 };
 
 }  // namespace

@@ -32,9 +32,11 @@
 //!    on the fine mesh (quads with a vertex in K, mesh edges with an end in
 //!    K, vertices in K). Connected with χ = 1 is a disk; with 3–4 its single
 //!    boundary loop crosses each face of K at most once;
-//! 6. `not_flat`: the exact surface points near K — the fine vertices of the
-//!    cells within half K's size around it, a window of twice K's size — lie
-//!    farther than tolerance / 2 from their least-squares plane (voxels).
+//! 6. `not_flat`: the exact surface points near K — the fine vertices and
+//!    grid-edge crossings of the cells within half K's size around it, a
+//!    window of twice K's size — are not a height field over their
+//!    least-squares plane (a fine face normal against the window's mean
+//!    normal) or lie farther than tolerance / 2 from it (voxels).
 //!    Coarse faces join vertices that are all on S inside such windows, so
 //!    surface and faces stay in a slab of width tolerance about the plane;
 //!    the tests measure the real two-sided distance independently.
@@ -113,6 +115,9 @@ struct BuildOctreeParams {
     double isovalue = 0.0;   //!< field units
     double tolerance = 0.0;  //!< voxels; ≤ 0 keeps the surface finest
     bool close_boundary = false;  //!< as the fine mesh was built
+    //! Cells that must be split (with every cell containing them), e.g.
+    //! leaves whose coarse faces folded; any order.
+    std::vector<octree::CellKey> force_split{};
     ExecutionPolicy policy = ExecutionPolicy::Parallel;
 };
 
@@ -127,6 +132,7 @@ struct BuildOctreeStats {
     std::size_t not_disk = 0;
     std::size_t not_flat = 0;
     std::size_t zero_tolerance = 0;
+    std::size_t forced = 0;  //!< split by BuildOctreeParams::force_split
     std::size_t leaves = 0;
     std::size_t coarse_surface_leaves = 0;  //!< level < depth, with surface
     std::vector<std::size_t> leaves_per_level;

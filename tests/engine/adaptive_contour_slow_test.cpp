@@ -1,7 +1,9 @@
 // The adaptive mesher's acceptance table: for sphere, torus, Marschner–Lobb,
 // nut and brainsmall at tolerances 0.1, 0.25, 0.5 and 1 voxel, the mesh is
 // clean with the uniform mesh's topology and its two-sided distance to the
-// fine surface stays within the tolerance. Prints triangles(adaptive) /
+// fine surface stays within the tolerance (exact surface points — uniform
+// vertices and grid-edge crossings — to the mesh; 15 samples per adaptive
+// triangle to the uniform mesh). Prints triangles(adaptive) /
 // triangles(uniform) and the measured distances.
 
 #include <gtest/gtest.h>
@@ -28,8 +30,8 @@ TEST(AdaptiveContourTable, FiveVolumesFourTolerances) {
                                  {"gen:marschner-lobb:64", 0.5}};
     for (const char* name : {"nut.nhdr", "brainsmall.nhdr"})
         inputs.push_back({test::shared(name).string(), 0.0});
-    std::printf("| volume | tol | triangles | ratio | fine→adaptive | "
-                "adaptive→fine |\n");
+    std::printf("| volume | tol | triangles | ratio | fine→adaptive (excess) | "
+                "adaptive→fine | uniform deviation |\n");
     for (Input& in : inputs) {
         const LoadedVolume lv = read_volume(in.spec, {});
         const VolumeView v = lv.volume.view();
@@ -46,14 +48,16 @@ TEST(AdaptiveContourTable, FiveVolumesFourTolerances) {
             EXPECT_EQ(test::connected_components(a.mesh),
                       test::connected_components(u));
             EXPECT_EQ(a.stats.pinched_faces, 0u);
-            const test::TwoSided d = test::two_sided_distance(v, u, a.mesh);
+            const test::TwoSided d =
+                test::two_sided_distance(v, in.iso, true, u, a.mesh);
             EXPECT_LE(d.fine_to_adaptive, tol);
             EXPECT_LE(d.adaptive_to_fine, tol);
-            std::printf("| %s | %.2f | %zu | %.3f | %.3f | %.3f |\n",
+            std::printf("| %s | %.2f | %zu | %.3f | %.3f | %.3f | %.3f |\n",
                         lv.source.c_str(), tol, a.mesh.triangles.size(),
                         double(a.mesh.triangles.size()) /
                             double(u.triangles.size()),
-                        d.fine_to_adaptive, d.adaptive_to_fine);
+                        d.fine_to_adaptive, d.adaptive_to_fine,
+                        d.uniform_deviation);
         }
     }
 }

@@ -14,6 +14,7 @@
 #include "engine/exceptions.h"
 #include "engine/generate_volume.h"
 #include "engine/read_volume.h"
+#include "engine/score_quality.h"
 #include "octree/dual_traversal.h"
 #include "octree/parallel.h"
 #include "tests/support/adaptive_checks.h"
@@ -62,6 +63,7 @@ void expect_same_topology_as_uniform(const VolumeView& v, double iso,
     EXPECT_EQ(test::boundary_edge_count(a.mesh) == 0,
               test::boundary_edge_count(u.mesh) == 0);
     EXPECT_EQ(a.stats.pinched_faces, 0u);
+    EXPECT_EQ(a.stats.folded_leaves, 0u);
     EXPECT_LE(a.mesh.triangles.size(), u.mesh.triangles.size());
 }
 
@@ -131,7 +133,10 @@ TEST(AdaptiveContour, CoarseVerticesAreExactAndInsideTheirLeaf) {
         SCOPED_TRACE(spec);
         const GeneratedVolume g = generate_volume(spec);
         const VolumeView v = g.volume.view();
-        const AdaptiveContourResult a = adaptive(v, g.default_isovalue, 1.0);
+        for (PlacementMode mode : {PlacementMode::Projected, PlacementMode::Diagonal}) {
+        SCOPED_TRACE(int(mode));
+        const AdaptiveContourResult a = adaptive_contour(
+            v, {.isovalue = g.default_isovalue, .tolerance = 1.0, .placement = mode});
         ASSERT_GT(a.stats.coarse_vertices, 0u);
         std::size_t coarse = 0;
         for (std::size_t i = 0; i < a.mesh.points_world.size(); ++i) {
@@ -151,6 +156,7 @@ TEST(AdaptiveContour, CoarseVerticesAreExactAndInsideTheirLeaf) {
         }
         EXPECT_EQ(coarse, a.stats.coarse_vertices);
         EXPECT_EQ(a.stats.vertex_fallbacks, 0u);
+        }
     }
 }
 
@@ -166,7 +172,8 @@ TEST(AdaptiveContour, TwoSidedDistanceStaysWithinTolerance) {
             SCOPED_TRACE(std::string(spec) + " tol " + std::to_string(tol));
             const AdaptiveContourResult a =
                 adaptive(v, g.default_isovalue, tol, true);
-            const test::TwoSided d = test::two_sided_distance(v, u, a.mesh);
+            const test::TwoSided d = test::two_sided_distance(
+                v, g.default_isovalue, true, u, a.mesh);
             EXPECT_LE(d.fine_to_adaptive, tol);
             EXPECT_LE(d.adaptive_to_fine, tol);
         }
@@ -194,6 +201,24 @@ TEST(AdaptiveContour, SphereFacesStayNearTheAnalyticSphere) {
         EXPECT_LE(worst, tol + interpolant) << tol;
         EXPECT_LT(interpolant, 0.01);
     }
+}
+
+// Projected placement keeps coarse vertices in the middle of their patch:
+// no folded or crossing faces where the uniform mesh has none.
+TEST(AdaptiveContour, ProjectedMeshesDoNotSelfIntersect) {
+    const LoadedVolume nut = read_volume(test::shared("nut.nhdr").string(), {});
+    const GeneratedVolume torus = generate_volume("gen:torus:64");
+    for (const auto& [view, iso] :
+         {std::pair{nut.volume.view(), nut.suggested_isovalue.value()},
+          std::pair{torus.volume.view(), 0.0}})
+        for (double tol : {0.25, 1.0}) {
+            SCOPED_TRACE(tol);
+            const AdaptiveContourResult a = adaptive(view, iso, tol, true);
+            ASSERT_GT(a.stats.coarse_vertices, 0u);
+            EXPECT_EQ(a.stats.folded_leaves, 0u);
+            EXPECT_EQ(score_quality(a.mesh).self_intersections.intersecting_face_pairs,
+                      0u);
+        }
 }
 
 TEST(AdaptiveContour, FewerTrianglesAsToleranceGrows) {

@@ -24,20 +24,65 @@ inline IndexedMesh in_voxels(IndexedMesh m, const VolumeView& v) {
 }
 
 struct TwoSided {
-    double fine_to_adaptive = 0;  // uniform vertices (exact) → adaptive mesh
+    // Exact fine-surface points p (uniform vertices and every grid-edge
+    // crossing): max of d(p, adaptive) − d(p, uniform), what coarsening
+    // adds to the uniform mesh's own distance.
+    double fine_to_adaptive = 0;
     double adaptive_to_fine = 0;  // adaptive face samples → uniform mesh
+    // max d(p, uniform) over the grid-edge crossings: the uniform mesh's own
+    // deviation from the trilinear surface (its faces are chords).
+    double uniform_deviation = 0;
 };
 
-// Both directions in voxels. The uniform mesh's vertices lie exactly on the
-// finest trilinear surface; its faces are chords between them, so direction
-// two measures against that chord surface (see the README's accuracy note).
-inline TwoSided two_sided_distance(const VolumeView& v, const IndexedMesh& uniform,
+// The crossings of the trilinear surface with the grid edges of v (exact:
+// the field is linear along an edge), in voxels; with `close` the virtual
+// padding layer of the volume's minimum is included (its walls).
+inline std::vector<Eigen::Vector3d> edge_crossings(const VolumeView& v, double iso,
+                                                   bool close) {
+    const ValueRange r = value_range(v);
+    const Eigen::Vector3i d = v.dims();
+    const int lo = close ? -1 : 0;
+    const auto value = [&](int i, int j, int k) {
+        if (i < 0 || j < 0 || k < 0 || i >= d.x() || j >= d.y() || k >= d.z())
+            return r.min;
+        return v.value(i, j, k);
+    };
+    std::vector<Eigen::Vector3d> out;
+    for (int k = lo; k < d.z() - lo; ++k)
+        for (int j = lo; j < d.y() - lo; ++j)
+            for (int i = lo; i < d.x() - lo; ++i) {
+                const double t0 = value(i, j, k) - iso;
+                for (int a = 0; a < 3; ++a) {
+                    const int e[3] = {i + (a == 0), j + (a == 1), k + (a == 2)};
+                    if (e[a] >= d[a] - lo) continue;
+                    const double t1 = value(e[0], e[1], e[2]) - iso;
+                    if ((t0 >= 0) == (t1 >= 0)) continue;
+                    Eigen::Vector3d p(i, j, k);
+                    p[a] += t0 / (t0 - t1);
+                    out.push_back(p);
+                }
+            }
+    return out;
+}
+
+// Both directions in voxels. The uniform mesh's vertices and the grid-edge
+// crossings lie exactly on the finest trilinear surface; the uniform mesh's
+// faces are chords between its vertices, up to `uniform_deviation` from it,
+// so the bound checked is what the adaptive mesh adds to that (see the
+// README's accuracy note).
+inline TwoSided two_sided_distance(const VolumeView& v, double iso, bool close,
+                                   const IndexedMesh& uniform,
                                    const IndexedMesh& adaptive) {
     const IndexedMesh u = in_voxels(uniform, v), a = in_voxels(adaptive, v);
     const MeshDistance to_a(a, 2.0), to_u(u, 2.0);
     TwoSided d;
     for (const auto& p : u.points_world)
         d.fine_to_adaptive = std::max(d.fine_to_adaptive, to_a(p));
+    for (const auto& p : edge_crossings(v, iso, close)) {
+        const double du = to_u(p);
+        d.uniform_deviation = std::max(d.uniform_deviation, du);
+        d.fine_to_adaptive = std::max(d.fine_to_adaptive, to_a(p) - du);
+    }
     for (const auto& p : face_samples(a, 4))
         d.adaptive_to_fine = std::max(d.adaptive_to_fine, to_u(p));
     return d;
