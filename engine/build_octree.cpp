@@ -145,6 +145,54 @@ FineSurface index_fine_surface(const VolumeView& volume,
     s.complex_prefix.assign(s.cells.size() + 1, 0);
     for (std::size_t c = 0; c < s.cells.size(); ++c)
         s.complex_prefix[c + 1] = s.complex_prefix[c] + !s.cells[c].is_simple;
+
+    // Geometry in index space, once, for the flatness rule.
+    s.vertex_index.resize(nv);
+    parallel_for(ExecutionPolicy::Parallel, nv, kIndexGrain,
+                 [&](std::size_t b, std::size_t e) {
+        for (std::size_t v = b; v < e; ++v)
+            s.vertex_index[v] = sample.to_index(mesh.points_world[v]);
+    });
+    s.face_area.resize(nt + mesh.quads.size());
+    parallel_for(ExecutionPolicy::Parallel, s.face_area.size(), kIndexGrain,
+                 [&](std::size_t b, std::size_t e) {
+        const auto& P = s.vertex_index;
+        for (std::size_t f = b; f < e; ++f) {
+            if (f < nt) {
+                const auto& t = mesh.triangles[f];
+                s.face_area[f] = (P[t[1]] - P[t[0]]).cross(P[t[2]] - P[t[0]]);
+            } else {
+                const auto& q = mesh.quads[f - nt];
+                s.face_area[f] = (P[q[2]] - P[q[0]]).cross(P[q[3]] - P[q[1]]);
+            }
+        }
+    });
+    // Edge crossings: count → scan → fill.
+    std::vector<std::array<Eigen::Vector3d, 3>> found(s.cells.size());
+    std::vector<std::uint8_t> found_count(s.cells.size(), 0);
+    parallel_for(ExecutionPolicy::Parallel, s.cells.size(), kIndexGrain,
+                 [&](std::size_t b, std::size_t e) {
+        for (std::size_t c = b; c < e; ++c) {
+            const FineCell& cell = s.cells[c];
+            const long x = cell.x, y = cell.y, z = cell.z;
+            const double t0 = sample(x, y, z) - isovalue;
+            for (int a = 0; a < 3; ++a) {
+                const double t1 =
+                    sample(x + (a == 0), y + (a == 1), z + (a == 2)) - isovalue;
+                if ((t0 >= 0) == (t1 >= 0)) continue;
+                Eigen::Vector3d p{double(x), double(y), double(z)};
+                p[a] += t0 / (t0 - t1);
+                found[c][found_count[c]++] = p;
+            }
+        }
+    });
+    s.crossing_offset.assign(s.cells.size() + 1, 0);
+    for (std::size_t c = 0; c < s.cells.size(); ++c)
+        s.crossing_offset[c + 1] = s.crossing_offset[c] + found_count[c];
+    s.crossings.resize(s.crossing_offset.back());
+    for (std::size_t c = 0; c < s.cells.size(); ++c)
+        for (std::uint8_t k = 0; k < found_count[c]; ++k)
+            s.crossings[s.crossing_offset[c] + k] = found[c][k];
     return s;
 }
 
@@ -313,8 +361,9 @@ private:
         return crossings - arcs + disks == 1;
     }
 
-    // Rule 6: the largest distance (voxels) of the fine vertices in the
-    // window of twice K's size around K from their least-squares plane.
+    // Rule 6: the largest distance (voxels) of the exact surface points in
+    // the window of twice K's size around K from their least-squares plane
+    // (infinite if they are not a height field over one direction).
     double flatness(const CellKey& key) const {
         const int depth = s_.box.depth;
         const long size = long(octree::size_finest(key, depth));
@@ -352,13 +401,19 @@ private:
                         for (int a = 0; a < 3; ++a)
                             in = in && xyz[a] >= lo[a] && xyz[a] < hi[a];
                         if (!in) continue;
-                        add_edge_crossings(cell, pts);
+                        // Fine vertices and grid-edge crossings: together
+                        // they see bumps between cell centres (e.g. the
+                        // closing wall in the padding, 0.1 voxel high on
+                        // Marschner–Lobb, which the vertices alone miss).
+                        for (std::uint32_t i = s_.crossing_offset[c];
+                             i < s_.crossing_offset[c + 1]; ++i)
+                            pts.push_back(s_.crossings[i]);
                         for (std::uint32_t k = 0; k < cell.vertex_count; ++k) {
                             const std::uint32_t v = cell.first_vertex + k;
-                            pts.push_back(to_index(v));
+                            pts.push_back(s_.vertex_index[v]);
                             for (std::uint32_t i = s_.face_offset[v];
                                  i < s_.face_offset[v + 1]; ++i)
-                                normals.push_back(area_vector(s_.faces[i]));
+                                normals.push_back(s_.face_area[s_.faces[i]]);
                         }
                     }
                 }
@@ -381,44 +436,6 @@ private:
         for (const auto& q : pts)
             worst = std::max(worst, std::abs(normal.dot(q - mean)));
         return worst;
-    }
-
-    // The exact crossings (linear along a grid edge) on the three edges
-    // from the cell's min corner: with the fine vertices they sample the
-    // surface densely enough to see bumps between cell centres (e.g. the
-    // closing wall in the padding, 0.1 voxel high on Marschner–Lobb).
-    void add_edge_crossings(const FineCell& cell,
-                            std::vector<Eigen::Vector3d>& pts) const {
-        const long x = cell.x, y = cell.y, z = cell.z;
-        const double t0 = sample_(x, y, z) - p_.isovalue;
-        const Eigen::Vector3d origin{double(x), double(y), double(z)};
-        for (int a = 0; a < 3; ++a) {
-            const double t1 = sample_(x + (a == 0), y + (a == 1), z + (a == 2)) -
-                              p_.isovalue;
-            if ((t0 >= 0) == (t1 >= 0)) continue;
-            Eigen::Vector3d p = origin;
-            p[a] += t0 / (t0 - t1);
-            pts.push_back(p);
-        }
-    }
-
-    // Twice the area vector of fine face f (index space); its direction is
-    // the face normal (from positive to negative).
-    Eigen::Vector3d area_vector(std::uint32_t f) const {
-        const std::size_t nt = mesh_.triangles.size();
-        if (f < nt) {
-            const auto& t = mesh_.triangles[f];
-            return (to_index(t[1]) - to_index(t[0]))
-                .cross(to_index(t[2]) - to_index(t[0]));
-        }
-        const auto& q = mesh_.quads[f - nt];
-        return (to_index(q[2]) - to_index(q[0]))
-            .cross(to_index(q[3]) - to_index(q[1]));
-    }
-
-    // Fine vertex v in octree index space (voxels).
-    Eigen::Vector3d to_index(std::uint32_t v) const {
-        return sample_.to_index(mesh_.points_world[v]);
     }
 
     const FineSurface& s_;

@@ -82,6 +82,15 @@ struct FineSurface {
     std::vector<std::uint32_t> face_offset, faces;
     //! Exclusive prefix count of non-simple cells (size cells.size() + 1).
     std::vector<std::uint32_t> complex_prefix;
+    //! Per fine vertex, its position in octree index space (voxels).
+    std::vector<Eigen::Vector3d> vertex_index;
+    //! Per face (triangles, then quads), twice its area vector in index
+    //! space; its direction is the face normal (positive → negative side).
+    std::vector<Eigen::Vector3d> face_area;
+    //! Per cell (CSR, crossing_offset has cells.size() + 1 entries): the
+    //! exact surface crossings on the three grid edges from its min corner.
+    std::vector<std::uint32_t> crossing_offset;
+    std::vector<Eigen::Vector3d> crossings;
 
     //! The index range [begin, end) of `cells` inside `key`.
     std::pair<std::size_t, std::size_t> cells_in(const octree::CellKey& key)
