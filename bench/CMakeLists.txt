@@ -12,3 +12,4 @@ target_link_libraries(isoray_bench PRIVATE isoray::engine benchmark::benchmark
 target_compile_definitions(isoray_bench PRIVATE
   ISORAY_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data"
   ISORAY_REPO_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
+add_subdirectory(peers)
