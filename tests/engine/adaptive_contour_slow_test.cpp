@@ -20,6 +20,65 @@
 namespace isoray {
 namespace {
 
+// The unit suite's topology tests at full size: analytic fields at three
+// tolerances, open and closed; 24 up-sampled random fields, raw noise and
+// tie fields.
+void expect_same_topology_as_uniform(const VolumeView& v, double iso,
+                                     double tol, bool close) {
+    const DualContourResult u =
+        dual_contour(v, {.isovalue = iso, .close_boundary = close});
+    const AdaptiveContourResult a = adaptive_contour(
+        v, {.isovalue = iso, .tolerance = tol, .close_boundary = close});
+    EXPECT_EQ(test::is_closed(a.mesh), test::is_closed(u.mesh));
+    EXPECT_TRUE(test::is_two_manifold(a.mesh)) << test::describe(a.mesh);
+    EXPECT_LE(test::degenerate_face_count(a.mesh),
+              test::degenerate_face_count(u.mesh));
+    EXPECT_EQ(test::duplicate_face_count(a.mesh), 0u);
+    EXPECT_EQ(test::coincident_vertex_count(a.mesh), 0u);
+    EXPECT_EQ(test::euler_characteristic(a.mesh),
+              test::euler_characteristic(u.mesh));
+    EXPECT_EQ(test::connected_components(a.mesh),
+              test::connected_components(u.mesh));
+    EXPECT_EQ(a.stats.pinched_faces, 0u);
+    EXPECT_EQ(a.stats.folded_leaves, 0u);
+}
+
+TEST(AdaptiveContourTopology, AnalyticFieldsAtFullSize) {
+    for (const char* spec : {"gen:sphere:64", "gen:torus:64",
+                             "gen:marschner-lobb:41", "gen:gyroid:40",
+                             "gen:tangle:40", "gen:spheres:48"}) {
+        const GeneratedVolume g = generate_volume(spec);
+        for (double tol : {0.1, 0.5, 2.0})
+            for (bool close : {false, true}) {
+                SCOPED_TRACE(std::string(spec) + " tol " + std::to_string(tol) +
+                             (close ? " closed" : " open"));
+                expect_same_topology_as_uniform(g.volume.view(),
+                                                g.default_isovalue, tol, close);
+                if (HasFailure()) return;
+            }
+    }
+}
+
+TEST(AdaptiveContourTopology, TwentyFourRandomFields) {
+    for (int seed = 1; seed <= 24; ++seed) {
+        SCOPED_TRACE(seed);
+        const Volume smooth =
+            test::upsampled_random(5 + seed % 4, 2 + seed % 4, seed);
+        for (double tol : {0.25, 1.0, 4.0})
+            for (bool close : {false, true})
+                expect_same_topology_as_uniform(smooth.view(), 0.5, tol, close);
+        const std::string n = std::to_string(6 + seed % 9);
+        const GeneratedVolume raw = generate_volume(
+            "gen:random:" + n + ":seed=" + std::to_string(seed));
+        expect_same_topology_as_uniform(raw.volume.view(), 0.5, 1.0, true);
+        const GeneratedVolume ties = generate_volume(
+            "gen:random:" + n + ":seed=" + std::to_string(seed) +
+            ":levels=4:border=1");
+        expect_same_topology_as_uniform(ties.volume.view(), 0.5, 1.0, false);
+        if (HasFailure()) return;
+    }
+}
+
 TEST(AdaptiveContourTable, FiveVolumesFourTolerances) {
     struct Input {
         std::string spec;

@@ -86,10 +86,13 @@ TEST(AdaptiveContour, ZeroToleranceIsTheUniformMeshBitForBit) {
     }
 }
 
+// Small sizes: this suite also runs under the sanitizers (Debug, ~20×
+// slower); adaptive_contour_slow_test.cpp repeats both topology tests at
+// larger sizes, more tolerances and more seeds.
 TEST(AdaptiveContour, AnalyticFieldsKeepUniformTopologyAtEveryTolerance) {
-    for (const char* spec : {"gen:sphere:48", "gen:torus:48",
-                             "gen:marschner-lobb:41", "gen:gyroid:32",
-                             "gen:tangle:32", "gen:spheres:40"}) {
+    for (const char* spec : {"gen:sphere:32", "gen:torus:32",
+                             "gen:marschner-lobb:25", "gen:gyroid:24",
+                             "gen:tangle:24", "gen:spheres:32"}) {
         const GeneratedVolume g = generate_volume(spec);
         for (double tol : {0.1, 2.0})
             for (bool close : {false, true}) {
@@ -106,10 +109,10 @@ TEST(AdaptiveContour, AnalyticFieldsKeepUniformTopologyAtEveryTolerance) {
 TEST(AdaptiveContour, RandomFieldsKeepUniformTopology) {
     // Raw noise (nothing coarsens, every rule is exercised at its limit)
     // and up-sampled noise (random topology with large smooth regions).
-    for (int seed = 1; seed <= 16; ++seed) {
-        const int m = 5 + seed % 4;
+    for (int seed = 1; seed <= 6; ++seed) {
+        const int m = 5 + seed % 3;
         SCOPED_TRACE(seed);
-        const Volume smooth = test::upsampled_random(m, 2 + seed % 4, seed);
+        const Volume smooth = test::upsampled_random(m, 2 + seed % 3, seed);
         for (double tol : {0.25, 1.0, 4.0}) {
             expect_same_topology_as_uniform(smooth.view(), 0.5, tol, false);
             expect_same_topology_as_uniform(smooth.view(), 0.5, tol, true);
@@ -163,12 +166,13 @@ TEST(AdaptiveContour, CoarseVerticesAreExactAndInsideTheirLeaf) {
 // The full table (five volumes, four tolerances) is in
 // adaptive_contour_slow_test.cpp.
 TEST(AdaptiveContour, TwoSidedDistanceStaysWithinTolerance) {
-    for (const char* spec : {"gen:sphere:64", "gen:torus:64",
-                             "gen:marschner-lobb:41"}) {
+    for (const auto& [spec, tol] : {std::pair{"gen:sphere:48", 1.0},
+                                    std::pair{"gen:torus:48", 0.25},
+                                    std::pair{"gen:marschner-lobb:33", 0.25}}) {
         const GeneratedVolume g = generate_volume(spec);
         const VolumeView v = g.volume.view();
         const IndexedMesh u = uniform(v, g.default_isovalue, true).mesh;
-        for (double tol : {0.25, 1.0}) {
+        {
             SCOPED_TRACE(std::string(spec) + " tol " + std::to_string(tol));
             const AdaptiveContourResult a =
                 adaptive(v, g.default_isovalue, tol, true);
