@@ -166,9 +166,10 @@ TEST(AdaptiveContour, CoarseVerticesAreExactAndInsideTheirLeaf) {
 // The full table (five volumes, four tolerances) is in
 // adaptive_contour_slow_test.cpp.
 TEST(AdaptiveContour, TwoSidedDistanceStaysWithinTolerance) {
-    for (const auto& [spec, tol] : {std::pair{"gen:sphere:48", 1.0},
-                                    std::pair{"gen:torus:48", 0.25},
-                                    std::pair{"gen:marschner-lobb:33", 0.25}}) {
+    // Small sizes: under the sanitizers this test dominates the suite.
+    for (const auto& [spec, tol] : {std::pair{"gen:sphere:32", 1.0},
+                                    std::pair{"gen:torus:32", 0.25},
+                                    std::pair{"gen:marschner-lobb:25", 0.25}}) {
         const GeneratedVolume g = generate_volume(spec);
         const VolumeView v = g.volume.view();
         const IndexedMesh u = uniform(v, g.default_isovalue, true).mesh;
@@ -176,6 +177,7 @@ TEST(AdaptiveContour, TwoSidedDistanceStaysWithinTolerance) {
             SCOPED_TRACE(std::string(spec) + " tol " + std::to_string(tol));
             const AdaptiveContourResult a =
                 adaptive(v, g.default_isovalue, tol, true);
+            ASSERT_GT(a.stats.coarse_vertices, 10u);
             const test::TwoSided d = test::two_sided_distance(
                 v, g.default_isovalue, true, u, a.mesh);
             EXPECT_LE(d.fine_to_adaptive, tol);
