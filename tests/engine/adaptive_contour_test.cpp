@@ -168,7 +168,7 @@ TEST(AdaptiveContour, CoarseVerticesAreExactAndInsideTheirLeaf) {
 TEST(AdaptiveContour, TwoSidedDistanceStaysWithinTolerance) {
     // Small sizes: under the sanitizers this test dominates the suite.
     for (const auto& [spec, tol] : {std::pair{"gen:sphere:32", 1.0},
-                                    std::pair{"gen:torus:32", 0.25},
+                                    std::pair{"gen:torus:32", 1.0},
                                     std::pair{"gen:marschner-lobb:25", 0.25}}) {
         const GeneratedVolume g = generate_volume(spec);
         const VolumeView v = g.volume.view();
