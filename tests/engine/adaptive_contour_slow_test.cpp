@@ -23,25 +23,7 @@ namespace {
 // The unit suite's topology tests at full size: analytic fields at three
 // tolerances, open and closed; 24 up-sampled random fields, raw noise and
 // tie fields.
-void expect_same_topology_as_uniform(const VolumeView& v, double iso,
-                                     double tol, bool close) {
-    const DualContourResult u =
-        dual_contour(v, {.isovalue = iso, .close_boundary = close});
-    const AdaptiveContourResult a = adaptive_contour(
-        v, {.isovalue = iso, .tolerance = tol, .close_boundary = close});
-    EXPECT_EQ(test::is_closed(a.mesh), test::is_closed(u.mesh));
-    EXPECT_TRUE(test::is_two_manifold(a.mesh)) << test::describe(a.mesh);
-    EXPECT_LE(test::degenerate_face_count(a.mesh),
-              test::degenerate_face_count(u.mesh));
-    EXPECT_EQ(test::duplicate_face_count(a.mesh), 0u);
-    EXPECT_EQ(test::coincident_vertex_count(a.mesh), 0u);
-    EXPECT_EQ(test::euler_characteristic(a.mesh),
-              test::euler_characteristic(u.mesh));
-    EXPECT_EQ(test::connected_components(a.mesh),
-              test::connected_components(u.mesh));
-    EXPECT_EQ(a.stats.pinched_faces, 0u);
-    EXPECT_EQ(a.stats.folded_leaves, 0u);
-}
+using test::expect_same_topology_as_uniform;
 
 TEST(AdaptiveContourTopology, AnalyticFieldsAtFullSize) {
     for (const char* spec : {"gen:sphere:64", "gen:torus:64",

@@ -42,30 +42,7 @@ DualContourResult uniform(const VolumeView& v, double iso, bool close = false,
         v, {.isovalue = iso, .faces = faces, .close_boundary = close});
 }
 
-// Closed (where the uniform mesh is), 2-manifold, no duplicate or
-// coincident vertices or faces, no degenerate face the uniform mesh does not
-// have (tie fields can give it one), the uniform mesh's χ and component
-// count, no pinched polygons.
-void expect_same_topology_as_uniform(const VolumeView& v, double iso,
-                                     double tol, bool close) {
-    const DualContourResult u = uniform(v, iso, close);
-    const AdaptiveContourResult a = adaptive(v, iso, tol, close);
-    EXPECT_EQ(test::is_closed(a.mesh), test::is_closed(u.mesh));
-    EXPECT_TRUE(test::is_two_manifold(a.mesh)) << test::describe(a.mesh);
-    EXPECT_LE(test::degenerate_face_count(a.mesh),
-              test::degenerate_face_count(u.mesh));
-    EXPECT_EQ(test::duplicate_face_count(a.mesh), 0u);
-    EXPECT_EQ(test::coincident_vertex_count(a.mesh), 0u);
-    EXPECT_EQ(test::euler_characteristic(a.mesh),
-              test::euler_characteristic(u.mesh));
-    EXPECT_EQ(test::connected_components(a.mesh),
-              test::connected_components(u.mesh));
-    EXPECT_EQ(test::boundary_edge_count(a.mesh) == 0,
-              test::boundary_edge_count(u.mesh) == 0);
-    EXPECT_EQ(a.stats.pinched_faces, 0u);
-    EXPECT_EQ(a.stats.folded_leaves, 0u);
-    EXPECT_LE(a.mesh.triangles.size(), u.mesh.triangles.size());
-}
+using test::expect_same_topology_as_uniform;
 
 TEST(AdaptiveContour, ZeroToleranceIsTheUniformMeshBitForBit) {
     for (const char* spec :

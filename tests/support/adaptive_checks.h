@@ -88,6 +88,30 @@ inline TwoSided two_sided_distance(const VolumeView& v, double iso, bool close,
     return d;
 }
 
+// Closed (where the uniform mesh is), 2-manifold, no duplicate or
+// coincident vertices or faces, no degenerate face the uniform mesh does not
+// have (tie fields can give it one), the uniform mesh's χ and component
+// count, no pinched polygons or folds left, no more triangles.
+inline void expect_same_topology_as_uniform(const VolumeView& v, double iso,
+                                            double tol, bool close) {
+    const DualContourResult u =
+        dual_contour(v, {.isovalue = iso, .close_boundary = close});
+    const AdaptiveContourResult a = adaptive_contour(
+        v, {.isovalue = iso, .tolerance = tol, .close_boundary = close});
+    EXPECT_EQ(is_closed(a.mesh), is_closed(u.mesh));
+    EXPECT_TRUE(is_two_manifold(a.mesh)) << describe(a.mesh);
+    EXPECT_LE(degenerate_face_count(a.mesh), degenerate_face_count(u.mesh));
+    EXPECT_EQ(duplicate_face_count(a.mesh), 0u);
+    EXPECT_EQ(coincident_vertex_count(a.mesh), 0u);
+    EXPECT_EQ(euler_characteristic(a.mesh), euler_characteristic(u.mesh));
+    EXPECT_EQ(connected_components(a.mesh), connected_components(u.mesh));
+    EXPECT_EQ(boundary_edge_count(a.mesh) == 0,
+              boundary_edge_count(u.mesh) == 0);
+    EXPECT_EQ(a.stats.pinched_faces, 0u);
+    EXPECT_EQ(a.stats.folded_leaves, 0u);
+    EXPECT_LE(a.mesh.triangles.size(), u.mesh.triangles.size());
+}
+
 // i.i.d. noise on an m³ lattice (bordered: the outer samples are 0, so
 // every surface is closed), trilinearly up-sampled by `factor`: a random
 // field with random topology and large smooth regions.
