@@ -55,6 +55,9 @@ struct CellGrid {
     }
 };
 
+// What the face passes need of a cell once it is classified and placed, so
+// that they never classify it again: signs, cut edges, the cell's vertex of
+// each cut edge, and its contour segments face by face.
 struct ActiveCell {
     std::int32_t i = 0, j = 0, k = 0;  // cell coordinates (corner V0)
     std::uint32_t first_vertex = 0;
@@ -62,6 +65,24 @@ struct ActiveCell {
     std::uint32_t first_quad = 0;
     std::array<std::int8_t, 12> edge_vertex{};
     std::uint8_t vertex_count = 0;
+    std::uint8_t inner_count = 0;  // inner triangles of split components
+    cube::SignCase sign_case = 0;
+    std::uint16_t cut_edges = 0;
+    // Contour segments grouped by face (ascending), within a face in loop
+    // order: segment[n] = e0 | e1 << 4, joining cut edges e0 → e1 as the
+    // loop runs; 2 bits per face of segment_counts give how many (≤ 2).
+    std::uint16_t segment_counts = 0;
+    std::array<std::uint8_t, 12> segment{};
+    int segments_on(int f) const { return (segment_counts >> (2 * f)) & 3; }
+};
+
+// Per chunk of kCellGrain active cells, in cell order: the placed vertices
+// (world), their flags and the inner triangles (cell-local vertex ids), kept
+// from the classification pass until the fill pass copies them out.
+struct ChunkOutput {
+    std::vector<Eigen::Vector3d> points;
+    std::vector<std::uint8_t> suspect;
+    std::vector<std::array<std::uint8_t, 3>> inner;
 };
 
 // C-local edge on face f (of C) → the same grid edge in the neighbour
@@ -263,10 +284,10 @@ public:
     DualContourResult run() {
         DualContourResult out;
         find_active_cells(out.stats);
-        plan_cells(out.stats);
+        const Stats cell_stats = mesh_cells(out.stats);
         collect_boundary_vertices();
         count_faces();
-        fill(out);
+        fill(out, cell_stats);
         return out;
     }
 
@@ -381,19 +402,50 @@ private:
         w.plan = plan_cell_vertices(w.topo);
     }
 
-    // 3. Vertex plans; count → scan.
-    void plan_cells(DualContourStats& stats) {
+    // 3. Per active cell, the only time it is classified: plan, place its
+    //    vertices and inner faces into its chunk's output, keep what the face
+    //    passes need in the ActiveCell; count vertices → scan.
+    Stats mesh_cells(DualContourStats& stats) {
+        chunks_.assign((cells_.size() + kCellGrain - 1) / kCellGrain, {});
         const Stats s = parallel_reduce(
             params_.policy, cells_.size(), kCellGrain, Stats{},
             [&](std::size_t b, std::size_t e) {
                 Stats st;
                 CellWork w;
+                ChunkOutput& out = chunks_[b / kCellGrain];
+                std::array<Eigen::Vector3d, kMaxCellVertices> pos{};
+                std::array<bool, kMaxCellVertices> is_tie{};
                 for (std::size_t q = b; q < e; ++q) {
-                    classify(cells_[q], w);
-                    cells_[q].vertex_count = w.plan.vertex_count;
-                    cells_[q].edge_vertex = w.plan.edge_vertex;
+                    ActiveCell& c = cells_[q];
+                    classify(c, w);
                     st.tunnel_cells += w.topo.is_tunnel();
                     st.split_components += w.plan.split_components;
+                    place(w, pos, is_tie, st);
+                    build_inner_faces(w.topo, pos, w.plan);
+                    // Cells touching a tie keep their placement: its
+                    // vertices were chosen to stay apart at the ε scale.
+                    if (std::none_of(is_tie.begin(), is_tie.end(),
+                                     [](bool x) { return x; }) &&
+                        std::none_of(w.values.begin(), w.values.end(),
+                                     [](double x) { return x == 0.0; }))
+                        unfold_inner_faces(w, pos);
+                    st.inner_triangles += w.plan.triangle_count;
+                    st.inconsistent_loops += w.plan.inconsistent_loops;
+                    for (int v = 0; v < w.plan.vertex_count; ++v) {
+                        out.points.push_back(to_world(c, pos[std::size_t(v)]));
+                        out.suspect.push_back(
+                            is_tie[std::size_t(v)]
+                                ? kTieVertex
+                                : std::uint8_t(depth_inside(pos[std::size_t(v)]) <
+                                               kMinDepth));
+                    }
+                    for (int t = 0; t < w.plan.triangle_count; ++t) {
+                        const auto& tri = w.plan.triangles[std::size_t(t)];
+                        out.inner.push_back({std::uint8_t(tri[0]),
+                                             std::uint8_t(tri[1]),
+                                             std::uint8_t(tri[2])});
+                    }
+                    summarize(w, c);
                 }
                 return st;
             },
@@ -408,6 +460,32 @@ private:
         if (v > std::numeric_limits<std::uint32_t>::max())
             throw InvalidInput("dual_contour: more than 2^32 vertices");
         cell_vertices_ = std::size_t(v);
+        return s;
+    }
+
+    static void summarize(const CellWork& w, ActiveCell& c) {
+        c.vertex_count = w.plan.vertex_count;
+        c.edge_vertex = w.plan.edge_vertex;
+        c.inner_count = w.plan.triangle_count;
+        c.sign_case = w.topo.sign_case;
+        c.cut_edges = w.topo.cut_edges;
+        c.segment_counts = 0;
+        int n = 0;
+        for (int f = 0; f < 6; ++f) {
+            int on_face = 0;
+            for (int l = 0; l < w.topo.loop_count; ++l) {
+                const CellLoop& loop = w.topo.loops[std::size_t(l)];
+                for (int s = 0; s < loop.edge_count; ++s) {
+                    if (loop.faces[std::size_t(s)] != f) continue;
+                    const int e0 = loop.edges[std::size_t(s)];
+                    const int e1 =
+                        loop.edges[std::size_t((s + 1) % loop.edge_count)];
+                    c.segment[std::size_t(n++)] = std::uint8_t(e0 | e1 << 4);
+                    ++on_face;
+                }
+            }
+            c.segment_counts |= std::uint16_t(on_face << (2 * f));
+        }
     }
 
     // Crossings on the volume's box: one vertex per cut grid edge lying on
@@ -455,30 +533,34 @@ private:
     }
 
     // The faces a cell owns, enumerated identically for counting and
-    // writing. `emit(vertices, n)` receives global vertex ids in order.
+    // writing. `emit(vertices, n, is_fill)` receives global vertex ids in
+    // order; `inner` holds the cell's inner triangles (local ids), or is null
+    // when only counting (zeros are emitted for them then).
     template <class Emit>
-    void for_each_face(const ActiveCell& c, const CellWork& w,
+    void for_each_face(const ActiveCell& c,
+                       const std::array<std::uint8_t, 3>* inner,
                        Emit&& emit) const {
         const auto global = [&](const ActiveCell& cell, int edge) {
             return cell.first_vertex +
                    std::uint32_t(cell.edge_vertex[std::size_t(edge)]);
         };
         const auto low_positive = [&](int edge) {
-            return bool((w.topo.sign_case >>
+            return bool((c.sign_case >>
                          cube::kEdgeCorners[std::size_t(edge)][0]) & 1);
         };
         // Inner faces of split components.
-        for (int t = 0; t < w.plan.triangle_count; ++t) {
-            const auto& tri = w.plan.triangles[std::size_t(t)];
-            const std::uint32_t v[3] = {c.first_vertex + std::uint32_t(tri[0]),
-                                        c.first_vertex + std::uint32_t(tri[1]),
-                                        c.first_vertex + std::uint32_t(tri[2])};
+        for (int t = 0; t < c.inner_count; ++t) {
+            std::uint32_t v[3] = {0, 0, 0};
+            if (inner)
+                for (int q = 0; q < 3; ++q)
+                    v[q] = c.first_vertex +
+                           std::uint32_t(inner[t][std::size_t(q)]);
             emit(v, 3, false);
         }
         // Quads of the three edges at V0 (and, on the box, the partial rings
         // of every cut edge this cell is first in).
         for (int e = 0; e < 12; ++e) {
-            if (!((w.topo.cut_edges >> e) & 1)) continue;
+            if (!((c.cut_edges >> e) & 1)) continue;
             const EdgeRing& ring = kEdgeRings[std::size_t(e)];
             std::array<const ActiveCell*, 4> rc{};
             int present = 0;
@@ -517,7 +599,11 @@ private:
         }
         // Face segments: fill polygons on the high faces, boundary polygons
         // on faces that lie on the box.
+        int first_segment = 0;
         for (int f = 0; f < 6; ++f) {
+            const int segments = c.segments_on(f);
+            first_segment += segments;
+            if (segments == 0) continue;
             const int axis = f / 2;
             long ni = c.i, nj = c.j, nk = c.k;
             (axis == 0 ? ni : axis == 1 ? nj : nk) += (f % 2) ? 1 : -1;
@@ -527,42 +613,37 @@ private:
             const bool on_box = !grid_.contains(ni, nj, nk);
             if (!on_box && f % 2 == 0) continue;  // owned by the lower cell
             if (on_box && params_.close_boundary) continue;
-            for (int l = 0; l < w.topo.loop_count; ++l) {
-                const CellLoop& loop = w.topo.loops[std::size_t(l)];
-                for (int s = 0; s < loop.edge_count; ++s) {
-                    if (loop.faces[std::size_t(s)] != f) continue;
-                    const int e0 = loop.edges[std::size_t(s)];
-                    const int e1 =
-                        loop.edges[std::size_t((s + 1) % loop.edge_count)];
-                    std::uint32_t other0 = 0, other1 = 0;
-                    if (on_box) {
-                        const auto x = [&](int e) {
-                            const auto& o = cube::kCornerOffset[std::size_t(
-                                cube::kEdgeCorners[std::size_t(e)][0])];
-                            return boundary_vertex(
-                                c.i + o[0], c.j + o[1], c.k + o[2],
-                                cube::kEdgeAxis[std::size_t(e)]);
-                        };
-                        other0 = x(e0);
-                        other1 = x(e1);
-                    } else {
-                        other0 = global(*d, kAcrossEdge[std::size_t(f)]
-                                                       [std::size_t(e0)]);
-                        other1 = global(*d, kAcrossEdge[std::size_t(f)]
-                                                       [std::size_t(e1)]);
-                    }
-                    std::array<std::uint32_t, 4> poly{other0, global(c, e0),
-                                                      global(c, e1), other1};
-                    if (!cell_precedes_neighbour(e0, f, low_positive(e0)))
-                        poly = {other1, global(c, e1), global(c, e0), other0};
-                    std::uint32_t v[4];
-                    int n = 0;
-                    for (int q = 0; q < 4; ++q)
-                        if (poly[std::size_t(q)] !=
-                            poly[std::size_t((q + 3) % 4)])
-                            v[n++] = poly[std::size_t(q)];
-                    if (n >= 3) emit(v, n, true);
+            for (int s = first_segment - segments; s < first_segment; ++s) {
+                const int e0 = c.segment[std::size_t(s)] & 15;
+                const int e1 = c.segment[std::size_t(s)] >> 4;
+                std::uint32_t other0 = 0, other1 = 0;
+                if (on_box) {
+                    const auto x = [&](int e) {
+                        const auto& o = cube::kCornerOffset[std::size_t(
+                            cube::kEdgeCorners[std::size_t(e)][0])];
+                        return boundary_vertex(
+                            c.i + o[0], c.j + o[1], c.k + o[2],
+                            cube::kEdgeAxis[std::size_t(e)]);
+                    };
+                    other0 = x(e0);
+                    other1 = x(e1);
+                } else {
+                    other0 = global(*d, kAcrossEdge[std::size_t(f)]
+                                                   [std::size_t(e0)]);
+                    other1 = global(*d, kAcrossEdge[std::size_t(f)]
+                                                   [std::size_t(e1)]);
                 }
+                std::array<std::uint32_t, 4> poly{other0, global(c, e0),
+                                                  global(c, e1), other1};
+                if (!cell_precedes_neighbour(e0, f, low_positive(e0)))
+                    poly = {other1, global(c, e1), global(c, e0), other0};
+                std::uint32_t v[4];
+                int n = 0;
+                for (int q = 0; q < 4; ++q)
+                    if (poly[std::size_t(q)] !=
+                        poly[std::size_t((q + 3) % 4)])
+                        v[n++] = poly[std::size_t(q)];
+                if (n >= 3) emit(v, n, true);
             }
         }
     }
@@ -574,14 +655,9 @@ private:
         std::vector<std::uint32_t> tris(cells_.size()), qs(cells_.size());
         parallel_for(params_.policy, cells_.size(), kCellGrain,
                      [&](std::size_t b, std::size_t e) {
-            CellWork w;
             for (std::size_t q = b; q < e; ++q) {
-                classify(cells_[q], w);
-                // Inner triangles are known from the topology alone.
-                w.plan.triangle_count =
-                    std::uint8_t(inner_triangle_count(w.topo));
                 std::uint32_t nt = 0, nq = 0;
-                for_each_face(cells_[q], w,
+                for_each_face(cells_[q], nullptr,
                               [&](const std::uint32_t*, int n, bool) {
                                   if (n == 4) ++nq;
                                   else ++nt;
@@ -1015,61 +1091,53 @@ private:
     }
 
     // 5. Write vertices and faces at their offsets.
-    void fill(DualContourResult& out) {
+    void fill(DualContourResult& out, Stats s) {
         IndexedMesh& mesh = out.mesh;
-        mesh.points_world.assign(cell_vertices_ + boundary_keys_.size(),
-                                 Eigen::Vector3d::Zero());
-        mesh.triangles.assign(triangle_total_, {0, 0, 0});
-        mesh.quads.assign(quad_total_, {0, 0, 0, 0});
-        suspect_.assign(mesh.points_world.size(), 0);
+        mesh.points_world.resize(cell_vertices_ + boundary_keys_.size());
+        mesh.triangles.resize(triangle_total_);
+        mesh.quads.resize(quad_total_);
+        suspect_.resize(mesh.points_world.size());
         if (params_.record_vertex_cells)
             vertex_cell_.assign(mesh.points_world.size(), kNoCell);
-        const Stats s = parallel_reduce(
-            params_.policy, cells_.size(), kCellGrain, Stats{},
+        // Chunk q of the cell pass is cells [q·grain, (q+1)·grain).
+        s.fill_polygons = parallel_reduce(
+            params_.policy, chunks_.size(), 1, std::size_t{0},
             [&](std::size_t b, std::size_t e) {
-                Stats st;
-                CellWork w;
-                std::array<Eigen::Vector3d, kMaxCellVertices> pos{};
-                std::array<bool, kMaxCellVertices> is_tie{};
+                std::size_t fills = 0;
                 for (std::size_t q = b; q < e; ++q) {
-                    const ActiveCell& c = cells_[q];
-                    classify(c, w);
-                    place(w, pos, is_tie, st);
-                    build_inner_faces(w.topo, pos, w.plan);
-                    // Cells touching a tie keep their placement: its
-                    // vertices were chosen to stay apart at the ε scale.
-                    if (std::none_of(is_tie.begin(), is_tie.end(),
-                                     [](bool b) { return b; }) &&
-                        std::none_of(w.values.begin(), w.values.end(),
-                                     [](double x) { return x == 0.0; }))
-                        unfold_inner_faces(w, pos);
-                    st.inner_triangles += w.plan.triangle_count;
-                    st.inconsistent_loops += w.plan.inconsistent_loops;
-                    for (int v = 0; v < w.plan.vertex_count; ++v) {
-                        mesh.points_world[c.first_vertex + std::size_t(v)] =
-                            to_world(c, pos[std::size_t(v)]);
+                    ChunkOutput& chunk = chunks_[q];
+                    const std::size_t c0 = q * kCellGrain;
+                    const std::size_t c1 =
+                        std::min(c0 + kCellGrain, cells_.size());
+                    const std::size_t v0 = cells_[c0].first_vertex;
+                    std::copy(chunk.points.begin(), chunk.points.end(),
+                              mesh.points_world.begin() + std::ptrdiff_t(v0));
+                    std::copy(chunk.suspect.begin(), chunk.suspect.end(),
+                              suspect_.begin() + std::ptrdiff_t(v0));
+                    std::size_t inner = 0;
+                    for (std::size_t x = c0; x < c1; ++x) {
+                        const ActiveCell& c = cells_[x];
                         if (params_.record_vertex_cells)
-                            vertex_cell_[c.first_vertex + std::size_t(v)] =
-                                cell_id(c);
-                        suspect_[c.first_vertex + std::size_t(v)] =
-                            is_tie[std::size_t(v)]
-                                ? kTieVertex
-                                : std::uint8_t(depth_inside(pos[std::size_t(v)]) <
-                                               kMinDepth);
+                            for (int v = 0; v < c.vertex_count; ++v)
+                                vertex_cell_[c.first_vertex + std::size_t(v)] =
+                                    cell_id(c);
+                        std::size_t t = c.first_triangle, u = c.first_quad;
+                        for_each_face(c, chunk.inner.data() + inner,
+                                      [&](const std::uint32_t* v, int n,
+                                          bool is_fill) {
+                            fills += is_fill;
+                            if (n == 3)
+                                mesh.triangles[t++] = {v[0], v[1], v[2]};
+                            else
+                                mesh.quads[u++] = {v[0], v[1], v[2], v[3]};
+                        });
+                        inner += c.inner_count;
                     }
-                    std::size_t t = c.first_triangle, u = c.first_quad;
-                    for_each_face(c, w, [&](const std::uint32_t* v, int n,
-                                            bool is_fill) {
-                        st.fill_polygons += is_fill;
-                        if (n == 3)
-                            mesh.triangles[t++] = {v[0], v[1], v[2]};
-                        else
-                            mesh.quads[u++] = {v[0], v[1], v[2], v[3]};
-                    });
+                    chunk = ChunkOutput{};
                 }
-                return st;
+                return fills;
             },
-            [](Stats a, const Stats& b) { return a += b; });
+            [](std::size_t a, std::size_t b) { return a + b; });
         // Box crossings (serial: O(n²) edges at most).
         for (std::size_t b = 0; b < boundary_keys_.size(); ++b) {
             const std::uint64_t key = boundary_keys_[b];
@@ -1119,6 +1187,7 @@ private:
     std::vector<std::uint8_t> block_active_;
     std::vector<std::size_t> row_offset_;
     std::vector<ActiveCell> cells_;
+    std::vector<ChunkOutput> chunks_;
     std::vector<std::uint64_t> boundary_keys_;
     // Per vertex: 0, 1 = may coincide with another, kTieVertex = placed on
     // the tie-perturbed surface.

@@ -3,6 +3,7 @@
 #include <Eigen/Eigenvalues>
 #include <cmath>
 #include <limits>
+#include <optional>
 
 namespace isoray {
 namespace {
@@ -104,15 +105,21 @@ DiagonalCrossings diagonal_crossings(const CellValues& t, const CellTopology& to
     return out;
 }
 
-CellPoints place_cell_points(const CellCorners& cell, const CellTopology& topo,
-                             const PlacementParams& params) {
-    CellPoints out;
-    if (topo.component_count == 0) return out;
-    const CellValues t = relative_values(cell);
+namespace {
 
+// The diagonal crossings of a cell and the P6 choice of one crossing per
+// component (index into `all`, or -1).
+struct DiagonalChoice {
+    DiagonalCrossings all;
+    std::array<int, kMaxComponents> chosen{};
+};
+
+DiagonalChoice choose_diagonal_points(const CellValues& t, const CellTopology& topo,
+                                      PlacementStats& stats) {
+    DiagonalChoice out;
+    DiagonalCrossings& all = out.all;
     // 1. All diagonal crossings, and per corner the one nearest to it on
     //    its half-diagonal to the centre (index into `all`, or -1).
-    DiagonalCrossings all;
     std::array<int, 8> nearest;
     nearest.fill(-1);
     for (int d = 0; d < 4; ++d) {
@@ -136,8 +143,9 @@ CellPoints place_cell_points(const CellCorners& cell, const CellTopology& topo,
                              topo.centre_region, topo.corner_region[end], all.stats,
                              add_upper);
     }
-    out.stats = all.stats;
-    out.stats.crossings = all.count;
+    stats.crossings += all.count;
+    stats.tangent_roots += all.stats.tangent_roots;
+    stats.unassigned_crossings += all.stats.unassigned_crossings;
 
     // 2. The region tree rooted at the centre's region: parent component of
     //    each region, by breadth-first search over the components.
@@ -164,7 +172,7 @@ CellPoints place_cell_points(const CellCorners& cell, const CellTopology& topo,
     }
 
     // 3. Paper P6: one crossing per non-central region → its parent component.
-    std::array<int, kMaxComponents> chosen;
+    std::array<int, kMaxComponents>& chosen = out.chosen;
     chosen.fill(-1);
     for (int r = 0; r < topo.region_count; ++r) {
         if (r == topo.centre_region) continue;
@@ -177,10 +185,20 @@ CellPoints place_cell_points(const CellCorners& cell, const CellTopology& topo,
     }
     for (int c = 0; c < topo.component_count; ++c) {
         if (chosen[c] >= 0) continue;
-        ++out.stats.p6_fallbacks;
+        ++stats.p6_fallbacks;
         for (int k = 0; k < all.count && chosen[c] < 0; ++k)
             if (all.crossings[k].component == c) chosen[c] = k;
     }
+    return out;
+}
+
+}  // namespace
+
+CellPoints place_cell_points(const CellCorners& cell, const CellTopology& topo,
+                             const PlacementParams& params) {
+    CellPoints out;
+    if (topo.component_count == 0) return out;
+    const CellValues t = relative_values(cell);
 
     const auto emit = [&](CellPoint p, int loop) {
         p.cell = params.cell;
@@ -189,7 +207,10 @@ CellPoints place_cell_points(const CellCorners& cell, const CellTopology& topo,
     };
 
     if (params.mode == PlacementMode::Diagonal) {
-        // 4. One point per disk-like component, the ring for multi-loop ones.
+        const DiagonalChoice diag = choose_diagonal_points(t, topo, out.stats);
+        const DiagonalCrossings& all = diag.all;
+        const std::array<int, kMaxComponents>& chosen = diag.chosen;
+        // One point per disk-like component, the ring for multi-loop ones.
         for (int c = 0; c < topo.component_count; ++c) {
             const CellComponent& comp = topo.components[c];
             if (comp.loop_count == 1) {
@@ -206,8 +227,10 @@ CellPoints place_cell_points(const CellCorners& cell, const CellTopology& topo,
         return out;
     }
 
-    // 5. Projected: per loop, a ray along ∇f from the centroid of its edge
-    //    crossings, clipped to the cell.
+    // Projected: per loop, a ray along ∇f from the centroid of its edge
+    // crossings, clipped to the cell. The diagonal points are only needed
+    // when that ray misses, so they are computed on first use.
+    std::optional<DiagonalChoice> diag;
     const TrilinearMonomials m = trilinear_monomials(t);
     for (int l = 0; l < topo.loop_count; ++l) {
         const CellLoop& loop = topo.loops[l];
@@ -257,9 +280,10 @@ CellPoints place_cell_points(const CellCorners& cell, const CellTopology& topo,
         // first, or only meet another sheet): aim at the component's
         // diagonal point instead, which that line is guaranteed to contain.
         ++out.stats.projected_fallbacks;
-        const int k = chosen[comp];
+        if (!diag) diag = choose_diagonal_points(t, topo, out.stats);
+        const int k = diag->chosen[comp];
         if (k < 0) continue;
-        const CellPoint& diagonal_point = all.crossings[k];
+        const CellPoint& diagonal_point = diag->all.crossings[k];
         if ((diagonal_point.p_local - q).norm() > 0.0 &&
             try_ray(diagonal_point.p_local - q, found)) {
             emit(found, l);

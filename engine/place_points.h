@@ -35,7 +35,10 @@
 //! (∇f(q) = 0, or the line only meets other components) the line from q
 //! through the component's diagonal point is used instead, which surely
 //! meets it (`projected_fallbacks`); the diagonal point itself is the last
-//! resort (`diagonal_fallbacks`, `is_fallback`).
+//! resort (`diagonal_fallbacks`, `is_fallback`). The diagonals are solved
+//! only for such a cell, so in this mode the diagonal counters of
+//! PlacementStats (crossings, tangent_roots, unassigned_crossings,
+//! p6_fallbacks) count only cells where a gradient line missed.
 //!
 //! Every point satisfies |f(p) − iso| ≤ 1e-12·max|T| (tested), lies in the
 //! closed cell, and knows its cell, component, loop and ray.
