@@ -6,6 +6,7 @@
 #include <initializer_list>
 #include <limits>
 #include <numbers>
+#include <stdexcept>
 #include <vector>
 #include <string>
 
@@ -385,15 +386,55 @@ private:
         stats.active_cells = total;
     }
 
-    const ActiveCell* find(long i, long j, long k) const {
-        if (!grid_.contains(i, j, k)) return nullptr;
-        const std::size_t r = grid_.row(j, k);
-        const auto b = cells_.begin() + std::ptrdiff_t(row_offset_[r]);
-        const auto e = cells_.begin() + std::ptrdiff_t(row_offset_[r + 1]);
-        const auto it = std::lower_bound(
-            b, e, i, [](const ActiveCell& c, long x) { return c.i < x; });
-        return it != e && it->i == i ? &*it : nullptr;
-    }
+    // Look-ups of the neighbours of cells visited in list order (one task's
+    // range): one cursor per neighbouring row, advanced along it, so a
+    // sweep costs O(row length) per row instead of a binary search per
+    // look-up; a look-up behind the cursor falls back to binary search.
+    class Neighbours {
+    public:
+        explicit Neighbours(const Mesher& m) : m_(m) {}
+        // The active cell (i, j, k), which lies within one step of c.
+        const ActiveCell* find(const ActiveCell& c, long i, long j, long k) {
+            if (!m_.grid_.contains(i, j, k)) return nullptr;
+            Cursor& cur =
+                cursor_[std::size_t((j - c.j + 1) * 3 + (k - c.k + 1))];
+            const std::size_t r = m_.grid_.row(j, k);
+            const auto& cells = m_.cells_;
+            if (r != cur.row) {
+                cur.row = r;
+                cur.begin = cur.pos = m_.row_offset_[r];
+                cur.end = m_.row_offset_[r + 1];
+            } else if (cur.pos > cur.begin && cells[cur.pos - 1].i >= i) {
+                cur.pos = std::size_t(
+                    std::lower_bound(
+                        cells.begin() + std::ptrdiff_t(cur.begin),
+                        cells.begin() + std::ptrdiff_t(cur.pos), i,
+                        [](const ActiveCell& a, long x) { return a.i < x; }) -
+                    cells.begin());
+            }
+            while (cur.pos < cur.end && cells[cur.pos].i < i) ++cur.pos;
+            return cur.pos < cur.end && cells[cur.pos].i == i ? &cells[cur.pos]
+                                                              : nullptr;
+        }
+        // The same, for a neighbour that must be active: every cell around
+        // a cut edge (or across a face with a contour segment) has corners
+        // of both signs, so a miss is a broken active-cell list.
+        const ActiveCell& at(const ActiveCell& c, long i, long j, long k) {
+            const ActiveCell* n = find(c, i, j, k);
+            if (!n)
+                throw std::logic_error(
+                    "dual_contour: an active neighbour is missing");
+            return *n;
+        }
+
+    private:
+        struct Cursor {
+            std::size_t row = std::numeric_limits<std::size_t>::max();
+            std::size_t begin = 0, pos = 0, end = 0;
+        };
+        const Mesher& m_;
+        std::array<Cursor, 9> cursor_{};
+    };
 
     void classify(const ActiveCell& c, CellWork& w) const {
         load(c.i, c.j, c.k, w.corners);
@@ -534,12 +575,14 @@ private:
 
     // The faces a cell owns, enumerated identically for counting and
     // writing. `emit(vertices, n, is_fill)` receives global vertex ids in
-    // order; `inner` holds the cell's inner triangles (local ids), or is null
-    // when only counting (zeros are emitted for them then).
-    template <class Emit>
+    // order; `inner` holds the cell's inner triangles (local ids). When only
+    // counting (`kIds` false) the ids of inner faces, quads and box
+    // triangles are not looked up (zeros are emitted); fill polygons need
+    // them, as a polygon whose ends share a vertex degenerates.
+    template <bool kIds, class Emit>
     void for_each_face(const ActiveCell& c,
                        const std::array<std::uint8_t, 3>* inner,
-                       Emit&& emit) const {
+                       Neighbours& near, Emit&& emit) const {
         const auto global = [&](const ActiveCell& cell, int edge) {
             return cell.first_vertex +
                    std::uint32_t(cell.edge_vertex[std::size_t(edge)]);
@@ -551,7 +594,7 @@ private:
         // Inner faces of split components.
         for (int t = 0; t < c.inner_count; ++t) {
             std::uint32_t v[3] = {0, 0, 0};
-            if (inner)
+            if constexpr (kIds)
                 for (int q = 0; q < 3; ++q)
                     v[q] = c.first_vertex +
                            std::uint32_t(inner[t][std::size_t(q)]);
@@ -562,38 +605,49 @@ private:
         for (int e = 0; e < 12; ++e) {
             if (!((c.cut_edges >> e) & 1)) continue;
             const EdgeRing& ring = kEdgeRings[std::size_t(e)];
-            std::array<const ActiveCell*, 4> rc{};
+            // The ring cells inside the grid are exactly the active ones
+            // (they all hold the cut edge).
+            std::array<bool, 4> in{};
             int present = 0;
             for (int r = 0; r < 4; ++r) {
                 const auto& o = ring.offset[std::size_t(r)];
-                rc[std::size_t(r)] =
-                    r == ring.self ? &c : find(c.i + o[0], c.j + o[1], c.k + o[2]);
-                present += rc[std::size_t(r)] != nullptr;
+                in[std::size_t(r)] =
+                    grid_.contains(c.i + o[0], c.j + o[1], c.k + o[2]);
+                present += in[std::size_t(r)];
             }
+            const auto ring_vertex = [&](int r) {
+                const auto& o = ring.offset[std::size_t(r)];
+                const ActiveCell& n =
+                    r == ring.self
+                        ? c
+                        : near.at(c, c.i + o[0], c.j + o[1], c.k + o[2]);
+                return global(n, ring.local_edge[std::size_t(r)]);
+            };
             const bool pos = low_positive(e);
             if (present == 4) {
                 if (ring.self != 2) continue;  // owned by the V0 cell
-                std::uint32_t v[4];
-                for (int r = 0; r < 4; ++r)
-                    v[r] = global(*rc[std::size_t(r)],
-                                  ring.local_edge[std::size_t(r)]);
-                if (!pos) std::swap(v[1], v[3]);
+                std::uint32_t v[4] = {0, 0, 0, 0};
+                if constexpr (kIds) {
+                    for (int r = 0; r < 4; ++r) v[r] = ring_vertex(r);
+                    if (!pos) std::swap(v[1], v[3]);
+                }
                 emit(v, 4, false);
             } else if (present == 2 && !params_.close_boundary) {
                 // Edge on a box face: its two cells are adjacent in the ring;
                 // the crossing stands in for the two missing cells.
                 const int next = (ring.self + 1) % 4;
-                if (rc[std::size_t(next)] == nullptr) continue;
-                const auto& a = cube::kEdgeCorners[std::size_t(e)];
-                const auto& o = cube::kCornerOffset[std::size_t(a[0])];
-                const int axis = cube::kEdgeAxis[std::size_t(e)];
-                const std::uint32_t x =
-                    boundary_vertex(c.i + o[0], c.j + o[1], c.k + o[2], axis);
-                std::uint32_t v[3] = {global(c, e),
-                                      global(*rc[std::size_t(next)],
-                                             ring.local_edge[std::size_t(next)]),
-                                      x};
-                if (!pos) std::swap(v[0], v[1]);
+                if (!in[std::size_t(next)]) continue;
+                std::uint32_t v[3] = {0, 0, 0};
+                if constexpr (kIds) {
+                    const auto& a = cube::kEdgeCorners[std::size_t(e)];
+                    const auto& o = cube::kCornerOffset[std::size_t(a[0])];
+                    const int axis = cube::kEdgeAxis[std::size_t(e)];
+                    v[0] = global(c, e);
+                    v[1] = ring_vertex(next);
+                    v[2] = boundary_vertex(c.i + o[0], c.j + o[1], c.k + o[2],
+                                           axis);
+                    if (!pos) std::swap(v[0], v[1]);
+                }
                 emit(v, 3, false);
             }
         }
@@ -607,12 +661,10 @@ private:
             const int axis = f / 2;
             long ni = c.i, nj = c.j, nk = c.k;
             (axis == 0 ? ni : axis == 1 ? nj : nk) += (f % 2) ? 1 : -1;
-            const ActiveCell* d = grid_.contains(ni, nj, nk)
-                                      ? find(ni, nj, nk)
-                                      : nullptr;
             const bool on_box = !grid_.contains(ni, nj, nk);
             if (!on_box && f % 2 == 0) continue;  // owned by the lower cell
             if (on_box && params_.close_boundary) continue;
+            const ActiveCell* d = on_box ? nullptr : &near.at(c, ni, nj, nk);
             for (int s = first_segment - segments; s < first_segment; ++s) {
                 const int e0 = c.segment[std::size_t(s)] & 15;
                 const int e1 = c.segment[std::size_t(s)] >> 4;
@@ -655,9 +707,10 @@ private:
         std::vector<std::uint32_t> tris(cells_.size()), qs(cells_.size());
         parallel_for(params_.policy, cells_.size(), kCellGrain,
                      [&](std::size_t b, std::size_t e) {
+            Neighbours near(*this);
             for (std::size_t q = b; q < e; ++q) {
                 std::uint32_t nt = 0, nq = 0;
-                for_each_face(cells_[q], nullptr,
+                for_each_face<false>(cells_[q], nullptr, near,
                               [&](const std::uint32_t*, int n, bool) {
                                   if (n == 4) ++nq;
                                   else ++nt;
@@ -1115,6 +1168,7 @@ private:
                     std::copy(chunk.suspect.begin(), chunk.suspect.end(),
                               suspect_.begin() + std::ptrdiff_t(v0));
                     std::size_t inner = 0;
+                    Neighbours near(*this);
                     for (std::size_t x = c0; x < c1; ++x) {
                         const ActiveCell& c = cells_[x];
                         if (params_.record_vertex_cells)
@@ -1122,7 +1176,7 @@ private:
                                 vertex_cell_[c.first_vertex + std::size_t(v)] =
                                     cell_id(c);
                         std::size_t t = c.first_triangle, u = c.first_quad;
-                        for_each_face(c, chunk.inner.data() + inner,
+                        for_each_face<true>(c, chunk.inner.data() + inner, near,
                                       [&](const std::uint32_t* v, int n,
                                           bool is_fill) {
                             fills += is_fill;
