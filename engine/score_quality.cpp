@@ -25,6 +25,7 @@
 #include "engine/cube.h"
 #include "engine/exceptions.h"
 #include "engine/generate_volume.h"
+#include "engine/split_quads.h"
 
 namespace isoray {
 
@@ -92,12 +93,8 @@ TriangleShape triangle_shape(const Vector3d& a, const Vector3d& b,
     return s;
 }
 
-double min_angle_of(const Vector3d& a, const Vector3d& b, const Vector3d& c) {
-    return triangle_shape(a, b, c).min_angle;
-}
-
-// Triangles of the mesh: its triangles, then two per quad split along the
-// diagonal maximising the smaller minimum angle. `face_of[t]` is the face.
+// Triangles of the mesh: its triangles, then two per quad split as
+// split_quads splits them. `face_of[t]` is the face.
 struct TriangleSoup {
     std::vector<Tri> tris;
     std::vector<std::uint32_t> face_of;
@@ -114,11 +111,7 @@ TriangleSoup triangulate(const IndexedMesh& m) {
     }
     const auto& P = m.points_world;
     for (const auto& q : m.quads) {
-        const double d02 = std::min(min_angle_of(P[q[0]], P[q[1]], P[q[2]]),
-                                    min_angle_of(P[q[0]], P[q[2]], P[q[3]]));
-        const double d13 = std::min(min_angle_of(P[q[1]], P[q[2]], P[q[3]]),
-                                    min_angle_of(P[q[1]], P[q[3]], P[q[0]]));
-        if (d13 > d02) {
+        if (!splits_along_ac(P[q[0]], P[q[1]], P[q[2]], P[q[3]])) {
             s.tris.push_back({q[1], q[2], q[3]});
             s.tris.push_back({q[1], q[3], q[0]});
         } else {

@@ -5,20 +5,26 @@
 
 namespace isoray {
 
-double min_angle(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
-                 const Eigen::Vector3d& c) {
-    const auto angle = [](const Eigen::Vector3d& p, const Eigen::Vector3d& q,
-                          const Eigen::Vector3d& r) {
+double max_angle_cosine(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                        const Eigen::Vector3d& c) {
+    const auto cosine = [](const Eigen::Vector3d& p, const Eigen::Vector3d& q,
+                           const Eigen::Vector3d& r) {
         const Eigen::Vector3d u = q - p, v = r - p;
         const double nu = u.norm(), nv = v.norm();
-        if (nu == 0 || nv == 0) return 0.0;
-        return std::acos(std::clamp(u.dot(v) / (nu * nv), -1.0, 1.0));
+        if (nu == 0 || nv == 0) return 1.0;
+        return std::clamp(u.dot(v) / (nu * nv), -1.0, 1.0);
     };
-    return std::min({angle(a, b, c), angle(b, c, a), angle(c, a, b)});
+    return std::max({cosine(a, b, c), cosine(b, c, a), cosine(c, a, b)});
+}
+
+bool splits_along_ac(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                     const Eigen::Vector3d& c, const Eigen::Vector3d& d) {
+    return std::max(max_angle_cosine(a, b, c), max_angle_cosine(a, c, d)) <=
+           std::max(max_angle_cosine(b, c, d), max_angle_cosine(b, d, a));
 }
 
 void split_quads(IndexedMesh& mesh, ExecutionPolicy policy) {
-    // Quads handed to one task: four acos per triangle, ~0.2 µs per quad.
+    // Quads handed to one task: twelve cosines per quad, ~0.05 µs.
     constexpr std::size_t kGrain = 4096;
     const std::size_t first = mesh.triangles.size();
     mesh.triangles.resize(first + 2 * mesh.quads.size());
@@ -28,10 +34,7 @@ void split_quads(IndexedMesh& mesh, ExecutionPolicy policy) {
         for (std::size_t q = b; q < e; ++q) {
             const auto& v = mesh.quads[q];
             const bool use02 =
-                std::min(min_angle(P[v[0]], P[v[1]], P[v[2]]),
-                         min_angle(P[v[0]], P[v[2]], P[v[3]])) >=
-                std::min(min_angle(P[v[1]], P[v[2]], P[v[3]]),
-                         min_angle(P[v[1]], P[v[3]], P[v[0]]));
+                splits_along_ac(P[v[0]], P[v[1]], P[v[2]], P[v[3]]);
             auto& t0 = mesh.triangles[first + 2 * q];
             auto& t1 = mesh.triangles[first + 2 * q + 1];
             if (use02) {
