@@ -2,13 +2,19 @@
 
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <bit>
+#include <chrono>
 #include <cmath>
 #include <initializer_list>
 #include <limits>
+#include <memory>
 #include <numbers>
+#include <span>
 #include <stdexcept>
 #include <vector>
 #include <string>
+#include <type_traits>
+#include <utility>
 
 #include "engine/classify_cell.h"
 #include "engine/exceptions.h"
@@ -59,22 +65,48 @@ struct CellGrid {
 // What the face passes need of a cell once it is classified and placed, so
 // that they never classify it again: signs, cut edges, the cell's vertex of
 // each cut edge, and its contour segments face by face.
+// No default member initialisers: the list is allocated uninitialised
+// (DefaultInit) and every field is written by the pass that owns it.
 struct ActiveCell {
-    std::int32_t i = 0, j = 0, k = 0;  // cell coordinates (corner V0)
-    std::uint32_t first_vertex = 0;
-    std::uint32_t first_triangle = 0;
-    std::uint32_t first_quad = 0;
-    std::array<std::int8_t, 12> edge_vertex{};
-    std::uint8_t vertex_count = 0;
-    std::uint8_t inner_count = 0;  // inner triangles of split components
-    cube::SignCase sign_case = 0;
-    std::uint16_t cut_edges = 0;
+    std::int32_t i, j, k;  // cell coordinates (corner V0); find_active_cells
+    std::uint32_t first_vertex;    // mesh_cells
+    std::uint32_t first_triangle;  // count_faces
+    std::uint32_t first_quad;      // count_faces
+    // The rest: summarize, in mesh_cells.
+    std::array<std::int8_t, 12> edge_vertex;
+    std::uint8_t vertex_count;
+    std::uint8_t inner_count;  // inner triangles of split components
+    cube::SignCase sign_case;
+    std::uint16_t cut_edges;
     // Contour segments grouped by face (ascending), within a face in loop
     // order: segment[n] = e0 | e1 << 4, joining cut edges e0 → e1 as the
     // loop runs; 2 bits per face of segment_counts give how many (≤ 2).
-    std::uint16_t segment_counts = 0;
-    std::array<std::uint8_t, 12> segment{};
+    std::uint16_t segment_counts;
+    std::array<std::uint8_t, 12> segment;
     int segments_on(int f) const { return (segment_counts >> (2 * f)) & 3; }
+};
+static_assert(std::is_trivially_default_constructible_v<ActiveCell>);
+
+// An allocator whose value-less construct() default-initialises, so that
+// resize() of a vector of trivial elements leaves them unwritten: the
+// parallel pass that fills them then also takes the page faults.
+template <class T>
+struct DefaultInit : std::allocator<T> {
+    template <class U>
+    struct rebind {
+        using other = DefaultInit<U>;
+    };
+    DefaultInit() = default;
+    template <class U>
+    DefaultInit(const DefaultInit<U>&) noexcept {}
+    template <class U>
+    void construct(U* p) noexcept {
+        ::new (static_cast<void*>(p)) U;
+    }
+    template <class U, class... A>
+    void construct(U* p, A&&... a) {
+        ::new (static_cast<void*>(p)) U(std::forward<A>(a)...);
+    }
 };
 
 // Per chunk of kCellGrain active cells, in cell order: the placed vertices
@@ -284,11 +316,24 @@ public:
 
     DualContourResult run() {
         DualContourResult out;
+        auto& seconds = out.stats.seconds;
+        auto t = std::chrono::steady_clock::now();
+        const auto lap = [&t] {
+            const auto now = std::chrono::steady_clock::now();
+            const double s = std::chrono::duration<double>(now - t).count();
+            t = now;
+            return s;
+        };
         find_active_cells(out.stats);
-        const Stats cell_stats = mesh_cells(out.stats);
+        seconds.find_cells = lap();
+        Stats cell_stats = mesh_cells(out.stats);
+        seconds.mesh_cells = lap();
         collect_boundary_vertices();
         count_faces();
         fill(out, cell_stats);
+        seconds.faces = lap();
+        finish(out, cell_stats);
+        seconds.finish = lap();
         return out;
     }
 
@@ -303,14 +348,39 @@ private:
         c.isovalue = params_.isovalue;
     }
 
-    bool is_active(long i, long j, long k) const {
-        bool any_pos = false, any_neg = false;
-        for (int q = 0; q < 8; ++q) {
-            const auto& o = cube::kCornerOffset[std::size_t(q)];
-            (positive(sampler_(i + o[0], j + o[1], k + o[2])) ? any_pos
-                                                              : any_neg) = true;
+    // Sets the bit of every active cell of cell row r (bit i − lo) inside
+    // active blocks; returns how many. A cell is active iff its 8 corner
+    // signs differ: each sample's sign is read once per row as a 4-bit mask
+    // over the row's four sample lines (j or j + 1, k or k + 1), and a cell
+    // takes the masks of its two x-ends.
+    std::size_t mark_active_cells(std::size_t r,
+                                  std::span<std::uint64_t> bits) const {
+        const long j = grid_.lo + long(r) % grid_.ncy;
+        const long k = grid_.lo + long(r) / grid_.ncy;
+        const long by = (j - grid_.lo) / kBlock, bz = (k - grid_.lo) / kBlock;
+        std::array<std::uint8_t, kBlock + 1> mask{};
+        std::size_t n = 0;
+        for (long bx = 0; bx < nbx_; ++bx) {
+            if (!block_active_[std::size_t((bz * nby_ + by) * nbx_ + bx)])
+                continue;
+            const long i0 = grid_.lo + bx * kBlock;
+            const long i1 = std::min(i0 + kBlock, grid_.lo + grid_.ncx);
+            for (long i = i0; i <= i1; ++i)
+                mask[std::size_t(i - i0)] = std::uint8_t(
+                    positive(sampler_(i, j, k)) |
+                    positive(sampler_(i, j + 1, k)) << 1 |
+                    positive(sampler_(i, j, k + 1)) << 2 |
+                    positive(sampler_(i, j + 1, k + 1)) << 3);
+            for (long i = i0; i < i1; ++i) {
+                const unsigned m = unsigned(mask[std::size_t(i - i0)]) |
+                                   unsigned(mask[std::size_t(i - i0 + 1)]) << 4;
+                if (m == 0 || m == 0xFF) continue;
+                const std::size_t x = std::size_t(i - grid_.lo);
+                bits[x / 64] |= std::uint64_t{1} << (x % 64);
+                ++n;
+            }
         }
-        return any_pos && any_neg;
+        return n;
     }
 
     // 1–2. Block skipping and the sorted active-cell list.
@@ -344,43 +414,37 @@ private:
         stats.active_blocks = std::size_t(
             std::count(block_active_.begin(), block_active_.end(), 1));
 
+        // Per cell row, one bit per cell: set in the counting sweep, read
+        // back by the fill (the samples are read once).
         const std::size_t nrows = std::size_t(grid_.ncy * grid_.ncz);
+        const std::size_t words = std::size_t((grid_.ncx + 63) / 64);
+        std::vector<std::uint64_t> active_bits(nrows * words, 0);
         row_offset_.assign(nrows + 1, 0);
-        auto sweep = [&](std::size_t row, auto&& visit) {
-            const long j = grid_.lo + long(row) % grid_.ncy;
-            const long k = grid_.lo + long(row) / grid_.ncy;
-            const long by = (j - grid_.lo) / kBlock, bz = (k - grid_.lo) / kBlock;
-            for (long bx = 0; bx < nbx_; ++bx) {
-                if (!block_active_[std::size_t((bz * nby_ + by) * nbx_ + bx)])
-                    continue;
-                const long i0 = grid_.lo + bx * kBlock;
-                const long i1 = std::min(i0 + kBlock, grid_.lo + grid_.ncx);
-                for (long i = i0; i < i1; ++i)
-                    if (is_active(i, j, k)) visit(i, j, k);
-            }
-        };
         parallel_for(params_.policy, nrows, kRowGrain,
                      [&](std::size_t r0, std::size_t r1) {
-            for (std::size_t r = r0; r < r1; ++r) {
-                std::uint32_t n = 0;
-                sweep(r, [&](long, long, long) { ++n; });
-                row_offset_[r] = n;
-            }
+            for (std::size_t r = r0; r < r1; ++r)
+                row_offset_[r] = mark_active_cells(
+                    r, std::span(active_bits).subspan(r * words, words));
         });
         const std::size_t total = exclusive_scan(std::span<std::size_t>(
             row_offset_.data(), nrows));
         row_offset_[nrows] = total;
-        cells_.assign(total, ActiveCell{});
+        cells_.resize(total);
         parallel_for(params_.policy, nrows, kRowGrain,
                      [&](std::size_t r0, std::size_t r1) {
             for (std::size_t r = r0; r < r1; ++r) {
+                const long j = grid_.lo + long(r) % grid_.ncy;
+                const long k = grid_.lo + long(r) / grid_.ncy;
                 std::size_t at = row_offset_[r];
-                sweep(r, [&](long i, long j, long k) {
-                    ActiveCell& c = cells_[at++];
-                    c.i = std::int32_t(i);
-                    c.j = std::int32_t(j);
-                    c.k = std::int32_t(k);
-                });
+                for (std::size_t w = 0; w < words; ++w)
+                    for (std::uint64_t bits = active_bits[r * words + w]; bits;
+                         bits &= bits - 1) {
+                        ActiveCell& c = cells_[at++];
+                        c.i = std::int32_t(grid_.lo + long(w * 64) +
+                                           std::countr_zero(bits));
+                        c.j = std::int32_t(j);
+                        c.k = std::int32_t(k);
+                    }
             }
         });
         stats.active_cells = total;
@@ -1144,7 +1208,7 @@ private:
     }
 
     // 5. Write vertices and faces at their offsets.
-    void fill(DualContourResult& out, Stats s) {
+    void fill(DualContourResult& out, Stats& s) {
         IndexedMesh& mesh = out.mesh;
         mesh.points_world.resize(cell_vertices_ + boundary_keys_.size());
         mesh.triangles.resize(triangle_total_);
@@ -1212,6 +1276,11 @@ private:
             mesh.points_world[cell_vertices_ + b] = view_.to_world(p);
             suspect_[cell_vertices_ + b] = tb == 0.0 || tb == 1.0;
         }
+    }
+
+    // Tie clean-up, welding, the quad split and the stats.
+    void finish(DualContourResult& out, const Stats& s) {
+        IndexedMesh& mesh = out.mesh;
         auto& st = out.stats;
         st.zero_volume_components =
             remove_zero_volume_components(mesh, st.dropped_faces);
@@ -1240,7 +1309,7 @@ private:
     long nbx_ = 0, nby_ = 0, nbz_ = 0;
     std::vector<std::uint8_t> block_active_;
     std::vector<std::size_t> row_offset_;
-    std::vector<ActiveCell> cells_;
+    std::vector<ActiveCell, DefaultInit<ActiveCell>> cells_;
     std::vector<ChunkOutput> chunks_;
     std::vector<std::uint64_t> boundary_keys_;
     // Per vertex: 0, 1 = may coincide with another, kTieVertex = placed on

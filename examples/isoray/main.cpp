@@ -225,7 +225,11 @@ int run_mesh(const MeshOptions& o) {
                         {"attachment_fallbacks", s.attachment_fallbacks},
                         {"placement_fallbacks", s.placement_fallbacks},
                         {"active_blocks", s.active_blocks},
-                        {"blocks", s.blocks}};
+                        {"blocks", s.blocks},
+                        {"seconds", {{"find_cells", s.seconds.find_cells},
+                                     {"mesh_cells", s.seconds.mesh_cells},
+                                     {"faces", s.seconds.faces},
+                                     {"finish", s.seconds.finish}}}};
     }
     const double extract_seconds = seconds_since(t_extract);
 
