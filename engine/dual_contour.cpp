@@ -70,8 +70,9 @@ struct CellGrid {
 struct ActiveCell {
     std::int32_t i, j, k;  // cell coordinates (corner V0); find_active_cells
     std::uint32_t first_vertex;    // mesh_cells
-    std::uint32_t first_triangle;  // count_faces
-    std::uint32_t first_quad;      // count_faces
+    // count_faces; relative to the chunk's first triangle and quad.
+    std::uint32_t first_triangle;
+    std::uint32_t first_quad;
     // The rest: summarize, in mesh_cells.
     std::array<std::int8_t, 12> edge_vertex;
     std::uint8_t vertex_count;
@@ -112,10 +113,14 @@ struct DefaultInit : std::allocator<T> {
 // Per chunk of kCellGrain active cells, in cell order: the placed vertices
 // (world), their flags and the inner triangles (cell-local vertex ids), kept
 // from the classification pass until the fill pass copies them out.
+// Also the chunk's offsets into the mesh, so that the passes scan per chunk
+// (a few thousand entries) rather than over every cell.
 struct ChunkOutput {
     std::vector<Eigen::Vector3d> points;
     std::vector<std::uint8_t> suspect;
     std::vector<std::array<std::uint8_t, 3>> inner;
+    std::size_t first_vertex = 0, first_triangle = 0, first_quad = 0;
+    std::size_t triangles = 0, quads = 0;
 };
 
 // C-local edge on face f (of C) → the same grid edge in the neighbour
@@ -557,15 +562,33 @@ private:
             [](Stats a, const Stats& b) { return a += b; });
         stats.tunnel_cells = s.tunnel_cells;
         stats.split_components = s.split_components;
-        std::uint64_t v = 0;
-        for (ActiveCell& c : cells_) {
-            c.first_vertex = std::uint32_t(v);
-            v += c.vertex_count;
+        std::size_t v = 0;
+        for (ChunkOutput& chunk : chunks_) {
+            chunk.first_vertex = v;
+            v += chunk.points.size();
         }
         if (v > std::numeric_limits<std::uint32_t>::max())
             throw InvalidInput("dual_contour: more than 2^32 vertices");
-        cell_vertices_ = std::size_t(v);
+        cell_vertices_ = v;
+        for_each_chunk([&](ChunkOutput& chunk, std::size_t c0, std::size_t c1) {
+            std::size_t at = chunk.first_vertex;
+            for (std::size_t q = c0; q < c1; ++q) {
+                cells_[q].first_vertex = std::uint32_t(at);
+                at += cells_[q].vertex_count;
+            }
+        });
         return s;
+    }
+
+    // Calls f(chunk, first cell, end cell) for every chunk, in parallel.
+    template <class F>
+    void for_each_chunk(const F& f) {
+        parallel_for(params_.policy, chunks_.size(), 1,
+                     [&](std::size_t b, std::size_t e) {
+            for (std::size_t q = b; q < e; ++q)
+                f(chunks_[q], q * kCellGrain,
+                  std::min((q + 1) * kCellGrain, cells_.size()));
+        });
     }
 
     static void summarize(const CellWork& w, ActiveCell& c) {
@@ -768,32 +791,33 @@ private:
     // Faces are built as triangles and quads; Triangles mode splits the
     // quads at the very end (split_quads), once every vertex is final.
     void count_faces() {
-        std::vector<std::uint32_t> tris(cells_.size()), qs(cells_.size());
-        parallel_for(params_.policy, cells_.size(), kCellGrain,
-                     [&](std::size_t b, std::size_t e) {
+        for_each_chunk([&](ChunkOutput& chunk, std::size_t c0, std::size_t c1) {
             Neighbours near(*this);
-            for (std::size_t q = b; q < e; ++q) {
-                std::uint32_t nt = 0, nq = 0;
+            std::uint32_t nt = 0, nq = 0;
+            for (std::size_t q = c0; q < c1; ++q) {
+                cells_[q].first_triangle = nt;
+                cells_[q].first_quad = nq;
                 for_each_face<false>(cells_[q], nullptr, near,
-                              [&](const std::uint32_t*, int n, bool) {
-                                  if (n == 4) ++nq;
-                                  else ++nt;
-                              });
-                tris[q] = nt;
-                qs[q] = nq;
+                                     [&](const std::uint32_t*, int n, bool) {
+                                         if (n == 4) ++nq;
+                                         else ++nt;
+                                     });
             }
+            chunk.triangles = nt;
+            chunk.quads = nq;
         });
-        std::uint64_t t = 0, u = 0;
-        for (std::size_t q = 0; q < cells_.size(); ++q) {
-            cells_[q].first_triangle = std::uint32_t(t);
-            cells_[q].first_quad = std::uint32_t(u);
-            t += tris[q];
-            u += qs[q];
+        std::size_t t = 0, u = 0;
+        for (ChunkOutput& chunk : chunks_) {
+            chunk.first_triangle = t;
+            chunk.first_quad = u;
+            t += chunk.triangles;
+            u += chunk.quads;
         }
-        if (t > std::numeric_limits<std::uint32_t>::max())
-            throw InvalidInput("dual_contour: more than 2^32 triangles");
-        triangle_total_ = std::size_t(t);
-        quad_total_ = std::size_t(u);
+        if (t > std::numeric_limits<std::uint32_t>::max() ||
+            u > std::numeric_limits<std::uint32_t>::max())
+            throw InvalidInput("dual_contour: more than 2^32 faces");
+        triangle_total_ = t;
+        quad_total_ = u;
     }
 
     Eigen::Vector3d to_world(const ActiveCell& c, const Eigen::Vector3d& p) const {
@@ -1211,6 +1235,10 @@ private:
     void fill(DualContourResult& out, Stats& s) {
         IndexedMesh& mesh = out.mesh;
         mesh.points_world.resize(cell_vertices_ + boundary_keys_.size());
+        // Room for the split quads too, so split_quads does not reallocate.
+        mesh.triangles.reserve(
+            triangle_total_ +
+            (params_.faces == FaceKind::Triangles ? 2 * quad_total_ : 0));
         mesh.triangles.resize(triangle_total_);
         mesh.quads.resize(quad_total_);
         suspect_.resize(mesh.points_world.size());
@@ -1226,7 +1254,7 @@ private:
                     const std::size_t c0 = q * kCellGrain;
                     const std::size_t c1 =
                         std::min(c0 + kCellGrain, cells_.size());
-                    const std::size_t v0 = cells_[c0].first_vertex;
+                    const std::size_t v0 = chunk.first_vertex;
                     std::copy(chunk.points.begin(), chunk.points.end(),
                               mesh.points_world.begin() + std::ptrdiff_t(v0));
                     std::copy(chunk.suspect.begin(), chunk.suspect.end(),
@@ -1239,7 +1267,8 @@ private:
                             for (int v = 0; v < c.vertex_count; ++v)
                                 vertex_cell_[c.first_vertex + std::size_t(v)] =
                                     cell_id(c);
-                        std::size_t t = c.first_triangle, u = c.first_quad;
+                        std::size_t t = chunk.first_triangle + c.first_triangle;
+                        std::size_t u = chunk.first_quad + c.first_quad;
                         for_each_face<true>(c, chunk.inner.data() + inner, near,
                                       [&](const std::uint32_t* v, int n,
                                           bool is_fill) {
