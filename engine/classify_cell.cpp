@@ -367,9 +367,17 @@ CellTopology classify_cell(const CellCorners& cell,
             sets.join(c[1], c[3]);
     }
 
-    // 3. Interior connections through body saddles.
-    const TrilinearMonomials m = trilinear_monomials(t);
-    topo.is_interior_unresolved = !link_through_interior(t, m, params, topo, sets);
+    // 3. Interior connections through body saddles. A saddle joins two
+    //    face-level groups of its lobes' sign, so where each sign is already
+    //    one group (most cells) there is nothing to join: skipped.
+    std::array<int, 2> groups{};  // [negative, positive]
+    for (int k = 0; k < 8; ++k)
+        if (sets.find(k) == k) ++groups[is_positive(t[k])];
+    if (groups[0] > 1 || groups[1] > 1) {
+        const TrilinearMonomials m = trilinear_monomials(t);
+        topo.is_interior_unresolved =
+            !link_through_interior(t, m, params, topo, sets);
+    }
 
     // 4. Regions, numbered by lowest corner.
     std::array<std::int8_t, 8> root_region;

@@ -114,6 +114,8 @@ struct CellTopology {
     //! negative pair).
     std::uint8_t faces_joining_positive = 0;
 
+    //! Body critical points, computed only where some sign has two or more
+    //! face-level corner groups (elsewhere no interior link is possible).
     std::uint8_t body_saddle_count = 0;
     std::array<BodySaddle, 2> body_saddles{};
     bool has_positive_interior_link = false;  //!< + groups joined in the body

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 
 namespace isoray {
@@ -95,8 +96,14 @@ int quadratic_roots(double q2, double q1, double q0, double* r) {
 // sign differs at the two ends (`positive_at_a`). Safeguarded Newton
 // (rtsafe-like): the bracket shrinks every step, bisection takes over
 // whenever Newton would leave it or its step fails to halve, so flat or
-// rounding-noisy pieces still terminate; typically 4–6 Newton steps suffice.
-// Returns the evaluated point of smallest |p|.
+// rounding-noisy pieces still terminate. It stops once the Newton step
+// |p/p'| is below kConverged (relative): x is then within a few ulps of the
+// root (grinding the bracket down to one ulp by bisection, as the first
+// version did, cost ~25 more evaluations per root for nothing). Returns the
+// evaluated point of smallest |p|.
+// Relative Newton step below which x has converged: 16 ulps.
+constexpr double kConverged = 16 * std::numeric_limits<double>::epsilon();
+
 double refine(const Cubic& c, double a, double b, bool positive_at_a) {
     double best = a, best_abs = std::abs(evaluate(c, a));
     {
@@ -117,6 +124,8 @@ double refine(const Cubic& c, double a, double b, bool positive_at_a) {
         const double mid = a + 0.5 * width;
         if (!(mid > a && mid < b)) break;  // no double left strictly inside
         const double df = derivative(c, x);
+        if (df != 0.0 && std::abs(fx / df) <= kConverged * std::abs(x))
+            break;  // Newton would move x by a few ulps: x is the root
         double next = df != 0.0 ? x - fx / df : mid;
         if (!(next > a && next < b) ||
             std::abs(next - x) > 0.5 * previous_step)
