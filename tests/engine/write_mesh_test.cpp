@@ -2,11 +2,19 @@
 
 #include <gtest/gtest.h>
 
+#include <OpenMesh/Core/IO/MeshIO.hh>
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
+#include <string>
+#include <vector>
 
 #include "engine/atomic_file.h"
+#include "engine/dual_contour.h"
 #include "engine/exceptions.h"
+#include "engine/generate_volume.h"
 #include "engine/to_openmesh.h"
 
 namespace isoray {
@@ -23,6 +31,90 @@ IndexedMesh cube_mesh() {
     m.quads = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4},
                {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};
     return m;
+}
+
+// Cube with two faces as triangle pairs and four quads, at coordinates that
+// need all printed digits: both face kinds in one file.
+IndexedMesh mixed_mesh() {
+    IndexedMesh m = cube_mesh();
+    for (auto& p : m.points_world)
+        p = p * 0.7310585786300049 + Eigen::Vector3d(-0.1, 1.0 / 3, 2e-3);
+    for (int i = 0; i < 2; ++i) {
+        const auto q = m.quads[std::size_t(i)];
+        m.triangles.push_back({q[0], q[1], q[2]});
+        m.triangles.push_back({q[0], q[2], q[3]});
+    }
+    m.quads.erase(m.quads.begin(), m.quads.begin() + 2);
+    return m;
+}
+
+// Octahedron: triangles only.
+IndexedMesh triangle_mesh() {
+    IndexedMesh m;
+    m.points_world = {{0.5, 0, 0},
+                      {-0.5, 0, 0},
+                      {0, std::sqrt(2.0), 0},
+                      {0, -std::sqrt(2.0), 0},
+                      {0, 0, 1e-7},
+                      {0, 0, -12345.678}};
+    m.triangles = {{0, 2, 4}, {2, 1, 4}, {1, 3, 4}, {3, 0, 4},
+                   {2, 0, 5}, {1, 2, 5}, {3, 1, 5}, {0, 3, 5}};
+    return m;
+}
+
+IndexedMesh torus_mesh() {
+    const GeneratedVolume g = generate_volume("gen:torus:24");
+    return dual_contour(g.volume.view(), {.isovalue = g.default_isovalue,
+                                          .faces = FaceKind::Quads})
+        .mesh;
+}
+
+struct NamedMesh {
+    const char* name;
+    IndexedMesh mesh;
+};
+
+std::vector<NamedMesh> test_meshes() {
+    return {{"mixed", mixed_mesh()},
+            {"triangles", triangle_mesh()},
+            {"torus", torus_mesh()}};
+}
+
+struct FileCase {
+    const char* ext;
+    bool binary;
+};
+// Every format × encoding write_mesh offers (OBJ is text only).
+constexpr FileCase kFileCases[] = {
+    {".ply", true},  {".ply", false}, {".obj", false}, {".off", true},
+    {".off", false}, {".stl", true},  {".stl", false}};
+
+// The former write_mesh, kept as the oracle: a half-edge copy written by
+// OpenMesh's own exporter.
+void write_through_halfedge_copy(const IndexedMesh& mesh, const fs::path& p,
+                                 bool binary) {
+    const MeshFormat format = mesh_format_for(p);
+    IndexedMesh split;
+    const IndexedMesh* source = &mesh;
+    if (format == MeshFormat::Stl) {
+        split.points_world = mesh.points_world;
+        split.triangles = mesh.triangles;
+        for (const auto& q : mesh.quads) {
+            split.triangles.push_back({q[0], q[1], q[2]});
+            split.triangles.push_back({q[0], q[2], q[3]});
+        }
+        source = &split;
+    }
+    const IsoMesh om = to_openmesh(*source).mesh;
+    OpenMesh::IO::Options options;
+    if (binary && format != MeshFormat::Obj)
+        options += OpenMesh::IO::Options::Binary;
+    ASSERT_TRUE(OpenMesh::IO::write_mesh(om, p.string(), options));
+}
+
+std::string file_bytes(const fs::path& p) {
+    std::ifstream in(p, std::ios::binary);
+    return {std::istreambuf_iterator<char>(in), {}};
 }
 
 class TempDir : public ::testing::Test {
@@ -75,6 +167,88 @@ TEST_F(WriteMesh, EveryFormatRoundTripsThroughOpenMesh) {
         }
     }
     EXPECT_EQ(files_in_dir(), 7u);  // no temporary files left behind
+}
+
+TEST_F(WriteMesh, BytesEqualTheHalfedgeCopyExportForEveryFormat) {
+    for (const NamedMesh& m : test_meshes()) {
+        // Byte identity holds where to_openmesh copies faces as they are.
+        ASSERT_EQ(to_openmesh(m.mesh).stats.faces_split_off, 0u) << m.name;
+        ASSERT_FALSE(m.mesh.triangles.empty() && m.mesh.quads.empty());
+        for (const FileCase c : kFileCases) {
+            const std::string stem =
+                std::string(m.name) + (c.binary ? "_bin" : "_txt") + c.ext;
+            SCOPED_TRACE(stem);
+            const fs::path now = dir_ / ("new_" + stem);
+            const fs::path before = dir_ / ("old_" + stem);
+            write_mesh(m.mesh, now, {.binary = c.binary});
+            write_through_halfedge_copy(m.mesh, before, c.binary);
+            const std::string a = file_bytes(now), b = file_bytes(before);
+            EXPECT_GT(a.size(), 0u);
+            EXPECT_TRUE(a == b) << a.size() << " vs " << b.size() << " bytes";
+        }
+    }
+}
+
+TEST_F(WriteMesh, ReadBackKeepsCountsPositionsAndFaces) {
+    for (const NamedMesh& m : test_meshes()) {
+        const IndexedMesh& in = m.mesh;
+        for (const FileCase c : kFileCases) {
+            const fs::path p = dir_ / (std::string(m.name) +
+                                       (c.binary ? "_bin" : "_txt") + c.ext);
+            SCOPED_TRACE(p.filename().string());
+            write_mesh(in, p, {.binary = c.binary});
+            const IsoMesh back = read_mesh(p);
+            const IndexedMesh out = from_openmesh(back);
+            const bool stl = std::string(c.ext) == ".stl";
+            // Binary files hold float32; text ones 6 significant digits.
+            auto expect_near = [&](const Eigen::Vector3d& got,
+                                   const Eigen::Vector3d& want) {
+                for (int a = 0; a < 3; ++a) {
+                    if (c.binary)
+                        EXPECT_EQ(got[a], double(float(want[a])));
+                    else
+                        EXPECT_NEAR(got[a], want[a],
+                                    1e-5 * std::max(1.0, std::abs(want[a])));
+                }
+            };
+            EXPECT_EQ(back.n_vertices(), in.points_world.size());
+            if (stl) {
+                // STL stores a triangle soup: check each triangle's corners.
+                ASSERT_EQ(out.quads.size(), 0u);
+                ASSERT_EQ(out.triangles.size(),
+                          in.triangles.size() + 2 * in.quads.size());
+                std::vector<std::array<std::uint32_t, 3>> want = in.triangles;
+                for (const auto& q : in.quads) {
+                    want.push_back({q[0], q[1], q[2]});
+                    want.push_back({q[0], q[2], q[3]});
+                }
+                for (std::size_t f = 0; f < want.size(); ++f)
+                    for (int k = 0; k < 3; ++k)
+                        expect_near(out.points_world[out.triangles[f][k]],
+                                    in.points_world[want[f][k]]);
+            } else {
+                ASSERT_EQ(out.points_world.size(), in.points_world.size());
+                for (std::size_t v = 0; v < in.points_world.size(); ++v)
+                    expect_near(out.points_world[v], in.points_world[v]);
+                EXPECT_EQ(out.triangles, in.triangles);
+                EXPECT_EQ(out.quads, in.quads);
+            }
+            if (HasFailure()) return;
+        }
+    }
+}
+
+TEST_F(WriteMesh, NonManifoldFacesKeepTheirVertexIndices) {
+    // Three triangles on edge (0,1): a half-edge copy would add the third on
+    // three new vertices; the file keeps the mesh as indexed.
+    IndexedMesh fin;
+    fin.points_world = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}};
+    fin.triangles = {{0, 1, 2}, {1, 0, 3}, {0, 1, 4}};
+    ASSERT_EQ(to_openmesh(fin).stats.faces_split_off, 1u);
+    write_mesh(fin, dir_ / "fin.off", {.binary = false});
+    EXPECT_EQ(file_bytes(dir_ / "fin.off"),
+              "OFF\n5 3 0\n0 0 0\n1 0 0\n0 1 0\n0 -1 0\n0 0 1\n"
+              "3 0 1 2 \n3 1 0 3 \n3 0 1 4 \n");
 }
 
 TEST_F(WriteMesh, BinaryAndAsciiPlyDiffer) {
