@@ -67,26 +67,52 @@ struct CellGrid {
 // each cut edge, and its contour segments face by face.
 // No default member initialisers: the list is allocated uninitialised
 // (DefaultInit) and every field is written by the pass that owns it.
+// Packed to 40 bytes: on a 256³ gyroid the list holds 1.3 M cells and is the
+// largest allocation after the volume.
 struct ActiveCell {
     std::int32_t i, j, k;  // cell coordinates (corner V0); find_active_cells
-    std::uint32_t first_vertex;    // mesh_cells
-    // count_faces; relative to the chunk's first triangle and quad.
-    std::uint32_t first_triangle;
-    std::uint32_t first_quad;
-    // The rest: summarize, in mesh_cells.
-    std::array<std::int8_t, 12> edge_vertex;
+    std::uint32_t first_vertex;  // plan_cells
+    // count_faces; relative to the chunk's first triangle and quad (a chunk
+    // of kCellGrain cells owns far fewer than 2^16 of each).
+    std::uint16_t first_triangle;
+    std::uint16_t first_quad;
+    // The rest: summarize, in plan_cells.
+    // Local vertex of cut edge e in 5 bits at 5·(e mod 6) of word e / 6.
+    std::array<std::uint32_t, 2> edge_vertex_bits;
     std::uint8_t vertex_count;
     std::uint8_t inner_count;  // inner triangles of split components
     cube::SignCase sign_case;
-    std::uint16_t cut_edges;
     // Contour segments grouped by face (ascending), within a face in loop
-    // order: segment[n] = e0 | e1 << 4, joining cut edges e0 → e1 as the
-    // loop runs; 2 bits per face of segment_counts give how many (≤ 2).
+    // order: 4 bits each, the positions (0–3 in cube::face_edges(f)) of the
+    // cut edges e0 → e1 it joins as the loop runs; 2 bits per face of
+    // segment_counts give how many (≤ 2).
     std::uint16_t segment_counts;
-    std::array<std::uint8_t, 12> segment;
+    std::array<std::uint8_t, 6> segment_bits;
     int segments_on(int f) const { return (segment_counts >> (2 * f)) & 3; }
+    int edge_vertex(int e) const {
+        return int(edge_vertex_bits[std::size_t(e / 6)] >> (5 * (e % 6))) & 31;
+    }
+    // Segment n of the list: its two edges' positions on their face.
+    std::array<int, 2> segment(int n) const {
+        const int b = segment_bits[std::size_t(n / 2)] >> (4 * (n % 2));
+        return {b & 3, (b >> 2) & 3};
+    }
 };
 static_assert(std::is_trivially_default_constructible_v<ActiveCell>);
+static_assert(sizeof(ActiveCell) == 40);
+static_assert(kMaxCellVertices <= 32);  // 5 bits per edge_vertex entry
+
+// Cut edges of each sign case (bit e: edge e's corners differ).
+constexpr std::array<std::uint16_t, 256> build_cut_edges() {
+    std::array<std::uint16_t, 256> out{};
+    for (int c = 0; c < 256; ++c)
+        for (int e = 0; e < 12; ++e)
+            if (((c >> cube::kEdgeCorners[std::size_t(e)][0]) & 1) !=
+                ((c >> cube::kEdgeCorners[std::size_t(e)][1]) & 1))
+                out[std::size_t(c)] |= std::uint16_t(1u << e);
+    return out;
+}
+constexpr auto kCutEdges = build_cut_edges();
 
 // An allocator whose value-less construct() default-initialises, so that
 // resize() of a vector of trivial elements leaves them unwritten: the
@@ -110,17 +136,12 @@ struct DefaultInit : std::allocator<T> {
     }
 };
 
-// Per chunk of kCellGrain active cells, in cell order: the placed vertices
-// (world), their flags and the inner triangles (cell-local vertex ids), kept
-// from the classification pass until the fill pass copies them out.
-// Also the chunk's offsets into the mesh, so that the passes scan per chunk
-// (a few thousand entries) rather than over every cell.
-struct ChunkOutput {
-    std::vector<Eigen::Vector3d> points;
-    std::vector<std::uint8_t> suspect;
-    std::vector<std::array<std::uint8_t, 3>> inner;
+// Per chunk of kCellGrain active cells: its counts and offsets into the
+// mesh, so that the passes scan per chunk (a few thousand entries) rather
+// than over every cell.
+struct ChunkOffsets {
+    std::size_t vertices = 0, triangles = 0, quads = 0;
     std::size_t first_vertex = 0, first_triangle = 0, first_quad = 0;
-    std::size_t triangles = 0, quads = 0;
 };
 
 // C-local edge on face f (of C) → the same grid edge in the neighbour
@@ -331,12 +352,13 @@ public:
         };
         find_active_cells(out.stats);
         seconds.find_cells = lap();
-        Stats cell_stats = mesh_cells(out.stats);
-        seconds.mesh_cells = lap();
+        plan_cells(out.stats);
+        seconds.plan_cells = lap();
         collect_boundary_vertices();
         count_faces();
-        fill(out, cell_stats);
-        seconds.faces = lap();
+        seconds.count_faces = lap();
+        const Stats cell_stats = fill(out);
+        seconds.fill = lap();
         finish(out, cell_stats);
         seconds.finish = lap();
         return out;
@@ -512,72 +534,48 @@ private:
         w.plan = plan_cell_vertices(w.topo);
     }
 
-    // 3. Per active cell, the only time it is classified: plan, place its
-    //    vertices and inner faces into its chunk's output, keep what the face
-    //    passes need in the ActiveCell; count vertices → scan.
-    Stats mesh_cells(DualContourStats& stats) {
+    // 3. Per active cell: classify and plan; keep what the face passes need
+    //    in the ActiveCell; count vertices → scan.
+    void plan_cells(DualContourStats& stats) {
         chunks_.assign((cells_.size() + kCellGrain - 1) / kCellGrain, {});
         const Stats s = parallel_reduce(
             params_.policy, cells_.size(), kCellGrain, Stats{},
             [&](std::size_t b, std::size_t e) {
                 Stats st;
                 CellWork w;
-                ChunkOutput& out = chunks_[b / kCellGrain];
-                std::array<Eigen::Vector3d, kMaxCellVertices> pos{};
-                std::array<bool, kMaxCellVertices> is_tie{};
+                std::size_t vertices = 0;
                 for (std::size_t q = b; q < e; ++q) {
                     ActiveCell& c = cells_[q];
                     classify(c, w);
                     st.tunnel_cells += w.topo.is_tunnel();
                     st.split_components += w.plan.split_components;
-                    place(w, pos, is_tie, st);
-                    build_inner_faces(w.topo, pos, w.plan);
-                    // Cells touching a tie keep their placement: its
-                    // vertices were chosen to stay apart at the ε scale.
-                    if (std::none_of(is_tie.begin(), is_tie.end(),
-                                     [](bool x) { return x; }) &&
-                        std::none_of(w.values.begin(), w.values.end(),
-                                     [](double x) { return x == 0.0; }))
-                        unfold_inner_faces(w, pos);
-                    st.inner_triangles += w.plan.triangle_count;
-                    st.inconsistent_loops += w.plan.inconsistent_loops;
-                    for (int v = 0; v < w.plan.vertex_count; ++v) {
-                        out.points.push_back(to_world(c, pos[std::size_t(v)]));
-                        out.suspect.push_back(
-                            is_tie[std::size_t(v)]
-                                ? kTieVertex
-                                : std::uint8_t(depth_inside(pos[std::size_t(v)]) <
-                                               kMinDepth));
-                    }
-                    for (int t = 0; t < w.plan.triangle_count; ++t) {
-                        const auto& tri = w.plan.triangles[std::size_t(t)];
-                        out.inner.push_back({std::uint8_t(tri[0]),
-                                             std::uint8_t(tri[1]),
-                                             std::uint8_t(tri[2])});
-                    }
+                    // Inner triangles are known from the topology alone.
+                    w.plan.triangle_count =
+                        std::uint8_t(inner_triangle_count(w.topo));
                     summarize(w, c);
+                    vertices += c.vertex_count;
                 }
+                chunks_[b / kCellGrain].vertices = vertices;
                 return st;
             },
             [](Stats a, const Stats& b) { return a += b; });
         stats.tunnel_cells = s.tunnel_cells;
         stats.split_components = s.split_components;
         std::size_t v = 0;
-        for (ChunkOutput& chunk : chunks_) {
+        for (ChunkOffsets& chunk : chunks_) {
             chunk.first_vertex = v;
-            v += chunk.points.size();
+            v += chunk.vertices;
         }
         if (v > std::numeric_limits<std::uint32_t>::max())
             throw InvalidInput("dual_contour: more than 2^32 vertices");
         cell_vertices_ = v;
-        for_each_chunk([&](ChunkOutput& chunk, std::size_t c0, std::size_t c1) {
+        for_each_chunk([&](ChunkOffsets& chunk, std::size_t c0, std::size_t c1) {
             std::size_t at = chunk.first_vertex;
             for (std::size_t q = c0; q < c1; ++q) {
                 cells_[q].first_vertex = std::uint32_t(at);
                 at += cells_[q].vertex_count;
             }
         });
-        return s;
     }
 
     // Calls f(chunk, first cell, end cell) for every chunk, in parallel.
@@ -593,11 +591,16 @@ private:
 
     static void summarize(const CellWork& w, ActiveCell& c) {
         c.vertex_count = w.plan.vertex_count;
-        c.edge_vertex = w.plan.edge_vertex;
         c.inner_count = w.plan.triangle_count;
         c.sign_case = w.topo.sign_case;
-        c.cut_edges = w.topo.cut_edges;
+        c.edge_vertex_bits = {0, 0};
+        for (int e = 0; e < 12; ++e)
+            if ((w.topo.cut_edges >> e) & 1)
+                c.edge_vertex_bits[std::size_t(e / 6)] |=
+                    std::uint32_t(w.plan.edge_vertex[std::size_t(e)])
+                    << (5 * (e % 6));
         c.segment_counts = 0;
+        c.segment_bits = {};
         int n = 0;
         for (int f = 0; f < 6; ++f) {
             int on_face = 0;
@@ -608,7 +611,14 @@ private:
                     const int e0 = loop.edges[std::size_t(s)];
                     const int e1 =
                         loop.edges[std::size_t((s + 1) % loop.edge_count)];
-                    c.segment[std::size_t(n++)] = std::uint8_t(e0 | e1 << 4);
+                    const auto fe = cube::face_edges(f);
+                    const auto at = [&](int e) {
+                        return int(std::find(fe.begin(), fe.end(), e) -
+                                   fe.begin());
+                    };
+                    c.segment_bits[std::size_t(n / 2)] |= std::uint8_t(
+                        (at(e0) | at(e1) << 2) << (4 * (n % 2)));
+                    ++n;
                     ++on_face;
                 }
             }
@@ -668,11 +678,10 @@ private:
     // them, as a polygon whose ends share a vertex degenerates.
     template <bool kIds, class Emit>
     void for_each_face(const ActiveCell& c,
-                       const std::array<std::uint8_t, 3>* inner,
+                       const std::array<std::int8_t, 3>* inner,
                        Neighbours& near, Emit&& emit) const {
         const auto global = [&](const ActiveCell& cell, int edge) {
-            return cell.first_vertex +
-                   std::uint32_t(cell.edge_vertex[std::size_t(edge)]);
+            return cell.first_vertex + std::uint32_t(cell.edge_vertex(edge));
         };
         const auto low_positive = [&](int edge) {
             return bool((c.sign_case >>
@@ -690,7 +699,7 @@ private:
         // Quads of the three edges at V0 (and, on the box, the partial rings
         // of every cut edge this cell is first in).
         for (int e = 0; e < 12; ++e) {
-            if (!((c.cut_edges >> e) & 1)) continue;
+            if (!((kCutEdges[c.sign_case] >> e) & 1)) continue;
             const EdgeRing& ring = kEdgeRings[std::size_t(e)];
             // The ring cells inside the grid are exactly the active ones
             // (they all hold the cut edge).
@@ -753,8 +762,10 @@ private:
             if (on_box && params_.close_boundary) continue;
             const ActiveCell* d = on_box ? nullptr : &near.at(c, ni, nj, nk);
             for (int s = first_segment - segments; s < first_segment; ++s) {
-                const int e0 = c.segment[std::size_t(s)] & 15;
-                const int e1 = c.segment[std::size_t(s)] >> 4;
+                const auto fe = cube::face_edges(f);
+                const auto seg = c.segment(s);
+                const int e0 = fe[std::size_t(seg[0])];
+                const int e1 = fe[std::size_t(seg[1])];
                 std::uint32_t other0 = 0, other1 = 0;
                 if (on_box) {
                     const auto x = [&](int e) {
@@ -791,23 +802,27 @@ private:
     // Faces are built as triangles and quads; Triangles mode splits the
     // quads at the very end (split_quads), once every vertex is final.
     void count_faces() {
-        for_each_chunk([&](ChunkOutput& chunk, std::size_t c0, std::size_t c1) {
+        for_each_chunk([&](ChunkOffsets& chunk, std::size_t c0, std::size_t c1) {
             Neighbours near(*this);
             std::uint32_t nt = 0, nq = 0;
             for (std::size_t q = c0; q < c1; ++q) {
-                cells_[q].first_triangle = nt;
-                cells_[q].first_quad = nq;
+                cells_[q].first_triangle = std::uint16_t(nt);
+                cells_[q].first_quad = std::uint16_t(nq);
                 for_each_face<false>(cells_[q], nullptr, near,
                                      [&](const std::uint32_t*, int n, bool) {
                                          if (n == 4) ++nq;
                                          else ++nt;
                                      });
             }
+            if (nt > std::numeric_limits<std::uint16_t>::max() ||
+                nq > std::numeric_limits<std::uint16_t>::max())
+                throw std::logic_error(
+                    "dual_contour: a chunk owns more than 2^16 faces");
             chunk.triangles = nt;
             chunk.quads = nq;
         });
         std::size_t t = 0, u = 0;
-        for (ChunkOutput& chunk : chunks_) {
+        for (ChunkOffsets& chunk : chunks_) {
             chunk.first_triangle = t;
             chunk.first_quad = u;
             t += chunk.triangles;
@@ -1231,60 +1246,92 @@ private:
         }
     }
 
+    // Positions (cell-local) and inner faces of a classified cell.
+    void place_cell(CellWork& w,
+                    std::array<Eigen::Vector3d, kMaxCellVertices>& pos,
+                    std::array<bool, kMaxCellVertices>& is_tie,
+                    Stats& st) const {
+        place(w, pos, is_tie, st);
+        build_inner_faces(w.topo, pos, w.plan);
+        // Cells touching a tie keep their placement: its vertices were
+        // chosen to stay apart at the ε scale.
+        if (std::none_of(is_tie.begin(), is_tie.end(),
+                         [](bool x) { return x; }) &&
+            std::none_of(w.values.begin(), w.values.end(),
+                         [](double x) { return x == 0.0; }))
+            unfold_inner_faces(w, pos);
+        st.inner_triangles += w.plan.triangle_count;
+        st.inconsistent_loops += w.plan.inconsistent_loops;
+    }
+
     // 5. Write vertices and faces at their offsets.
-    void fill(DualContourResult& out, Stats& s) {
+    Stats fill(DualContourResult& out) {
         IndexedMesh& mesh = out.mesh;
         mesh.points_world.resize(cell_vertices_ + boundary_keys_.size());
-        // Room for the split quads too, so split_quads does not reallocate.
-        mesh.triangles.reserve(
-            triangle_total_ +
-            (params_.faces == FaceKind::Triangles ? 2 * quad_total_ : 0));
         mesh.triangles.resize(triangle_total_);
         mesh.quads.resize(quad_total_);
         suspect_.resize(mesh.points_world.size());
         if (params_.record_vertex_cells)
             vertex_cell_.assign(mesh.points_world.size(), kNoCell);
-        // Chunk q of the cell pass is cells [q·grain, (q+1)·grain).
-        s.fill_polygons = parallel_reduce(
-            params_.policy, chunks_.size(), 1, std::size_t{0},
+        // Chunk q is cells [q·grain, (q+1)·grain); each cell is classified
+        // again (cheaper than keeping every placed vertex from the planning
+        // pass: that buffer was the largest allocation after the volume).
+        const Stats s = parallel_reduce(
+            params_.policy, chunks_.size(), 1, Stats{},
             [&](std::size_t b, std::size_t e) {
-                std::size_t fills = 0;
+                Stats st;
+                CellWork w;
+                std::array<Eigen::Vector3d, kMaxCellVertices> pos{};
+                std::array<bool, kMaxCellVertices> is_tie{};
                 for (std::size_t q = b; q < e; ++q) {
-                    ChunkOutput& chunk = chunks_[q];
+                    const ChunkOffsets& chunk = chunks_[q];
                     const std::size_t c0 = q * kCellGrain;
                     const std::size_t c1 =
                         std::min(c0 + kCellGrain, cells_.size());
-                    const std::size_t v0 = chunk.first_vertex;
-                    std::copy(chunk.points.begin(), chunk.points.end(),
-                              mesh.points_world.begin() + std::ptrdiff_t(v0));
-                    std::copy(chunk.suspect.begin(), chunk.suspect.end(),
-                              suspect_.begin() + std::ptrdiff_t(v0));
-                    std::size_t inner = 0;
                     Neighbours near(*this);
                     for (std::size_t x = c0; x < c1; ++x) {
                         const ActiveCell& c = cells_[x];
-                        if (params_.record_vertex_cells)
-                            for (int v = 0; v < c.vertex_count; ++v)
-                                vertex_cell_[c.first_vertex + std::size_t(v)] =
-                                    cell_id(c);
+                        classify(c, w);
+                        place_cell(w, pos, is_tie, st);
+                        if (w.plan.triangle_count != c.inner_count)
+                            throw std::logic_error(
+                                "dual_contour: inner faces differ from their "
+                                "count");
+                        for (int v = 0; v < w.plan.vertex_count; ++v) {
+                            const std::size_t at =
+                                c.first_vertex + std::size_t(v);
+                            mesh.points_world[at] =
+                                to_world(c, pos[std::size_t(v)]);
+                            suspect_[at] =
+                                is_tie[std::size_t(v)]
+                                    ? kTieVertex
+                                    : std::uint8_t(depth_inside(
+                                                       pos[std::size_t(v)]) <
+                                                   kMinDepth);
+                            if (params_.record_vertex_cells)
+                                vertex_cell_[at] = cell_id(c);
+                        }
                         std::size_t t = chunk.first_triangle + c.first_triangle;
                         std::size_t u = chunk.first_quad + c.first_quad;
-                        for_each_face<true>(c, chunk.inner.data() + inner, near,
-                                      [&](const std::uint32_t* v, int n,
-                                          bool is_fill) {
-                            fills += is_fill;
-                            if (n == 3)
-                                mesh.triangles[t++] = {v[0], v[1], v[2]};
-                            else
-                                mesh.quads[u++] = {v[0], v[1], v[2], v[3]};
-                        });
-                        inner += c.inner_count;
+                        for_each_face<true>(
+                            c, w.plan.triangles.data(), near,
+                            [&](const std::uint32_t* v, int n, bool is_fill) {
+                                st.fill_polygons += is_fill;
+                                if (n == 3)
+                                    mesh.triangles[t++] = {v[0], v[1], v[2]};
+                                else
+                                    mesh.quads[u++] = {v[0], v[1], v[2], v[3]};
+                            });
                     }
-                    chunk = ChunkOutput{};
                 }
-                return fills;
+                return st;
             },
-            [](std::size_t a, std::size_t b) { return a + b; });
+            [](Stats a, const Stats& b) { return a += b; });
+        // The face passes are done: release the list before the clean-up.
+        // (Move-assigning empties frees; `= {}` would keep the capacity.)
+        cells_ = decltype(cells_)();
+        chunks_ = decltype(chunks_)();
+        row_offset_ = decltype(row_offset_)();
         // Box crossings (serial: O(n²) edges at most).
         for (std::size_t b = 0; b < boundary_keys_.size(); ++b) {
             const std::uint64_t key = boundary_keys_[b];
@@ -1305,6 +1352,7 @@ private:
             mesh.points_world[cell_vertices_ + b] = view_.to_world(p);
             suspect_[cell_vertices_ + b] = tb == 0.0 || tb == 1.0;
         }
+        return s;
     }
 
     // Tie clean-up, welding, the quad split and the stats.
@@ -1339,7 +1387,7 @@ private:
     std::vector<std::uint8_t> block_active_;
     std::vector<std::size_t> row_offset_;
     std::vector<ActiveCell, DefaultInit<ActiveCell>> cells_;
-    std::vector<ChunkOutput> chunks_;
+    std::vector<ChunkOffsets> chunks_;
     std::vector<std::uint64_t> boundary_keys_;
     // Per vertex: 0, 1 = may coincide with another, kTieVertex = placed on
     // the tie-perturbed surface.

@@ -12,17 +12,18 @@
 //!    cannot cut are skipped whole.
 //! 2. Active cells (corners of both signs) row by row: count → scan → fill,
 //!    giving one sorted list (no per-voxel index array, no hash map).
-//! 3. Per active cell, the only time it is classified: classify
-//!    (classify_cell), plan its vertices (plan_cell_vertices), place them
-//!    (place_points) and build its inner faces; the vertices go to a per-chunk
-//!    buffer and the active-cell entry keeps what the face passes need (signs,
-//!    cut edges, edge → vertex map, contour segments per face). Count
-//!    vertices → scan → offsets.
+//! 3. Per active cell: classify (classify_cell) and plan its vertices
+//!    (plan_cell_vertices); the active-cell entry keeps what the face passes
+//!    need (signs, cut edges, edge → vertex map, contour segments per face).
+//!    Count vertices → scan → offsets.
 //! 4. Per active cell: count the faces it owns (its inner faces, the quads of
 //!    its three V0 edges, fill polygons on its three high faces, boundary
 //!    polygons on the volume's box) → scan → offsets. Neighbours are found
 //!    by per-row cursors into the sorted list.
-//! 5. Per chunk: copy the vertices out, write the faces at their offsets.
+//! 5. Per active cell: classify again, place its points (place_points),
+//!    write vertices and faces at their offsets. (Classifying twice costs
+//!    less than buffering every placed vertex between the passes, which
+//!    was the largest allocation after the volume.)
 //!
 //! Faces: around every cut interior grid edge a quad of the four cells'
 //! attachment vertices, normals from the positive (≥ iso) to the negative
@@ -34,9 +35,9 @@
 //! to it; `close_boundary` instead pads the volume virtually with one layer
 //! of its minimum value, which closes every surface.
 //!
-//! Memory: the sorted active-cell list (56 bytes per active cell), per-row
-//! offsets, the per-chunk vertex buffers until they are copied out, and the
-//! output; never a copy of the volume.
+//! Memory: the sorted active-cell list (56 bytes per active cell, freed
+//! before the clean-up), per-row offsets, one bit per cell while the list is
+//! built, and the output; never a copy of the volume.
 
 #include <cstddef>
 #include <cstdint>
@@ -95,10 +96,11 @@ struct DualContourStats {
     //! for benchmarks' per-stage counters and the CLI's stats, never for
     //! tests.
     struct Seconds {
-        double find_cells = 0;  //!< steps 1–2
-        double mesh_cells = 0;  //!< step 3
-        double faces = 0;       //!< steps 4–5
-        double finish = 0;      //!< welding, tie clean-up, quad split
+        double find_cells = 0;   //!< steps 1–2
+        double plan_cells = 0;   //!< step 3
+        double count_faces = 0;  //!< step 4, with the box crossings
+        double fill = 0;         //!< step 5
+        double finish = 0;       //!< welding, tie clean-up, quad split
     } seconds;
 };
 

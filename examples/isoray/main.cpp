@@ -227,8 +227,9 @@ int run_mesh(const MeshOptions& o) {
                         {"active_blocks", s.active_blocks},
                         {"blocks", s.blocks},
                         {"seconds", {{"find_cells", s.seconds.find_cells},
-                                     {"mesh_cells", s.seconds.mesh_cells},
-                                     {"faces", s.seconds.faces},
+                                     {"plan_cells", s.seconds.plan_cells},
+                                     {"count_faces", s.seconds.count_faces},
+                                     {"fill", s.seconds.fill},
                                      {"finish", s.seconds.finish}}}};
     }
     const double extract_seconds = seconds_since(t_extract);
