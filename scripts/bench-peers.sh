@@ -13,7 +13,7 @@ cd "$(dirname "${BASH_SOURCE[0]}")/.."
 
 # libboost-iostreams-dev: OpenVDB's CMake module requires Boost iostreams,
 # which libopenvdb-dev does not pull in.
-packages=(libvtk9-dev libopenvdb-dev libboost-iostreams-dev)
+packages=(libvtk9-dev libopenvdb-dev libboost-iostreams-dev time python3)
 missing=()
 for p in "${packages[@]}"; do
   if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
@@ -30,9 +30,33 @@ if ((${#missing[@]} > 0)); then
 fi
 
 cmake -S . -B build-peers -DCMAKE_BUILD_TYPE=Release -DISORAY_BUILD_TESTS=OFF
-cmake --build build-peers -j2 --target isoray_peers
+cmake --build build-peers -j2 --target isoray_peers isoray
 
 data=../shared/data
-build-peers/bench/peers/isoray_peers \
-  "$data/brainsmall.nhdr" "$data/nut.nhdr" gen:sphere:256 gen:gyroid:256 \
-  | tee build-peers/peers.md
+inputs=("$data/brainsmall.nhdr" "$data/nut.nhdr" gen:sphere:256 gen:gyroid:256)
+build-peers/bench/peers/isoray_peers "${inputs[@]}" | tee build-peers/peers.md
+
+# Peak RSS of the CLI against the issue's budget: volume bytes + 1.5 × the
+# binary PLY it writes + 64 MiB (GNU time's "Maximum resident set size").
+{
+  echo
+  echo "| input | peak RSS (MiB) | volume (MiB) | PLY (MiB) | budget (MiB) | within |"
+  echo "|---|---:|---:|---:|---:|---|"
+  tmp=$(mktemp -d)
+  for in in "${inputs[@]}"; do
+    /usr/bin/time -v build-peers/bin/isoray mesh --in "$in" --out "$tmp/m.ply" \
+      --stats-json "$tmp/s.json" > /dev/null 2> "$tmp/time.txt"
+    rss_kib=$(sed -n 's/.*Maximum resident set size (kbytes): //p' "$tmp/time.txt")
+    ply=$(stat -c %s "$tmp/m.ply")
+    vol=$(python3 -c 'import json,sys
+s=json.load(open(sys.argv[1]))
+n={"uint8":1,"int8":1,"uint16":2,"int16":2,"uint32":4,"int32":4,"float32":4,"float64":8}[s["dtype"]]
+print(s["dims"][0]*s["dims"][1]*s["dims"][2]*n)' "$tmp/s.json")
+    awk -v name="$(basename "$in")" -v rss="$rss_kib" -v vol="$vol" -v ply="$ply" 'BEGIN {
+      mib = 1048576; budget = vol + 1.5 * ply + 64 * mib
+      printf "| %s | %.1f | %.1f | %.1f | %.1f | %s |\n", name, rss * 1024 / mib,
+        vol / mib, ply / mib, budget / mib, (rss * 1024 <= budget) ? "yes" : "NO"
+    }'
+  done
+  rm -rf "$tmp"
+} | tee -a build-peers/peers.md

@@ -4,7 +4,9 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <limits>
 #include <random>
 
 #include "engine/cell_field.h"
@@ -207,6 +209,52 @@ TEST(SolveCubic, DiagonalRootsAreExactToDoublePrecision) {
     // count may differ only on near-tangencies, which random cells rarely hit.
     EXPECT_LE(worst_nickalls, 1e-12);
     EXPECT_LE(count_mismatch, 20);
+}
+
+// Refinement stops once the Newton step is a few ulps: the roots must still
+// be as accurate as double evaluation allows. Oracle: Newton in long double
+// on the same (rounded) coefficients, from the known root; the bound is a
+// few ulps plus the evaluation noise 8·eps·Σ|S_k| over |p'(t*)|.
+TEST(SolveCubic, IsolationRootsAreAsAccurateAsDoubleEvaluationAllows) {
+    std::mt19937_64 rng(7);
+    std::uniform_real_distribution<double> root(0.02, 0.98);
+    std::uniform_real_distribution<double> mag(-3.0, 3.0);
+    constexpr double eps = std::numeric_limits<double>::epsilon();
+    int checked = 0;
+    for (int n = 0; n < 20000; ++n) {
+        std::array<double, 3> r{root(rng), root(rng), root(rng)};
+        std::sort(r.begin(), r.end());
+        if (r[1] - r[0] < 1e-3 || r[2] - r[1] < 1e-3) continue;
+        const double scale = std::pow(10.0, mag(rng)) * (n % 2 ? 1.0 : -1.0);
+        const Cubic c = from_roots(scale, {r[0], r[1], r[2]});
+        const CubicRoots got = solve_cubic(c);
+        ASSERT_EQ(got.count, 3);
+        const auto p = [&](long double t) {
+            const long double u = 1.0L - t;
+            return c.s[0] * u * u * u + c.s[1] * t * u * u +
+                   c.s[2] * t * t * u + c.s[3] * t * t * t;
+        };
+        const auto dp = [&](long double t) {
+            const long double u = 1.0L - t;
+            return (c.s[1] - 3.0L * c.s[0]) * u * u +
+                   2.0L * (c.s[2] - c.s[1]) * u * t +
+                   (3.0L * c.s[3] - c.s[2]) * t * t;
+        };
+        const double noise = 8 * eps *
+                             (std::abs(c.s[0]) + std::abs(c.s[1]) +
+                              std::abs(c.s[2]) + std::abs(c.s[3]));
+        for (int i = 0; i < 3; ++i) {
+            long double x = r[std::size_t(i)];
+            for (int it = 0; it < 8; ++it) x -= p(x) / dp(x);
+            const double bound =
+                64 * eps + noise / std::abs(double(dp(x)));
+            EXPECT_LE(std::abs(got.t[std::size_t(i)] - double(x)), bound)
+                << "root " << i << " of " << r[0] << ", " << r[1] << ", "
+                << r[2] << " scale " << scale;
+            ++checked;
+        }
+    }
+    EXPECT_GT(checked, 30000);
 }
 
 TEST(SolveCubic, CountEqualsSignChangesOfADenseSample) {
