@@ -331,8 +331,11 @@ int region_at(const CellTopology& topology, const CellValues& values,
     return corner < 0 ? -1 : topology.corner_region[corner];
 }
 
-CellTopology classify_cell(const CellCorners& cell,
-                           const ClassifyParams& params) {
+namespace {
+
+// The full classification (steps 1–8 of the file comment).
+CellTopology classify_general(const CellCorners& cell,
+                              const ClassifyParams& params) {
     CellTopology topo;
     const CellValues t = relative_values(cell);
 
@@ -426,6 +429,58 @@ CellTopology classify_cell(const CellCorners& cell,
 
     // 8. Configuration name.
     name_configuration(topo);
+    return topo;
+}
+
+// Sign cases whose topology the signs alone decide: no ambiguous face and
+// each sign one edge-connected group (so no face or interior test applies).
+// For them everything but the centre value and its region is the same for
+// every cell of the case: classified once, on a ±1 cell.
+struct SignTemplate {
+    bool valid = false;
+    CellTopology topology;
+};
+
+const std::array<SignTemplate, 256>& sign_templates() {
+    static const std::array<SignTemplate, 256> table = [] {
+        std::array<SignTemplate, 256> out{};
+        for (int sc = 0; sc < 256; ++sc) {
+            CellCorners c;
+            for (int k = 0; k < 8; ++k) c.value[k] = ((sc >> k) & 1) ? 1.0 : -1.0;
+            c.isovalue = 0.0;
+            // Edge-connected groups of equal sign (the interior test could
+            // still merge groups; only cases with one group per sign and no
+            // ambiguous face qualify, whatever the values).
+            CornerSets sets;
+            for (int e = 0; e < 12; ++e) {
+                const int a = cube::kEdgeCorners[e][0], b = cube::kEdgeCorners[e][1];
+                if (((sc >> a) & 1) == ((sc >> b) & 1)) sets.join(a, b);
+            }
+            int groups = 0;
+            for (int k = 0; k < 8; ++k) groups += sets.find(k) == k;
+            const int signs = (sc == 0 || sc == 255) ? 1 : 2;
+            CellTopology topo = classify_general(c, {});
+            if (groups != signs || topo.ambiguous_faces != 0) continue;
+            out[sc] = {true, topo};
+        }
+        return out;
+    }();
+    return table;
+}
+
+}  // namespace
+
+CellTopology classify_cell(const CellCorners& cell,
+                           const ClassifyParams& params) {
+    const CellValues t = relative_values(cell);
+    unsigned sign_case = 0;
+    for (int k = 0; k < 8; ++k) sign_case |= unsigned(is_positive(t[k])) << k;
+    const SignTemplate& known = sign_templates()[sign_case];
+    if (!known.valid) return classify_general(cell, params);
+    CellTopology topo = known.topology;
+    topo.centre_value = trilinear(t, Eigen::Vector3d(0.5, 0.5, 0.5));
+    topo.centre_region =
+        std::int8_t(region_at(topo, t, Eigen::Vector3d(0.5, 0.5, 0.5)));
     return topo;
 }
 

@@ -544,8 +544,16 @@ private:
                 Stats st;
                 CellWork w;
                 std::size_t vertices = 0;
+                const auto& sign_only = sign_determined_summaries();
                 for (std::size_t q = b; q < e; ++q) {
                     ActiveCell& c = cells_[q];
+                    const SignOnlySummary& known =
+                        sign_only[sign_case_at(c.i, c.j, c.k)];
+                    if (known.valid) {
+                        copy_summary(known.cell, c);
+                        vertices += c.vertex_count;
+                        continue;
+                    }
                     classify(c, w);
                     st.tunnel_cells += w.topo.is_tunnel();
                     st.split_components += w.plan.split_components;
@@ -587,6 +595,84 @@ private:
                 f(chunks_[q], q * kCellGrain,
                   std::min((q + 1) * kCellGrain, cells_.size()));
         });
+    }
+
+    cube::SignCase sign_case_at(long i, long j, long k) const {
+        unsigned sc = 0;
+        for (int q = 0; q < 8; ++q) {
+            const auto& o = cube::kCornerOffset[std::size_t(q)];
+            sc |= unsigned(positive(sampler_(i + o[0], j + o[1], k + o[2])))
+                  << q;
+        }
+        return cube::SignCase(sc);
+    }
+
+    // The summary fields of an ActiveCell (all but coordinates and offsets).
+    static void copy_summary(const ActiveCell& from, ActiveCell& to) {
+        to.edge_vertex_bits = from.edge_vertex_bits;
+        to.vertex_count = from.vertex_count;
+        to.inner_count = from.inner_count;
+        to.sign_case = from.sign_case;
+        to.segment_counts = from.segment_counts;
+        to.segment_bits = from.segment_bits;
+    }
+
+    // Sign cases whose cell topology the signs alone decide: no ambiguous
+    // face and each sign one edge-connected group, so no face or interior
+    // test can change it (one disk, one vertex). Their summary is computed
+    // once, by classifying a ±1 cell of that case; most active cells are of
+    // such a case and skip classification in the planning pass (the fill
+    // pass classifies every cell and checks it agrees).
+    struct SignOnlySummary {
+        bool valid = false;
+        ActiveCell cell{};
+    };
+    static const std::array<SignOnlySummary, 256>& sign_determined_summaries() {
+        static const std::array<SignOnlySummary, 256> table = [] {
+            std::array<SignOnlySummary, 256> out{};
+            for (int sc = 1; sc < 255; ++sc) {
+                bool ambiguous = false;
+                for (int f = 0; f < 6; ++f) {
+                    const auto& c = cube::kFaceCorners[std::size_t(f)];
+                    const auto bit = [&](int q) {
+                        return (sc >> c[std::size_t(q)]) & 1;
+                    };
+                    ambiguous |= bit(0) == bit(2) && bit(1) == bit(3) &&
+                                 bit(0) != bit(1);
+                }
+                std::array<int, 8> group{0, 1, 2, 3, 4, 5, 6, 7};
+                const auto root = [&](int x) {
+                    while (group[std::size_t(x)] != x)
+                        x = group[std::size_t(x)];
+                    return x;
+                };
+                for (int e = 0; e < 12; ++e) {
+                    const int a = cube::kEdgeCorners[std::size_t(e)][0];
+                    const int b = cube::kEdgeCorners[std::size_t(e)][1];
+                    if (((sc >> a) & 1) == ((sc >> b) & 1))
+                        group[std::size_t(root(a))] = root(b);
+                }
+                int groups = 0;
+                for (int q = 0; q < 8; ++q) groups += root(q) == q;
+                if (ambiguous || groups != 2) continue;
+                CellWork w;
+                for (int q = 0; q < 8; ++q)
+                    w.corners.value[std::size_t(q)] = ((sc >> q) & 1) ? 1 : -1;
+                w.corners.isovalue = 0.0;
+                w.topo = classify_cell(w.corners);
+                w.plan = plan_cell_vertices(w.topo);
+                w.plan.triangle_count =
+                    std::uint8_t(inner_triangle_count(w.topo));
+                if (w.plan.vertex_count != 1 || w.plan.triangle_count != 0 ||
+                    w.topo.component_count != 1)
+                    throw std::logic_error(
+                        "dual_contour: a sign-determined case is not a disk");
+                summarize(w, out[std::size_t(sc)].cell);
+                out[std::size_t(sc)].valid = true;
+            }
+            return out;
+        }();
+        return table;
     }
 
     static void summarize(const CellWork& w, ActiveCell& c) {
@@ -1293,10 +1379,19 @@ private:
                         const ActiveCell& c = cells_[x];
                         classify(c, w);
                         place_cell(w, pos, is_tie, st);
-                        if (w.plan.triangle_count != c.inner_count)
+                        if (w.plan.triangle_count != c.inner_count ||
+                            w.plan.vertex_count != c.vertex_count ||
+                            w.topo.sign_case != c.sign_case)
                             throw std::logic_error(
-                                "dual_contour: inner faces differ from their "
-                                "count");
+                                "dual_contour: a cell's placement differs "
+                                "from its plan");
+                        for (int e = 0; e < 12; ++e)
+                            if (((kCutEdges[c.sign_case] >> e) & 1) &&
+                                w.plan.edge_vertex[std::size_t(e)] !=
+                                    c.edge_vertex(e))
+                                throw std::logic_error(
+                                    "dual_contour: a cell's edge vertices "
+                                    "differ from its plan");
                         for (int v = 0; v < w.plan.vertex_count; ++v) {
                             const std::size_t at =
                                 c.first_vertex + std::size_t(v);
