@@ -470,6 +470,10 @@ const std::array<SignTemplate, 256>& sign_templates() {
 
 }  // namespace
 
+bool sign_determines_topology(cube::SignCase sign_case) {
+    return sign_templates()[sign_case].valid;
+}
+
 CellTopology classify_cell(const CellCorners& cell,
                            const ClassifyParams& params) {
     const CellValues t = relative_values(cell);

@@ -166,6 +166,12 @@ struct ClassifyParams {
 CellTopology classify_cell(const CellCorners& cell,
                            const ClassifyParams& params = {});
 
+//! True if the signs alone decide the topology of a cell of this sign case
+//! (no ambiguous face, one edge-connected corner group per sign: no face or
+//! interior test applies). Such cells are classified from a per-case
+//! template; only the centre value and region are computed per cell.
+bool sign_determines_topology(cube::SignCase sign_case);
+
 //! The region containing cell-local point p (in the closed cell), or -1 if
 //! rounding makes p's sign inconsistent with every reachable corner. Exact:
 //! p's sign component in the slice u = p.x is decided by that slice's own

@@ -617,9 +617,8 @@ private:
         to.segment_bits = from.segment_bits;
     }
 
-    // Sign cases whose cell topology the signs alone decide: no ambiguous
-    // face and each sign one edge-connected group, so no face or interior
-    // test can change it (one disk, one vertex). Their summary is computed
+    // Sign cases whose cell topology the signs alone decide
+    // (sign_determines_topology: one disk, one vertex). Their summary is computed
     // once, by classifying a ±1 cell of that case; most active cells are of
     // such a case and skip classification in the planning pass (the fill
     // pass classifies every cell and checks it agrees).
@@ -631,30 +630,7 @@ private:
         static const std::array<SignOnlySummary, 256> table = [] {
             std::array<SignOnlySummary, 256> out{};
             for (int sc = 1; sc < 255; ++sc) {
-                bool ambiguous = false;
-                for (int f = 0; f < 6; ++f) {
-                    const auto& c = cube::kFaceCorners[std::size_t(f)];
-                    const auto bit = [&](int q) {
-                        return (sc >> c[std::size_t(q)]) & 1;
-                    };
-                    ambiguous |= bit(0) == bit(2) && bit(1) == bit(3) &&
-                                 bit(0) != bit(1);
-                }
-                std::array<int, 8> group{0, 1, 2, 3, 4, 5, 6, 7};
-                const auto root = [&](int x) {
-                    while (group[std::size_t(x)] != x)
-                        x = group[std::size_t(x)];
-                    return x;
-                };
-                for (int e = 0; e < 12; ++e) {
-                    const int a = cube::kEdgeCorners[std::size_t(e)][0];
-                    const int b = cube::kEdgeCorners[std::size_t(e)][1];
-                    if (((sc >> a) & 1) == ((sc >> b) & 1))
-                        group[std::size_t(root(a))] = root(b);
-                }
-                int groups = 0;
-                for (int q = 0; q < 8; ++q) groups += root(q) == q;
-                if (ambiguous || groups != 2) continue;
+                if (!sign_determines_topology(cube::SignCase(sc))) continue;
                 CellWork w;
                 for (int q = 0; q < 8; ++q)
                     w.corners.value[std::size_t(q)] = ((sc >> q) & 1) ? 1 : -1;

@@ -5,8 +5,10 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <bit>
 #include <map>
+#include <optional>
 #include <random>
 #include <set>
 #include <string>
@@ -295,6 +297,64 @@ void expect_consistent(const CellTopology& topo, const CellValues& t) {
     EXPECT_GE(topo.centre_region, 0);
     EXPECT_EQ(bool(topo.positive_region_mask >> topo.centre_region & 1),
               topo.centre_value >= 0);
+}
+
+// Hand count of the sign cases whose topology the signs decide (one
+// edge-connected group per sign, no ambiguous face): k = 1 corner (8) and its
+// complements (8); k = 2 an edge (12, complements 12); k = 3 an L on a face
+// (24, complements 24); k = 4 a face (6), a corner with its three neighbours
+// (8) or a non-planar path of three edges (24) — 38, closed under complement.
+TEST(ClassifyCellSignTemplates, SignDeterminedCasesAreTheHandCounted126) {
+    std::array<int, 9> by_positive{};
+    for (int sc = 0; sc < 256; ++sc)
+        if (sign_determines_topology(cube::SignCase(sc)) && sc != 0 && sc != 255)
+            ++by_positive[std::size_t(std::popcount(unsigned(sc)))];
+    const std::array<int, 9> expected{0, 8, 12, 24, 38, 24, 12, 8, 0};
+    EXPECT_EQ(by_positive, expected);
+}
+
+// The template path must give, for any values of such a case, what the
+// topology of those values is: one disk between two regions, the same loop,
+// and the centre's region from its own sign. Magnitudes span 1e-12..1, with
+// some corners at 1e-300 (near-ties).
+TEST(ClassifyCellSignTemplates, TopologyOfSignDeterminedCasesIsValueIndependent) {
+    std::mt19937_64 rng(91);
+    std::uniform_real_distribution<double> mag(1e-12, 1.0);
+    std::uniform_int_distribution<int> tiny(0, 9);
+    int cases = 0;
+    for (int sc = 1; sc < 255; ++sc) {
+        if (!sign_determines_topology(cube::SignCase(sc))) continue;
+        ++cases;
+        std::optional<CellTopology> first;
+        for (int n = 0; n < 300; ++n) {
+            CellValues t{};
+            for (int k = 0; k < 8; ++k) {
+                const double m = tiny(rng) == 0 ? 1e-300 : mag(rng);
+                t[std::size_t(k)] = ((sc >> k) & 1) ? m : -m;
+            }
+            const CellTopology topo = classify(t);
+            ASSERT_EQ(topo.sign_case, sc);
+            ASSERT_EQ(topo.component_count, 1);
+            ASSERT_EQ(topo.region_count, 2);
+            ASSERT_EQ(topo.loop_count, 1);
+            ASSERT_FALSE(topo.is_tunnel());
+            // region_at may report -1 only where rounding hides the sign.
+            if (topo.centre_region >= 0) {
+                EXPECT_EQ(bool(topo.positive_region_mask >> topo.centre_region & 1),
+                          topo.centre_value >= 0.0)
+                    << testing::describe(t);
+            }
+            if (!first) {
+                first = topo;
+                continue;
+            }
+            EXPECT_EQ(topo.corner_region, first->corner_region);
+            EXPECT_EQ(topo.loops[0].edges, first->loops[0].edges);
+            EXPECT_EQ(topo.loops[0].faces, first->loops[0].faces);
+            EXPECT_EQ(topo.configuration, first->configuration);
+        }
+    }
+    EXPECT_EQ(cases, 126);
 }
 
 TEST(ClassifyCell, RegionsComponentsAndLoopsAreConsistent) {
