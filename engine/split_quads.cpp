@@ -19,12 +19,36 @@ double max_angle_cosine(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
 
 bool splits_along_ac(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
                      const Eigen::Vector3d& c, const Eigen::Vector3d& d) {
-    return std::max(max_angle_cosine(a, b, c), max_angle_cosine(a, c, d)) <=
-           std::max(max_angle_cosine(b, c, d), max_angle_cosine(b, d, a));
+    // The six edges once (6 square roots instead of 24). Each angle is the
+    // one max_angle_cosine computes, bit for bit: its vectors are these
+    // edges or their negations, and negation is exact.
+    const Eigen::Vector3d ab = b - a, bc = c - b, cd = d - c, ad = d - a,
+                          ac = c - a, bd = d - b;
+    const double nab = ab.norm(), nbc = bc.norm(), ncd = cd.norm(),
+                 nad = ad.norm(), nac = ac.norm(), nbd = bd.norm();
+    // cos of the angle between u and sign·v.
+    const auto cosine = [](const Eigen::Vector3d& u, double nu,
+                           const Eigen::Vector3d& v, double nv, double sign) {
+        if (nu == 0 || nv == 0) return 1.0;
+        return std::clamp(sign * u.dot(v) / (nu * nv), -1.0, 1.0);
+    };
+    const double abc = std::max({cosine(ab, nab, ac, nac, 1),
+                                 cosine(bc, nbc, ab, nab, -1),
+                                 cosine(ac, nac, bc, nbc, 1)});
+    const double acd = std::max({cosine(ac, nac, ad, nad, 1),
+                                 cosine(cd, ncd, ac, nac, -1),
+                                 cosine(ad, nad, cd, ncd, 1)});
+    const double bcd = std::max({cosine(bc, nbc, bd, nbd, 1),
+                                 cosine(cd, ncd, bc, nbc, -1),
+                                 cosine(bd, nbd, cd, ncd, 1)});
+    const double bda = std::max({cosine(bd, nbd, ab, nab, -1),
+                                 cosine(ad, nad, bd, nbd, 1),
+                                 cosine(ab, nab, ad, nad, 1)});
+    return std::max(abc, acd) <= std::max(bcd, bda);
 }
 
 void split_quads(IndexedMesh& mesh, ExecutionPolicy policy) {
-    // Quads handed to one task: twelve cosines per quad, ~0.05 µs.
+    // Quads handed to one task: six norms and twelve dots per quad.
     constexpr std::size_t kGrain = 4096;
     const std::size_t first = mesh.triangles.size();
     mesh.triangles.resize(first + 2 * mesh.quads.size());
