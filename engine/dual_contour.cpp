@@ -375,6 +375,15 @@ private:
         c.isovalue = params_.isovalue;
     }
 
+    // Samples (·, j, k), or null for a row outside the volume (padding).
+    const T* sample_row(long j, long k) const {
+        if (j < 0 || k < 0 || j >= sampler_.ny || k >= sampler_.nz)
+            return nullptr;
+        return sampler_.s +
+               (std::size_t(k) * std::size_t(sampler_.ny) + std::size_t(j)) *
+                   std::size_t(sampler_.nx);
+    }
+
     // Sets the bit of every active cell of cell row r (bit i − lo) inside
     // active blocks; returns how many. A cell is active iff its 8 corner
     // signs differ: each sample's sign is read once per row as a 4-bit mask
@@ -392,12 +401,26 @@ private:
                 continue;
             const long i0 = grid_.lo + bx * kBlock;
             const long i1 = std::min(i0 + kBlock, grid_.lo + grid_.ncx);
-            for (long i = i0; i <= i1; ++i)
-                mask[std::size_t(i - i0)] = std::uint8_t(
-                    positive(sampler_(i, j, k)) |
-                    positive(sampler_(i, j + 1, k)) << 1 |
-                    positive(sampler_(i, j, k + 1)) << 2 |
-                    positive(sampler_(i, j + 1, k + 1)) << 3);
+            const T* r00 = sample_row(j, k);
+            const T* r10 = sample_row(j + 1, k);
+            const T* r01 = sample_row(j, k + 1);
+            const T* r11 = sample_row(j + 1, k + 1);
+            if (r00 && r10 && r01 && r11 && i0 >= 0 && i1 < sampler_.nx) {
+                // Inside the volume: straight reads along the four rows.
+                for (long i = i0; i <= i1; ++i)
+                    mask[std::size_t(i - i0)] = std::uint8_t(
+                        positive(double(r00[i])) |
+                        positive(double(r10[i])) << 1 |
+                        positive(double(r01[i])) << 2 |
+                        positive(double(r11[i])) << 3);
+            } else {
+                for (long i = i0; i <= i1; ++i)
+                    mask[std::size_t(i - i0)] = std::uint8_t(
+                        positive(sampler_(i, j, k)) |
+                        positive(sampler_(i, j + 1, k)) << 1 |
+                        positive(sampler_(i, j, k + 1)) << 2 |
+                        positive(sampler_(i, j + 1, k + 1)) << 3);
+            }
             for (long i = i0; i < i1; ++i) {
                 const unsigned m = unsigned(mask[std::size_t(i - i0)]) |
                                    unsigned(mask[std::size_t(i - i0 + 1)]) << 4;
@@ -430,10 +453,18 @@ private:
                 const long k1 = std::min(k0 + kBlock, grid_.lo + grid_.ncz);
                 bool any_pos = false, any_neg = false;
                 for (long k = k0; k <= k1 && !(any_pos && any_neg); ++k)
-                    for (long j = j0; j <= j1; ++j)
+                    for (long j = j0; j <= j1; ++j) {
+                        const T* row = sample_row(j, k);
+                        if (row && i0 >= 0 && i1 < sampler_.nx) {
+                            for (long i = i0; i <= i1; ++i)
+                                (positive(double(row[i])) ? any_pos
+                                                          : any_neg) = true;
+                            continue;
+                        }
                         for (long i = i0; i <= i1; ++i)
                             (positive(sampler_(i, j, k)) ? any_pos : any_neg) =
                                 true;
+                    }
                 block_active_[b] = any_pos && any_neg;
             }
         });
