@@ -29,7 +29,8 @@ namespace {
 // min/max, small enough to hug the surface, large enough that the block
 // pass costs well under 1 % of the cell pass.
 constexpr long kBlock = 8;
-// Active cells handed to one task: classification costs ~1 µs per cell.
+// Active cells handed to one task: the fill pass costs ~1 µs per cell
+// (gyroid 256³, 1 thread), so a task is a few hundred µs.
 constexpr std::size_t kCellGrain = 256;
 // Cell rows (or blocks) handed to one task in the skipping passes.
 constexpr std::size_t kRowGrain = 16;
