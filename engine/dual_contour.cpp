@@ -17,6 +17,7 @@
 #include <utility>
 
 #include "engine/classify_cell.h"
+#include "engine/detail/huge_pages.h"
 #include "engine/exceptions.h"
 #include "engine/plan_cell_vertices.h"
 #include "engine/solve_cubic.h"
@@ -286,15 +287,41 @@ void for_each_component_point(const CellValues& t, const TrilinearMonomials& m,
 // The deepest point of component `comp` among the roots on segments
 // parallel to its cut edges, shrunk toward the cell centre by h; `p` is
 // replaced only if a deeper point is found.
+//
+// The result is the first deepest candidate in for_each_component_point's
+// order (edges, then h), but the candidates are visited h first: a root on
+// the segment of shrink h lies h/2 from the two faces along its edge, so
+// once a candidate deeper than h/2 is found no smaller h can win and those
+// solves are skipped (most moved vertices stop after the h = 0.5 pass).
 void move_inside(const CellValues& t, const TrilinearMonomials& m,
                  const CellTopology& topo, int comp, Eigen::Vector3d& p) {
     if (depth_inside(p) >= kMinDepth) return;
+    constexpr std::array<double, 4> kShrink = {0.5, 0.35, 0.2, 0.1};
+    // h/2 with room for the rounding of 1 − h/2 (cell units).
+    constexpr double kBoundSlack = 1e-12;
+    const Eigen::Vector3d centre(0.5, 0.5, 0.5);
+    const std::uint16_t edges = topo.components[std::size_t(comp)].edge_mask;
     double best = depth_inside(p);
-    for_each_component_point(t, m, topo, comp, {0.5, 0.35, 0.2, 0.1},
-                             [&](const Eigen::Vector3d& y) {
-                                 const double d = depth_inside(y);
-                                 if (d > best) best = d, p = y;
-                             });
+    int best_order = -1;  // e·4 + shrink index of the chosen candidate
+    for (int h = 0; h < int(kShrink.size()); ++h) {
+        const double shrink = kShrink[std::size_t(h)];
+        if (0.5 * shrink + kBoundSlack < best) break;
+        for (int e = 0; e < 12; ++e) {
+            if (!((edges >> e) & 1)) continue;
+            const Eigen::Vector3d p0 =
+                corner_position(cube::kEdgeCorners[std::size_t(e)][0]);
+            const Eigen::Vector3d p1 =
+                corner_position(cube::kEdgeCorners[std::size_t(e)][1]);
+            Eigen::Vector3d y;
+            if (!root_on_component(t, m, topo, comp, p0 + shrink * (centre - p0),
+                                   p1 + shrink * (centre - p1), y))
+                continue;
+            const double d = depth_inside(y);
+            const int order = e * int(kShrink.size()) + h;
+            if (d > best || (d == best && best_order >= 0 && order < best_order))
+                best = d, p = y, best_order = order;
+        }
+    }
 }
 
 struct CellWork {
@@ -488,7 +515,7 @@ private:
         const std::size_t total = exclusive_scan(std::span<std::size_t>(
             row_offset_.data(), nrows));
         row_offset_[nrows] = total;
-        cells_.resize(total);
+        detail::resize_on_huge_pages(cells_, total);
         parallel_for(params_.policy, nrows, kRowGrain,
                      [&](std::size_t r0, std::size_t r1) {
             for (std::size_t r = r0; r < r1; ++r) {
@@ -1361,12 +1388,15 @@ private:
     // 5. Write vertices and faces at their offsets.
     Stats fill(DualContourResult& out) {
         IndexedMesh& mesh = out.mesh;
-        mesh.points_world.resize(cell_vertices_ + boundary_keys_.size());
-        mesh.triangles.resize(triangle_total_);
-        mesh.quads.resize(quad_total_);
-        suspect_.resize(mesh.points_world.size());
-        if (params_.record_vertex_cells)
-            vertex_cell_.assign(mesh.points_world.size(), kNoCell);
+        const std::size_t vertices = cell_vertices_ + boundary_keys_.size();
+        detail::resize_on_huge_pages(mesh.points_world, vertices);
+        detail::resize_on_huge_pages(mesh.triangles, triangle_total_);
+        detail::resize_on_huge_pages(mesh.quads, quad_total_);
+        detail::resize_on_huge_pages(suspect_, vertices);
+        if (params_.record_vertex_cells) {
+            detail::resize_on_huge_pages(vertex_cell_, vertices);
+            std::fill(vertex_cell_.begin(), vertex_cell_.end(), kNoCell);
+        }
         // Chunk q is cells [q·grain, (q+1)·grain); each cell is classified
         // again (cheaper than keeping every placed vertex from the planning
         // pass: that buffer was the largest allocation after the volume).

@@ -2,6 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <vector>
+
+#include "engine/detail/huge_pages.h"
 
 namespace isoray {
 
@@ -51,7 +54,7 @@ void split_quads(IndexedMesh& mesh, ExecutionPolicy policy) {
     // Quads handed to one task: six norms and twelve dots per quad.
     constexpr std::size_t kGrain = 4096;
     const std::size_t first = mesh.triangles.size();
-    mesh.triangles.resize(first + 2 * mesh.quads.size());
+    detail::resize_on_huge_pages(mesh.triangles, first + 2 * mesh.quads.size());
     const auto& P = mesh.points_world;
     parallel_for(policy, mesh.quads.size(), kGrain,
                  [&](std::size_t b, std::size_t e) {
@@ -70,7 +73,8 @@ void split_quads(IndexedMesh& mesh, ExecutionPolicy policy) {
             }
         }
     });
-    mesh.quads.clear();
+    // Move-assigning an empty vector frees the quads (clear() keeps them).
+    mesh.quads = std::vector<std::array<std::uint32_t, 4>>();
 }
 
 }  // namespace isoray

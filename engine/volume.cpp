@@ -4,6 +4,7 @@
 #include <limits>
 #include <sstream>
 
+#include "engine/detail/huge_pages.h"
 #include "octree/parallel.h"
 
 namespace isoray {
@@ -70,7 +71,8 @@ std::uint64_t checked_sample_count(const VolumeGeometry& g) {
 Volume::Volume(const VolumeGeometry& geometry, DType dtype)
     : geometry_(geometry), dtype_(dtype) {
     const std::uint64_t n = checked_sample_count(geometry);
-    bytes_.assign(std::size_t(n) * dtype_size(dtype), std::byte{0});
+    // Zero-filled by the resize (value-initialised bytes).
+    detail::resize_on_huge_pages(bytes_, std::size_t(n) * dtype_size(dtype));
 }
 
 double VolumeView::value(int i, int j, int k) const {

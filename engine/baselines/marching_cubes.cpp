@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "engine/baselines/marching_cubes_table.h"
+#include "engine/detail/huge_pages.h"
 #include "engine/cube.h"
 
 namespace isoray {
@@ -147,8 +148,8 @@ public:
         result.stats.triangles = n_triangles;
 
         // 3. Fill each row's disjoint ranges.
-        result.mesh.points_world.resize(n_vertices);
-        result.mesh.triangles.resize(n_triangles);
+        detail::resize_on_huge_pages(result.mesh.points_world, n_vertices);
+        detail::resize_on_huge_pages(result.mesh.triangles, n_triangles);
         parallel_for(policy_, rows, grain, [&](std::size_t b, std::size_t e) {
             for (std::size_t r = b; r < e; ++r) {
                 fill_vertices(r, counts, result.mesh.points_world);
