@@ -327,6 +327,13 @@ std::array<int, 2> edge_faces(int e) { return kEdgeFaces[e]; }
 
 int region_at(const CellTopology& topology, const CellValues& values,
               const Eigen::Vector3d& p) {
+    // Two regions (most active cells): one per sign, region 0 holding
+    // corner 0 (regions are numbered by lowest corner). corner_reaching
+    // would reach a corner of p's sign (a slice value of one sign comes from
+    // an edge with a corner of that sign) and return its region, so p's
+    // sign, by the same arithmetic, decides.
+    if (topology.region_count == 2)
+        return is_positive(trilinear(values, p)) == is_positive(values[0]) ? 0 : 1;
     const int corner = corner_reaching(values, p);
     return corner < 0 ? -1 : topology.corner_region[corner];
 }

@@ -9,6 +9,7 @@
 #include <limits>
 #include <memory>
 #include <numbers>
+#include <optional>
 #include <span>
 #include <stdexcept>
 #include <vector>
@@ -1064,8 +1065,8 @@ private:
             has_anchor[std::size_t(cp.component)] = true;
         }
         // Rings of multi-loop components, for their pillow centres.
-        DiagonalCrossings ring{};
-        bool have_ring = false;
+        // (Computed on first use: it is rare, and the struct is 1 KB.)
+        std::optional<DiagonalCrossings> ring;
         for (int v = 0; v < w.plan.vertex_count; ++v) {
             const CellVertexSlot& s = w.plan.vertices[std::size_t(v)];
             const int comp = s.component;
@@ -1076,18 +1077,15 @@ private:
                     break;
                 case CellVertexRole::Front:
                 case CellVertexRole::Back: {
-                    if (!have_ring) {
-                        ring = diagonal_crossings(w.values, w.topo);
-                        have_ring = true;
-                    }
+                    if (!ring) ring = diagonal_crossings(w.values, w.topo);
                     // The two crossings of the component farthest apart:
                     // opposite sides of the tube.
                     int bi = -1, bj = -1;
                     double best = -1;
-                    for (int a = 0; a < ring.count; ++a)
-                        for (int b = a + 1; b < ring.count; ++b) {
-                            const auto& pa = ring.crossings[std::size_t(a)];
-                            const auto& pb = ring.crossings[std::size_t(b)];
+                    for (int a = 0; a < ring->count; ++a)
+                        for (int b = a + 1; b < ring->count; ++b) {
+                            const auto& pa = ring->crossings[std::size_t(a)];
+                            const auto& pb = ring->crossings[std::size_t(b)];
                             if (pa.component != comp || pb.component != comp)
                                 continue;
                             const double d =
@@ -1099,7 +1097,7 @@ private:
                         pos[std::size_t(v)] = anchor[std::size_t(comp)];
                     } else {
                         pos[std::size_t(v)] =
-                            ring.crossings[std::size_t(
+                            ring->crossings[std::size_t(
                                                s.role == CellVertexRole::Front
                                                    ? bi
                                                    : bj)]

@@ -45,26 +45,26 @@ Cubic diagonal_cubic(const CellValues& t, int start) {
 
 Cubic segment_cubic(const TrilinearMonomials& m, const Eigen::Vector3d& a,
                     const Eigen::Vector3d& b) {
-    // Each coordinate is linear in t, x(t) = a + t·d; multiply them out.
-    using Poly = std::array<double, 4>;
-    const auto linear = [&](int axis) {
-        return Poly{a[axis], b[axis] - a[axis], 0.0, 0.0};
-    };
-    const auto mul = [](const Poly& p, const Poly& q) {
-        Poly r{};
-        for (int i = 0; i < 4; ++i)
-            for (int j = 0; i + j < 4; ++j) r[i + j] += p[i] * q[j];
-        return r;
-    };
-    const Poly u = linear(0), v = linear(1), w = linear(2);
-    const Poly uv = mul(u, v), vw = mul(v, w), uw = mul(u, w);
-    const Poly uvw = mul(uv, w);
+    // Each coordinate is linear in t, x(t) = a + t·d; their products are
+    // multiplied out term by term (the zero terms of a general polynomial
+    // product are left out: same sums in the same order, a third of the
+    // multiplications).
+    const double u0 = a.x(), u1 = b.x() - a.x();
+    const double v0 = a.y(), v1 = b.y() - a.y();
+    const double w0 = a.z(), w1 = b.z() - a.z();
+    const std::array<double, 3> uv = {u0 * v0, u0 * v1 + u1 * v0, u1 * v1};
+    const std::array<double, 3> vw = {v0 * w0, v0 * w1 + v1 * w0, v1 * w1};
+    const std::array<double, 3> uw = {u0 * w0, u0 * w1 + u1 * w0, u1 * w1};
+    const std::array<double, 4> uvw = {uv[0] * w0, uv[0] * w1 + uv[1] * w0,
+                                       uv[1] * w1 + uv[2] * w0, uv[2] * w1};
     const auto& k = m.a;
     CubicPowerForm p;
-    for (int i = 0; i < 4; ++i)
-        p.g[i] = k[1] * u[i] + k[2] * v[i] + k[3] * w[i] + k[4] * uv[i] +
-                 k[5] * vw[i] + k[6] * uw[i] + k[7] * uvw[i];
-    p.g[0] += k[0];
+    p.g[0] = k[1] * u0 + k[2] * v0 + k[3] * w0 + k[4] * uv[0] + k[5] * vw[0] +
+             k[6] * uw[0] + k[7] * uvw[0] + k[0];
+    p.g[1] = k[1] * u1 + k[2] * v1 + k[3] * w1 + k[4] * uv[1] + k[5] * vw[1] +
+             k[6] * uw[1] + k[7] * uvw[1];
+    p.g[2] = k[4] * uv[2] + k[5] * vw[2] + k[6] * uw[2] + k[7] * uvw[2];
+    p.g[3] = k[7] * uvw[3];
     return from_power_form(p);
 }
 

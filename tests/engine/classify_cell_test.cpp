@@ -375,6 +375,42 @@ TEST(ClassifyCell, RegionAtCornersIsTheCornerRegion) {
     }
 }
 
+// region_at inside the cell against the lattice flood fill: at lattice
+// samples whose value is clearly off iso, the region is the oracle's label.
+// Cells whose oracle regions differ from the classification (or that the
+// oracle skips) are left to the oracle-agreement tests. Two-region cells
+// (decided by the point's sign alone) and cells with more regions (the
+// slice walk) must both be exercised.
+TEST(ClassifyCell, RegionAtInteriorPointsIsTheLatticeRegion) {
+    std::mt19937_64 rng(43);
+    oracle::TrilinearOracle lattice({.n = 16, .band = 1e-2});
+    std::array<long long, 2> compared{};  // [two regions, more]
+    for (long long i = 0; i < 4000; ++i) {
+        const CellValues t = testing::random_cell(rng, i);
+        const CellTopology topo = classify(t);
+        if (topo.region_count < 2) continue;
+        const oracle::OracleResult r = lattice.run(t);
+        if (r.is_skipped || r.is_artefact) continue;
+        bool same_regions = true;
+        for (int c = 0; c < 8; ++c)
+            same_regions &= r.corner_region[std::size_t(c)] == topo.corner_region[std::size_t(c)];
+        if (!same_regions) continue;
+        double scale = 0.0;
+        for (double x : t) scale = std::max(scale, std::abs(x));
+        for (int k = 0; k <= 16; k += 2)
+            for (int j = 0; j <= 16; j += 2)
+                for (int u = 0; u <= 16; u += 2) {
+                    const Eigen::Vector3d p(u / 16.0, j / 16.0, k / 16.0);
+                    if (std::abs(trilinear(t, p)) < 1e-9 * scale) continue;
+                    ASSERT_EQ(region_at(topo, t, p), lattice.region_near(p.x(), p.y(), p.z()))
+                        << testing::describe(t) << " at " << p.transpose();
+                    ++compared[topo.region_count == 2 ? 0 : 1];
+                }
+    }
+    EXPECT_GT(compared[0], 10000);
+    EXPECT_GT(compared[1], 10000);
+}
+
 // Two cells sharing the face x = 1 / x = 0: same face decision and the same
 // pairing of that face's cut edges into contour segments.
 TEST(ClassifyCell, CellsSharingAFaceAgreeOnIt) {

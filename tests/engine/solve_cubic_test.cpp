@@ -79,6 +79,25 @@ TEST(DiagonalCubic, SRuleEqualsTrilinearAlongEveryMainDiagonal) {
     }
 }
 
+// Any segment, in or beyond the cell, any direction: the cubic is f − iso
+// along it (checked against nested interpolation, which shares no code).
+TEST(SegmentCubic, EqualsTrilinearAlongRandomSegments) {
+    std::mt19937_64 rng(4);
+    std::uniform_real_distribution<double> coord(-0.5, 1.5);
+    for (int n = 0; n < 5000; ++n) {
+        const CellValues t = random_cell(rng);
+        const TrilinearMonomials m = trilinear_monomials(t);
+        const Eigen::Vector3d a(coord(rng), coord(rng), coord(rng));
+        Eigen::Vector3d b(coord(rng), coord(rng), coord(rng));
+        if (n % 5 == 0) b[n / 5 % 3] = a[n / 5 % 3];  // parallel to a face
+        const Cubic c = segment_cubic(m, a, b);
+        double scale = 0.0;
+        for (double x : t) scale = std::max(scale, std::abs(x));
+        for (double x : {0.0, 0.23, 0.5, 0.77, 1.0})
+            EXPECT_NEAR(evaluate(c, x), trilinear(t, a + x * (b - a)), 1e-13 * scale);
+    }
+}
+
 TEST(DiagonalCubic, LeadingCoefficientIsPlusMinusA7OnAllDiagonals) {
     std::mt19937_64 rng(3);
     for (int n = 0; n < 200; ++n) {
