@@ -1,19 +1,23 @@
 #pragma once
 //! \file
 //! \brief Large buffers backed by transparent huge pages where the kernel
-//! offers them on request (Linux THP mode `madvise`, Debian's default).
+//! offers them on request (Linux THP mode `madvise`, as on the benchmark
+//! VM; with `always` they come anyway).
 //!
 //! Why: the first write to each 4 KiB page of a fresh buffer is a page
 //! fault. On the 2-core VM the benchmarks run on, a fault costs ~11 µs
-//! (200 MiB touched in 560 ms; with 2 MiB pages in 12–90 ms), and the
-//! uniform mesher's buffers for a 256³ field (active cells, vertices,
-//! faces) took ~50 k faults, a quarter of its run time. Advising the
-//! buffer before its first write lets the kernel map it in 2 MiB pages.
+//! (200 MiB touched in 560 ms; in 2 MiB pages 12–90 ms once the memory has
+//! been used before). `isoray mesh --in gen:gyroid:256` took 51.6 k minor
+//! faults before its buffers (volume, active cells, vertices, faces, quad
+//! split) were advised and 6.2 k after; its extraction time went from
+//! 1.02 s to 0.59–0.68 s at the same peak RSS (176 MB).
 //! The advice changes neither contents nor layout: where it is refused
 //! (other systems, THP `never`, small buffers) nothing else happens.
 
 #include <cstddef>
 #include <cstdint>
+#include <iterator>
+#include <utility>
 
 #if defined(__linux__)
 #include <sys/mman.h>
@@ -42,15 +46,18 @@ inline void advise_huge_pages(const void* p, std::size_t bytes) {
 #endif
 }
 
-//! `v.resize(n)`, with the new buffer advised for huge pages before the
-//! resize writes it. Only a buffer allocated here is advised: an empty `v`
-//! growing past its capacity (the case of every caller: output arrays
-//! sized once from a prefix sum).
+//! `v.resize(n)`; when that needs a larger buffer, the buffer is allocated
+//! here and advised for huge pages before anything is written to it (the
+//! elements already in `v` are moved over first).
 template <class Vector>
 void resize_on_huge_pages(Vector& v, std::size_t n) {
-    if (v.empty() && n > v.capacity()) {
-        v.reserve(n);
-        advise_huge_pages(v.data(), n * sizeof(typename Vector::value_type));
+    if (n > v.capacity()) {
+        Vector grown;
+        grown.reserve(n);
+        advise_huge_pages(grown.data(), n * sizeof(typename Vector::value_type));
+        grown.insert(grown.end(), std::make_move_iterator(v.begin()),
+                     std::make_move_iterator(v.end()));
+        v = std::move(grown);
     }
     v.resize(n);
 }

@@ -90,11 +90,16 @@ TEST(HugePages, AdvisedBufferIsMappedInHugePagesWhereTheKernelAllowsIt) {
     const std::string mode = thp_mode();
     if (mode != "madvise" && mode != "always")
         GTEST_SKIP() << "transparent huge pages are '" << mode << "' here";
-    std::vector<std::uint64_t> v;
-    detail::resize_on_huge_pages(v, 32 * detail::kHugePageBytes / sizeof(std::uint64_t));
-    const long kb = anon_huge_kb_of_mapping(v.data() + v.size() / 2);
-    ASSERT_GE(kb, 0) << "buffer not found in /proc/self/smaps";
-    EXPECT_GT(kb, 0) << "no huge pages in an advised 64 MiB buffer";
+    const std::size_t n = 32 * detail::kHugePageBytes / sizeof(std::uint64_t);
+    // From empty, and growing a vector that already holds elements (the
+    // triangle array when quads are split after the box triangles).
+    for (std::size_t start : {std::size_t(0), std::size_t(1000)}) {
+        std::vector<std::uint64_t> v(start, 7);
+        detail::resize_on_huge_pages(v, n);
+        const long kb = anon_huge_kb_of_mapping(v.data() + v.size() / 2);
+        ASSERT_GE(kb, 0) << "buffer not found in /proc/self/smaps";
+        EXPECT_GT(kb, 0) << "no huge pages in an advised 64 MiB buffer, start " << start;
+    }
 }
 #endif
 
