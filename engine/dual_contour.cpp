@@ -85,6 +85,11 @@ struct ActiveCell {
     std::uint8_t vertex_count;
     std::uint8_t inner_count;  // inner triangles of split components
     cube::SignCase sign_case;
+    // kQuietHighFaces: this cell and its active neighbours across its high
+    // faces have one vertex each, so the contour segments on those faces
+    // close no fill polygon (both ends of every segment map to the same two
+    // vertices); plan_cells.
+    std::uint8_t flags;
     // Contour segments grouped by face (ascending), within a face in loop
     // order: 4 bits each, the positions (0–3 in cube::face_edges(f)) of the
     // cut edges e0 → e1 it joins as the loop runs; 2 bits per face of
@@ -101,6 +106,7 @@ struct ActiveCell {
         return {b & 3, (b >> 2) & 3};
     }
 };
+inline constexpr std::uint8_t kQuietHighFaces = 1;
 static_assert(std::is_trivially_default_constructible_v<ActiveCell>);
 static_assert(sizeof(ActiveCell) == 40);
 static_assert(kMaxCellVertices <= 32);  // 5 bits per edge_vertex entry
@@ -145,6 +151,7 @@ struct DefaultInit : std::allocator<T> {
 struct ChunkOffsets {
     std::size_t vertices = 0, triangles = 0, quads = 0;
     std::size_t first_vertex = 0, first_triangle = 0, first_quad = 0;
+    bool has_several_vertex_cells = false;
 };
 
 // C-local edge on face f (of C) → the same grid edge in the neighbour
@@ -604,6 +611,7 @@ private:
                 Stats st;
                 CellWork w;
                 std::size_t vertices = 0;
+                bool several = false;
                 const auto& sign_only = sign_determined_summaries();
                 for (std::size_t q = b; q < e; ++q) {
                     ActiveCell& c = cells_[q];
@@ -611,19 +619,23 @@ private:
                         sign_only[sign_case_at(c.i, c.j, c.k)];
                     if (known.valid) {
                         copy_summary(known.cell, c);
-                        vertices += c.vertex_count;
-                        continue;
+                    } else {
+                        classify(c, w);
+                        st.tunnel_cells += w.topo.is_tunnel();
+                        st.split_components += w.plan.split_components;
+                        // Inner triangles are known from the topology alone.
+                        w.plan.triangle_count =
+                            std::uint8_t(inner_triangle_count(w.topo));
+                        summarize(w, c);
                     }
-                    classify(c, w);
-                    st.tunnel_cells += w.topo.is_tunnel();
-                    st.split_components += w.plan.split_components;
-                    // Inner triangles are known from the topology alone.
-                    w.plan.triangle_count =
-                        std::uint8_t(inner_triangle_count(w.topo));
-                    summarize(w, c);
                     vertices += c.vertex_count;
+                    // Cleared below for the low neighbours of cells with
+                    // several vertices.
+                    c.flags = c.vertex_count == 1 ? kQuietHighFaces : 0;
+                    several |= c.vertex_count > 1;
                 }
                 chunks_[b / kCellGrain].vertices = vertices;
+                chunks_[b / kCellGrain].has_several_vertex_cells = several;
                 return st;
             },
             [](Stats a, const Stats& b) { return a += b; });
@@ -644,6 +656,26 @@ private:
                 at += cells_[q].vertex_count;
             }
         });
+        // A cell with several vertices makes its low neighbours' shared
+        // faces able to carry fill polygons (serial: such cells are rare,
+        // and a neighbour's flag may be cleared from two chunks).
+        Neighbours near(*this);
+        for (std::size_t q = 0; q < chunks_.size(); ++q) {
+            if (!chunks_[q].has_several_vertex_cells) continue;
+            const std::size_t c1 = std::min((q + 1) * kCellGrain, cells_.size());
+            for (std::size_t x = q * kCellGrain; x < c1; ++x) {
+                const ActiveCell& c = cells_[x];
+                if (c.vertex_count <= 1) continue;
+                for (int axis = 0; axis < 3; ++axis) {
+                    const ActiveCell* low =
+                        near.find(c, c.i - (axis == 0), c.j - (axis == 1),
+                                  c.k - (axis == 2));
+                    if (low)
+                        cells_[std::size_t(low - cells_.data())].flags &=
+                            std::uint8_t(~kQuietHighFaces);
+                }
+            }
+        }
     }
 
     // Calls f(chunk, first cell, end cell) for every chunk, in parallel.
@@ -881,6 +913,7 @@ private:
             (axis == 0 ? ni : axis == 1 ? nj : nk) += (f % 2) ? 1 : -1;
             const bool on_box = !grid_.contains(ni, nj, nk);
             if (!on_box && f % 2 == 0) continue;  // owned by the lower cell
+            if (!on_box && (c.flags & kQuietHighFaces)) continue;
             if (on_box && params_.close_boundary) continue;
             const ActiveCell* d = on_box ? nullptr : &near.at(c, ni, nj, nk);
             for (int s = first_segment - segments; s < first_segment; ++s) {
