@@ -216,6 +216,18 @@ constexpr std::array<EdgeRing, 12> build_edge_rings() {
 }
 constexpr auto kEdgeRings = build_edge_rings();
 
+// The cell's edges whose quad it owns when all four ring cells exist (it is
+// ring cell 2, the one at the edge's high side in both other axes: the
+// three edges at V0).
+constexpr std::uint16_t build_owned_edges() {
+    std::uint16_t mask = 0;
+    for (int e = 0; e < 12; ++e)
+        if (kEdgeRings[std::size_t(e)].self == 2) mask |= std::uint16_t(1u << e);
+    return mask;
+}
+constexpr std::uint16_t kOwnedEdges = build_owned_edges();
+static_assert(std::popcount(unsigned(kOwnedEdges)) == 3);
+
 // The root of f on segment a → b whose two sides are the regions of
 // component `comp`, nearest the segment's middle.
 bool root_on_component(const CellValues& t, const TrilinearMonomials& m,
@@ -851,19 +863,29 @@ private:
             emit(v, 3, false);
         }
         // Quads of the three edges at V0 (and, on the box, the partial rings
-        // of every cut edge this cell is first in).
+        // of every cut edge this cell is first in). Ring cells lie within one
+        // step on each axis, so away from the box every ring is complete and
+        // only the owned edges can emit.
+        const bool interior = grid_.contains(c.i - 1, c.j - 1, c.k - 1) &&
+                              grid_.contains(c.i + 1, c.j + 1, c.k + 1);
+        const std::uint16_t edges =
+            interior ? std::uint16_t(kCutEdges[c.sign_case] & kOwnedEdges)
+                     : kCutEdges[c.sign_case];
         for (int e = 0; e < 12; ++e) {
-            if (!((kCutEdges[c.sign_case] >> e) & 1)) continue;
+            if (!((edges >> e) & 1)) continue;
             const EdgeRing& ring = kEdgeRings[std::size_t(e)];
             // The ring cells inside the grid are exactly the active ones
             // (they all hold the cut edge).
-            std::array<bool, 4> in{};
-            int present = 0;
-            for (int r = 0; r < 4; ++r) {
-                const auto& o = ring.offset[std::size_t(r)];
-                in[std::size_t(r)] =
-                    grid_.contains(c.i + o[0], c.j + o[1], c.k + o[2]);
-                present += in[std::size_t(r)];
+            std::array<bool, 4> in{true, true, true, true};
+            int present = 4;
+            if (!interior) {
+                present = 0;
+                for (int r = 0; r < 4; ++r) {
+                    const auto& o = ring.offset[std::size_t(r)];
+                    in[std::size_t(r)] =
+                        grid_.contains(c.i + o[0], c.j + o[1], c.k + o[2]);
+                    present += in[std::size_t(r)];
+                }
             }
             const auto ring_vertex = [&](int r) {
                 const auto& o = ring.offset[std::size_t(r)];
@@ -911,7 +933,7 @@ private:
             const int axis = f / 2;
             long ni = c.i, nj = c.j, nk = c.k;
             (axis == 0 ? ni : axis == 1 ? nj : nk) += (f % 2) ? 1 : -1;
-            const bool on_box = !grid_.contains(ni, nj, nk);
+            const bool on_box = !interior && !grid_.contains(ni, nj, nk);
             if (!on_box && f % 2 == 0) continue;  // owned by the lower cell
             if (!on_box && (c.flags & kQuietHighFaces)) continue;
             if (on_box && params_.close_boundary) continue;
