@@ -9,7 +9,6 @@
 #include <limits>
 #include <memory>
 #include <numbers>
-#include <optional>
 #include <span>
 #include <stdexcept>
 #include <vector>
@@ -18,6 +17,7 @@
 #include <utility>
 
 #include "engine/classify_cell.h"
+#include "engine/detail/deferred.h"
 #include "engine/detail/huge_pages.h"
 #include "engine/exceptions.h"
 #include "engine/plan_cell_vertices.h"
@@ -1121,7 +1121,7 @@ private:
         }
         // Rings of multi-loop components, for their pillow centres.
         // (Computed on first use: it is rare, and the struct is 1 KB.)
-        std::optional<DiagonalCrossings> ring;
+        detail::Deferred<DiagonalCrossings> ring_of_cell;
         for (int v = 0; v < w.plan.vertex_count; ++v) {
             const CellVertexSlot& s = w.plan.vertices[std::size_t(v)];
             const int comp = s.component;
@@ -1132,15 +1132,16 @@ private:
                     break;
                 case CellVertexRole::Front:
                 case CellVertexRole::Back: {
-                    if (!ring) ring = diagonal_crossings(w.values, w.topo);
+                    const DiagonalCrossings& ring = ring_of_cell.get_or_build(
+                        [&] { return diagonal_crossings(w.values, w.topo); });
                     // The two crossings of the component farthest apart:
                     // opposite sides of the tube.
                     int bi = -1, bj = -1;
                     double best = -1;
-                    for (int a = 0; a < ring->count; ++a)
-                        for (int b = a + 1; b < ring->count; ++b) {
-                            const auto& pa = ring->crossings[std::size_t(a)];
-                            const auto& pb = ring->crossings[std::size_t(b)];
+                    for (int a = 0; a < ring.count; ++a)
+                        for (int b = a + 1; b < ring.count; ++b) {
+                            const auto& pa = ring.crossings[std::size_t(a)];
+                            const auto& pb = ring.crossings[std::size_t(b)];
                             if (pa.component != comp || pb.component != comp)
                                 continue;
                             const double d =
@@ -1152,7 +1153,7 @@ private:
                         pos[std::size_t(v)] = anchor[std::size_t(comp)];
                     } else {
                         pos[std::size_t(v)] =
-                            ring->crossings[std::size_t(
+                            ring.crossings[std::size_t(
                                                s.role == CellVertexRole::Front
                                                    ? bi
                                                    : bj)]

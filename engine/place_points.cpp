@@ -5,6 +5,8 @@
 #include <limits>
 #include <optional>
 
+#include "engine/detail/deferred.h"
+
 namespace isoray {
 namespace {
 
@@ -230,7 +232,7 @@ CellPoints place_cell_points(const CellCorners& cell, const CellTopology& topo,
     // Projected: per loop, a ray along ∇f from the centroid of its edge
     // crossings, clipped to the cell. The diagonal points are only needed
     // when that ray misses, so they are computed on first use.
-    std::optional<DiagonalChoice> diag;
+    detail::Deferred<DiagonalChoice> diag;
     const TrilinearMonomials m = trilinear_monomials(t);
     for (int l = 0; l < topo.loop_count; ++l) {
         const CellLoop& loop = topo.loops[l];
@@ -280,10 +282,11 @@ CellPoints place_cell_points(const CellCorners& cell, const CellTopology& topo,
         // first, or only meet another sheet): aim at the component's
         // diagonal point instead, which that line is guaranteed to contain.
         ++out.stats.projected_fallbacks;
-        if (!diag) diag = choose_diagonal_points(t, topo, out.stats);
-        const int k = diag->chosen[comp];
+        const DiagonalChoice& choice = diag.get_or_build(
+            [&] { return choose_diagonal_points(t, topo, out.stats); });
+        const int k = choice.chosen[comp];
         if (k < 0) continue;
-        const CellPoint& diagonal_point = diag->all.crossings[k];
+        const CellPoint& diagonal_point = choice.all.crossings[k];
         if ((diagonal_point.p_local - q).norm() > 0.0 &&
             try_ray(diagonal_point.p_local - q, found)) {
             emit(found, l);
