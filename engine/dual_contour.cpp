@@ -610,7 +610,8 @@ private:
         load(c.i, c.j, c.k, w.corners);
         w.values = relative_values(w.corners);
         w.topo = classify_cell(w.corners);
-        w.plan = plan_cell_vertices(w.topo);
+        const SignOnlySummary& known = sign_determined_summaries()[w.topo.sign_case];
+        w.plan = known.valid ? known.plan : plan_cell_vertices(w.topo);
     }
 
     // 3. Per active cell: classify and plan; keep what the face passes need
@@ -729,6 +730,9 @@ private:
     struct SignOnlySummary {
         bool valid = false;
         ActiveCell cell{};
+        // plan_cell_vertices of the case's topology (it reads no centre
+        // value, the only per-cell part of such a topology).
+        CellVertexPlan plan{};
     };
     static const std::array<SignOnlySummary, 256>& sign_determined_summaries() {
         static const std::array<SignOnlySummary, 256> table = [] {
@@ -741,6 +745,7 @@ private:
                 w.corners.isovalue = 0.0;
                 w.topo = classify_cell(w.corners);
                 w.plan = plan_cell_vertices(w.topo);
+                out[std::size_t(sc)].plan = w.plan;
                 w.plan.triangle_count =
                     std::uint8_t(inner_triangle_count(w.topo));
                 if (w.plan.vertex_count != 1 || w.plan.triangle_count != 0 ||
@@ -871,8 +876,8 @@ private:
         const std::uint16_t edges =
             interior ? std::uint16_t(kCutEdges[c.sign_case] & kOwnedEdges)
                      : kCutEdges[c.sign_case];
-        for (int e = 0; e < 12; ++e) {
-            if (!((edges >> e) & 1)) continue;
+        for (unsigned left = edges; left != 0; left &= left - 1) {
+            const int e = std::countr_zero(left);
             const EdgeRing& ring = kEdgeRings[std::size_t(e)];
             // The ring cells inside the grid are exactly the active ones
             // (they all hold the cut edge).
@@ -925,6 +930,7 @@ private:
         }
         // Face segments: fill polygons on the high faces, boundary polygons
         // on faces that lie on the box.
+        if (interior && (c.flags & kQuietHighFaces)) return;
         int first_segment = 0;
         for (int f = 0; f < 6; ++f) {
             const int segments = c.segments_on(f);

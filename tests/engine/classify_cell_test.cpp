@@ -14,6 +14,7 @@
 #include <string>
 
 #include "engine/configuration_table.h"
+#include "engine/plan_cell_vertices.h"
 #include "tests/support/oracle_agreement.h"
 #include "tests/support/random_cells.h"
 #include "tests/support/trilinear_oracle.h"
@@ -352,6 +353,43 @@ TEST(ClassifyCellSignTemplates, TopologyOfSignDeterminedCasesIsValueIndependent)
             EXPECT_EQ(topo.loops[0].edges, first->loops[0].edges);
             EXPECT_EQ(topo.loops[0].faces, first->loops[0].faces);
             EXPECT_EQ(topo.configuration, first->configuration);
+        }
+    }
+    EXPECT_EQ(cases, 126);
+}
+
+// The mesher copies one vertex plan per sign-determined case instead of
+// planning every such cell: the plan of any values of the case must be the
+// plan of its ±1 cell (the plan reads no centre value).
+TEST(ClassifyCellSignTemplates, VertexPlanOfSignDeterminedCasesIsValueIndependent) {
+    std::mt19937_64 rng(92);
+    std::uniform_real_distribution<double> mag(1e-12, 1.0);
+    int cases = 0;
+    for (int sc = 1; sc < 255; ++sc) {
+        if (!sign_determines_topology(cube::SignCase(sc))) continue;
+        ++cases;
+        CellValues unit{};
+        for (int k = 0; k < 8; ++k) unit[std::size_t(k)] = ((sc >> k) & 1) ? 1.0 : -1.0;
+        const CellVertexPlan expected = plan_cell_vertices(classify(unit));
+        for (int n = 0; n < 100; ++n) {
+            CellValues t{};
+            for (int k = 0; k < 8; ++k) {
+                const double m = mag(rng);
+                t[std::size_t(k)] = ((sc >> k) & 1) ? m : -m;
+            }
+            const CellVertexPlan plan = plan_cell_vertices(classify(t));
+            ASSERT_EQ(plan.vertex_count, expected.vertex_count);
+            for (int v = 0; v < plan.vertex_count; ++v) {
+                const auto& a = plan.vertices[std::size_t(v)];
+                const auto& b = expected.vertices[std::size_t(v)];
+                EXPECT_EQ(a.role, b.role);
+                EXPECT_EQ(a.component, b.component);
+                EXPECT_EQ(a.edge, b.edge);
+            }
+            EXPECT_EQ(plan.edge_vertex, expected.edge_vertex);
+            EXPECT_EQ(plan.triangle_count, expected.triangle_count);
+            EXPECT_EQ(plan.split_components, expected.split_components);
+            EXPECT_EQ(plan.inconsistent_loops, expected.inconsistent_loops);
         }
     }
     EXPECT_EQ(cases, 126);
