@@ -258,6 +258,18 @@ bool root_on_component(const CellValues& t, const TrilinearMonomials& m,
     return found;
 }
 
+// root_on_component on cut edge e shrunk toward the cell centre by the
+// fraction h (a segment parallel to e).
+bool root_on_shrunk_edge(const CellValues& t, const TrilinearMonomials& m,
+                         const CellTopology& topo, int comp, int e, double h,
+                         Eigen::Vector3d& out) {
+    const Eigen::Vector3d centre(0.5, 0.5, 0.5);
+    const Eigen::Vector3d p0 = corner_position(cube::kEdgeCorners[std::size_t(e)][0]);
+    const Eigen::Vector3d p1 = corner_position(cube::kEdgeCorners[std::size_t(e)][1]);
+    return root_on_component(t, m, topo, comp, p0 + h * (centre - p0),
+                             p1 + h * (centre - p1), out);
+}
+
 // Distance of a cell-local point to the cell's boundary (cell units).
 double depth_inside(const Eigen::Vector3d& p) {
     double d = 1.0;
@@ -288,18 +300,11 @@ void for_each_component_point(const CellValues& t, const TrilinearMonomials& m,
                               const CellTopology& topo, int comp,
                               std::initializer_list<double> shrink,
                               Visit&& visit) {
-    const Eigen::Vector3d centre(0.5, 0.5, 0.5);
     for (int e = 0; e < 12; ++e) {
         if (!((topo.components[std::size_t(comp)].edge_mask >> e) & 1)) continue;
-        const Eigen::Vector3d p0 =
-            corner_position(cube::kEdgeCorners[std::size_t(e)][0]);
-        const Eigen::Vector3d p1 =
-            corner_position(cube::kEdgeCorners[std::size_t(e)][1]);
         for (double h : shrink) {
             Eigen::Vector3d y;
-            if (root_on_component(t, m, topo, comp, p0 + h * (centre - p0),
-                                  p1 + h * (centre - p1), y))
-                visit(y);
+            if (root_on_shrunk_edge(t, m, topo, comp, e, h, y)) visit(y);
         }
     }
 }
@@ -319,7 +324,6 @@ void move_inside(const CellValues& t, const TrilinearMonomials& m,
     constexpr std::array<double, 4> kShrink = {0.5, 0.35, 0.2, 0.1};
     // h/2 with room for the rounding of 1 − h/2 (cell units).
     constexpr double kBoundSlack = 1e-12;
-    const Eigen::Vector3d centre(0.5, 0.5, 0.5);
     const std::uint16_t edges = topo.components[std::size_t(comp)].edge_mask;
     double best = depth_inside(p);
     int best_order = -1;  // e·4 + shrink index of the chosen candidate
@@ -328,14 +332,8 @@ void move_inside(const CellValues& t, const TrilinearMonomials& m,
         if (0.5 * shrink + kBoundSlack < best) break;
         for (int e = 0; e < 12; ++e) {
             if (!((edges >> e) & 1)) continue;
-            const Eigen::Vector3d p0 =
-                corner_position(cube::kEdgeCorners[std::size_t(e)][0]);
-            const Eigen::Vector3d p1 =
-                corner_position(cube::kEdgeCorners[std::size_t(e)][1]);
             Eigen::Vector3d y;
-            if (!root_on_component(t, m, topo, comp, p0 + shrink * (centre - p0),
-                                   p1 + shrink * (centre - p1), y))
-                continue;
+            if (!root_on_shrunk_edge(t, m, topo, comp, e, shrink, y)) continue;
             const double d = depth_inside(y);
             const int order = e * int(kShrink.size()) + h;
             if (d > best || (d == best && best_order >= 0 && order < best_order))
@@ -1228,11 +1226,9 @@ private:
                 return true;
             };
             for (double h = 0.25; h > 1e-13 && !ok; h *= 0.5) {
-                const Eigen::Vector3d a = p0 + h * (centre - p0);
-                const Eigen::Vector3d b = p1 + h * (centre - p1);
                 Eigen::Vector3d y;
-                ok = root_on_component(w.values, m, w.topo, s.component, a, b,
-                                       y) &&
+                ok = root_on_shrunk_edge(w.values, m, w.topo, s.component, e,
+                                         h, y) &&
                      is_free(y);
                 if (ok) pos[std::size_t(v)] = y;
             }
