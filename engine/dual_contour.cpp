@@ -1032,7 +1032,9 @@ private:
     void place(const CellWork& w,
                std::array<Eigen::Vector3d, kMaxCellVertices>& pos,
                std::array<bool, kMaxCellVertices>& is_tie, Stats& st) const {
-        is_tie.fill(false);
+        // Whole-array assignment, not fill(): GCC 12 turns a bool fill into
+        // a byte loop, 24 iterations per cell.
+        is_tie = {};
         std::array<bool, kMaxCellVertices> failed{};
         place_exact(w, pos, failed, st);
         // A piece whose positive side holds only samples at iso bounds no
@@ -1059,9 +1061,12 @@ private:
                 zero_volume[std::size_t(w.plan.vertices[std::size_t(v)].component)];
             any |= needs_tie(v);
         }
+        const auto failures = [&] {
+            return std::size_t(std::count(
+                failed.begin(), failed.begin() + w.plan.vertex_count, true));
+        };
         if (!any) {
-            st.attachment_fallbacks += std::size_t(
-                std::count(failed.begin(), failed.end(), true));
+            st.attachment_fallbacks += failures();
             return;
         }
         // Escalate ε until the perturbed piece is wide enough to be found
@@ -1098,8 +1103,7 @@ private:
             }
             if (!remaining) break;
         }
-        st.attachment_fallbacks +=
-            std::size_t(std::count(failed.begin(), failed.end(), true));
+        st.attachment_fallbacks += failures();
     }
 
     // `failed[v]`: no point of v's component could be found for it; v then
@@ -1108,7 +1112,7 @@ private:
                      std::array<Eigen::Vector3d, kMaxCellVertices>& pos,
                      std::array<bool, kMaxCellVertices>& failed,
                      Stats& st) const {
-        failed.fill(false);
+        failed = {};
         const CellPoints pts = place_cell_points(
             w.corners, w.topo, {.mode = params_.placement, .cell = 0});
         st.placement_fallbacks += std::size_t(pts.stats.projected_fallbacks +
@@ -1432,7 +1436,8 @@ private:
         build_inner_faces(w.topo, pos, w.plan);
         // Cells touching a tie keep their placement: its vertices were
         // chosen to stay apart at the ε scale.
-        if (std::none_of(is_tie.begin(), is_tie.end(),
+        if (std::none_of(is_tie.begin(),
+                         is_tie.begin() + w.plan.vertex_count,
                          [](bool x) { return x; }) &&
             std::none_of(w.values.begin(), w.values.end(),
                          [](double x) { return x == 0.0; }))

@@ -306,6 +306,51 @@ TEST(SolveCubic, CountEqualsSignChangesOfADenseSample) {
     EXPECT_GT(checked, 11000);
 }
 
+// Cubics whose end values share a sign (two roots or none inside), on
+// random sub-intervals: the count still equals the dense sample's sign
+// changes, and a cubic whose four S coefficients share a sign has none.
+TEST(SolveCubic, SameSignEndsCountEqualsSignChangesOnSubIntervals) {
+    std::mt19937_64 rng(8);
+    std::uniform_real_distribution<double> d(-1.0, 1.0), u(0.0, 1.0);
+    int checked = 0, hull_cases = 0, with_roots = 0;
+    for (int n = 0; n < 20000; ++n) {
+        Cubic c;
+        const double sign = d(rng) < 0 ? -1.0 : 1.0;
+        c.s = {sign * u(rng), 3.0 * d(rng), 3.0 * d(rng), sign * u(rng)};
+        double lo = u(rng), hi = u(rng);
+        if (lo > hi) std::swap(lo, hi);
+        if (n % 4 == 0) lo = 0.0, hi = 1.0;
+        if (!(hi - lo > 1e-3)) continue;
+        constexpr int kSamples = 2000;
+        int changes = 0;
+        bool prev = evaluate(c, lo) >= 0;
+        for (int i = 1; i <= kSamples; ++i) {
+            const double f = evaluate(c, lo + (hi - lo) * double(i) / kSamples);
+            changes += (f >= 0) != prev;
+            prev = f >= 0;
+        }
+        const CubicRoots r = solve_cubic(c, {.lo = lo, .hi = hi});
+        bool close_pair = false;
+        for (int i = 1; i < r.count; ++i)
+            close_pair |= r.t[i] - r.t[i - 1] < 2.0 * (hi - lo) / kSamples;
+        if (close_pair) continue;
+        ++checked;
+        EXPECT_EQ(r.count, changes) << n;
+        const bool hull = std::all_of(c.s.begin(), c.s.end(),
+                                      [](double x) { return x >= 0; }) ||
+                          std::all_of(c.s.begin(), c.s.end(),
+                                      [](double x) { return x < 0; });
+        if (hull) {
+            ++hull_cases;
+            EXPECT_EQ(r.count, 0) << n;
+        }
+        with_roots += r.count > 0;
+    }
+    EXPECT_GT(checked, 15000);
+    EXPECT_GT(hull_cases, 1000);
+    EXPECT_GT(with_roots, 1000);
+}
+
 TEST(SolveCubic, IntegerTieCellsAreExact) {
     // Integer corner values with an integer iso equal to some of them.
     std::mt19937_64 rng(6);
