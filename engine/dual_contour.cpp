@@ -1031,12 +1031,13 @@ private:
     // the cell, so neighbouring cells never share a position.
     void place(const CellWork& w,
                std::array<Eigen::Vector3d, kMaxCellVertices>& pos,
-               std::array<bool, kMaxCellVertices>& is_tie, Stats& st) const {
+               std::array<bool, kMaxCellVertices>& is_tie, CellPoints& scratch,
+               Stats& st) const {
         // Whole-array assignment, not fill(): GCC 12 turns a bool fill into
         // a byte loop, 24 iterations per cell.
         is_tie = {};
         std::array<bool, kMaxCellVertices> failed{};
-        place_exact(w, pos, failed, st);
+        place_exact(w, pos, failed, scratch, st);
         // A piece whose positive side holds only samples at iso bounds no
         // volume: flag its vertices so the mesh piece can be recognised.
         std::array<bool, kMaxComponents> zero_volume{};
@@ -1086,7 +1087,7 @@ private:
             std::array<Eigen::Vector3d, kMaxCellVertices> q{};
             std::array<bool, kMaxCellVertices> q_failed{};
             Stats ignored;
-            place_exact(p, q, q_failed, ignored);
+            place_exact(p, q, q_failed, scratch, ignored);
             bool remaining = false;
             for (int v = 0; v < w.plan.vertex_count; ++v) {
                 if (!needs_tie(v)) continue;
@@ -1107,14 +1108,16 @@ private:
     }
 
     // `failed[v]`: no point of v's component could be found for it; v then
-    // holds a stand-in near the right place, off the surface.
+    // holds a stand-in near the right place, off the surface. `scratch`
+    // holds the cell's points (one per task, reused cell after cell).
     void place_exact(const CellWork& w,
                      std::array<Eigen::Vector3d, kMaxCellVertices>& pos,
                      std::array<bool, kMaxCellVertices>& failed,
-                     Stats& st) const {
+                     CellPoints& scratch, Stats& st) const {
         failed = {};
-        const CellPoints pts = place_cell_points(
-            w.corners, w.topo, {.mode = params_.placement, .cell = 0});
+        place_cell_points(w.corners, w.topo,
+                          {.mode = params_.placement, .cell = 0}, scratch);
+        const CellPoints& pts = scratch;
         st.placement_fallbacks += std::size_t(pts.stats.projected_fallbacks +
                                               pts.stats.p6_fallbacks);
         const TrilinearMonomials m = trilinear_monomials(w.values);
@@ -1431,8 +1434,8 @@ private:
     void place_cell(CellWork& w,
                     std::array<Eigen::Vector3d, kMaxCellVertices>& pos,
                     std::array<bool, kMaxCellVertices>& is_tie,
-                    Stats& st) const {
-        place(w, pos, is_tie, st);
+                    CellPoints& scratch, Stats& st) const {
+        place(w, pos, is_tie, scratch, st);
         build_inner_faces(w.topo, pos, w.plan);
         // Cells touching a tie keep their placement: its vertices were
         // chosen to stay apart at the ε scale.
@@ -1468,6 +1471,7 @@ private:
                 CellWork w;
                 std::array<Eigen::Vector3d, kMaxCellVertices> pos{};
                 std::array<bool, kMaxCellVertices> is_tie{};
+                CellPoints scratch;
                 for (std::size_t q = b; q < e; ++q) {
                     const ChunkOffsets& chunk = chunks_[q];
                     const std::size_t c0 = q * kCellGrain;
@@ -1477,7 +1481,7 @@ private:
                     for (std::size_t x = c0; x < c1; ++x) {
                         const ActiveCell& c = cells_[x];
                         classify(c, w);
-                        place_cell(w, pos, is_tie, st);
+                        place_cell(w, pos, is_tie, scratch, st);
                         if (w.plan.triangle_count != c.inner_count ||
                             w.plan.vertex_count != c.vertex_count ||
                             w.topo.sign_case != c.sign_case)

@@ -199,7 +199,15 @@ DiagonalChoice choose_diagonal_points(const CellValues& t, const CellTopology& t
 CellPoints place_cell_points(const CellCorners& cell, const CellTopology& topo,
                              const PlacementParams& params) {
     CellPoints out;
-    if (topo.component_count == 0) return out;
+    place_cell_points(cell, topo, params, out);
+    return out;
+}
+
+void place_cell_points(const CellCorners& cell, const CellTopology& topo,
+                       const PlacementParams& params, CellPoints& out) {
+    out.count = 0;
+    out.stats = {};
+    if (topo.component_count == 0) return;
     const CellValues t = relative_values(cell);
 
     const auto emit = [&](CellPoint p, int loop) {
@@ -226,7 +234,7 @@ CellPoints place_cell_points(const CellCorners& cell, const CellTopology& topo,
                 emit(p, -1);
             }
         }
-        return out;
+        return;
     }
 
     // Projected: per loop, a ray along ∇f from the centroid of its edge
@@ -297,7 +305,6 @@ CellPoints place_cell_points(const CellCorners& cell, const CellTopology& topo,
         p.is_fallback = true;
         emit(p, l);
     }
-    return out;
 }
 
 }  // namespace isoray

@@ -100,6 +100,12 @@ struct CellPoints {
 //! \pre `topology` = classify_cell(cell).
 CellPoints place_cell_points(const CellCorners& cell, const CellTopology& topology,
                              const PlacementParams& params = {});
+//! The same into `out`, for a caller that reuses one CellPoints across
+//! cells: count and stats are reset and points [0, count) are written;
+//! entries past count keep what they held. (A fresh CellPoints is 1.5 KB
+//! of initialised points, most of a projected cell's stores.)
+void place_cell_points(const CellCorners& cell, const CellTopology& topology,
+                       const PlacementParams& params, CellPoints& out);
 
 //! All crossings of the four main diagonals with the surface, each with
 //! its component (for tests of paper P5 and for the ring).

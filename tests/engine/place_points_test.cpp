@@ -163,6 +163,43 @@ TEST(PlaceCellPoints, ProjectedModeGivesOnePointPerLoop) {
     }
 }
 
+// One CellPoints reused over a stream of cells (as dual_contour does) gives
+// what a fresh one gives, cell by cell: nothing of an earlier cell leaks.
+TEST(PlaceCellPoints, ReusedOutputEqualsAFreshOneOnEveryCell) {
+    std::mt19937_64 rng(67);
+    CellPoints reused;
+    const auto same_point = [](const CellPoint& a, const CellPoint& b) {
+        return a.p_local == b.p_local && a.ray_begin == b.ray_begin &&
+               a.ray_end == b.ray_end && a.t == b.t && a.cell == b.cell &&
+               a.component == b.component && a.loop == b.loop &&
+               a.diagonal == b.diagonal && a.is_ring == b.is_ring &&
+               a.is_fallback == b.is_fallback;
+    };
+    int multi = 0;
+    for (long long i = 0; i < 20000; ++i) {
+        const Placed p = make(testing::random_cell(rng, i));
+        const auto mode =
+            i % 2 ? PlacementMode::Projected : PlacementMode::Diagonal;
+        const PlacementParams params{.mode = mode, .cell = std::uint64_t(i)};
+        const CellPoints fresh = place_cell_points(p.cell, p.topo, params);
+        place_cell_points(p.cell, p.topo, params, reused);
+        ASSERT_EQ(reused.count, fresh.count) << i;
+        for (int k = 0; k < fresh.count; ++k)
+            EXPECT_TRUE(same_point(reused.points[k], fresh.points[k])) << i;
+        EXPECT_EQ(reused.stats.crossings, fresh.stats.crossings) << i;
+        EXPECT_EQ(reused.stats.tangent_roots, fresh.stats.tangent_roots) << i;
+        EXPECT_EQ(reused.stats.unassigned_crossings,
+                  fresh.stats.unassigned_crossings) << i;
+        EXPECT_EQ(reused.stats.p6_fallbacks, fresh.stats.p6_fallbacks) << i;
+        EXPECT_EQ(reused.stats.projected_fallbacks,
+                  fresh.stats.projected_fallbacks) << i;
+        EXPECT_EQ(reused.stats.diagonal_fallbacks,
+                  fresh.stats.diagonal_fallbacks) << i;
+        multi += fresh.count > 1;
+    }
+    EXPECT_GT(multi, 1000);
+}
+
 TEST(PlaceCellPoints, IntegerTieCellsGiveExactPointsWithoutFallbacks) {
     std::mt19937_64 rng(66);
     std::uniform_int_distribution<int> d(0, 4);
