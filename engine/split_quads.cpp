@@ -8,45 +8,67 @@
 
 namespace isoray {
 
+namespace {
+
+// cos of the angle between u and sign·v (lengths nu, nv > 0).
+double cosine(const Eigen::Vector3d& u, double nu, const Eigen::Vector3d& v,
+              double nv, double sign) {
+    return std::clamp(sign * u.dot(v) / (nu * nv), -1.0, 1.0);
+}
+
+// Which edge of triangle pqr is shortest: 0 = pq, 1 = qr, 2 = rp (the first
+// on a tie). The smallest angle of a triangle faces its shortest edge, so
+// that angle alone scores the triangle: one cosine instead of three.
+int shortest_edge(double npq, double nqr, double nrp) {
+    if (npq <= nqr && npq <= nrp) return 0;
+    return nqr <= nrp ? 1 : 2;
+}
+
+}  // namespace
+
 double max_angle_cosine(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
                         const Eigen::Vector3d& c) {
-    const auto cosine = [](const Eigen::Vector3d& p, const Eigen::Vector3d& q,
-                           const Eigen::Vector3d& r) {
-        const Eigen::Vector3d u = q - p, v = r - p;
-        const double nu = u.norm(), nv = v.norm();
-        if (nu == 0 || nv == 0) return 1.0;
-        return std::clamp(u.dot(v) / (nu * nv), -1.0, 1.0);
-    };
-    return std::max({cosine(a, b, c), cosine(b, c, a), cosine(c, a, b)});
+    const Eigen::Vector3d ab = b - a, bc = c - b, ca = a - c;
+    const double nab = ab.norm(), nbc = bc.norm(), nca = ca.norm();
+    switch (shortest_edge(nab, nbc, nca)) {
+        case 0:  // the angle at c, between c→a and c→b
+            return nab == 0 ? 1.0 : cosine(ca, nca, bc, nbc, -1);
+        case 1:  // at a, between a→b and a→c
+            return nbc == 0 ? 1.0 : cosine(ab, nab, ca, nca, -1);
+        default:  // at b, between b→c and b→a
+            return nca == 0 ? 1.0 : cosine(bc, nbc, ab, nab, -1);
+    }
 }
 
 bool splits_along_ac(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
                      const Eigen::Vector3d& c, const Eigen::Vector3d& d) {
-    // The six edges once (6 square roots instead of 24). Each angle is the
-    // one max_angle_cosine computes, bit for bit: its vectors are these
-    // edges or their negations, and negation is exact.
+    // The six edges once; each triangle's score is max_angle_cosine's, bit
+    // for bit: the same shortest edge (same lengths, same tie order) and
+    // the same dot product (its vectors are these edges or their
+    // negations, and negation is exact).
     const Eigen::Vector3d ab = b - a, bc = c - b, cd = d - c, ad = d - a,
                           ac = c - a, bd = d - b;
     const double nab = ab.norm(), nbc = bc.norm(), ncd = cd.norm(),
                  nad = ad.norm(), nac = ac.norm(), nbd = bd.norm();
-    // cos of the angle between u and sign·v.
-    const auto cosine = [](const Eigen::Vector3d& u, double nu,
-                           const Eigen::Vector3d& v, double nv, double sign) {
-        if (nu == 0 || nv == 0) return 1.0;
-        return std::clamp(sign * u.dot(v) / (nu * nv), -1.0, 1.0);
+    // Triangle pqr with edge vectors pq, qr, rp = −(r→p stored as `pr`):
+    // the cosine at the vertex facing the shortest edge.
+    const auto score = [](const Eigen::Vector3d& pq, double npq,
+                          const Eigen::Vector3d& qr, double nqr,
+                          const Eigen::Vector3d& pr, double npr) {
+        switch (shortest_edge(npq, nqr, npr)) {
+            case 0:
+                return npq == 0 ? 1.0 : cosine(pr, npr, qr, nqr, 1);
+            case 1:
+                return nqr == 0 ? 1.0 : cosine(pq, npq, pr, npr, 1);
+            default:
+                return npr == 0 ? 1.0 : cosine(qr, nqr, pq, npq, -1);
+        }
     };
-    const double abc = std::max({cosine(ab, nab, ac, nac, 1),
-                                 cosine(bc, nbc, ab, nab, -1),
-                                 cosine(ac, nac, bc, nbc, 1)});
-    const double acd = std::max({cosine(ac, nac, ad, nad, 1),
-                                 cosine(cd, ncd, ac, nac, -1),
-                                 cosine(ad, nad, cd, ncd, 1)});
-    const double bcd = std::max({cosine(bc, nbc, bd, nbd, 1),
-                                 cosine(cd, ncd, bc, nbc, -1),
-                                 cosine(bd, nbd, cd, ncd, 1)});
-    const double bda = std::max({cosine(bd, nbd, ab, nab, -1),
-                                 cosine(ad, nad, bd, nbd, 1),
-                                 cosine(ab, nab, ad, nad, 1)});
+    const double abc = score(ab, nab, bc, nbc, ac, nac);
+    const double acd = score(ac, nac, cd, ncd, ad, nad);
+    const double bcd = score(bc, nbc, cd, ncd, bd, nbd);
+    // b → d → a: edges bd, d→a = −ad, a→b; stored b→a is −ab.
+    const double bda = score(bd, nbd, -ad, nad, -ab, nab);
     return std::max(abc, acd) <= std::max(bcd, bda);
 }
 

@@ -34,6 +34,21 @@ double smallest_angle(const Vector3d& a, const Vector3d& b, const Vector3d& c) {
     return std::min({angle(a, b, c), angle(b, c, a), angle(c, a, b)});
 }
 
+// max_angle_cosine takes the angle facing the shortest edge only; against
+// all three angles measured with acos.
+TEST(SplitQuads, TriangleScoreIsTheCosineOfItsSmallestAngle) {
+    std::mt19937_64 rng(2);
+    for (int n = 0; n < 200000; ++n) {
+        const auto q = random_quad(rng, n);
+        EXPECT_NEAR(max_angle_cosine(q[0], q[1], q[2]),
+                    std::cos(smallest_angle(q[0], q[1], q[2])), 1e-12)
+            << n;
+        EXPECT_NEAR(max_angle_cosine(q[1], q[3], q[0]),
+                    std::cos(smallest_angle(q[1], q[3], q[0])), 1e-12)
+            << n;
+    }
+}
+
 TEST(SplitQuads, DiagonalRuleEqualsItsDefinitionBitForBit) {
     std::mt19937_64 rng(3);
     for (int n = 0; n < 200000; ++n) {
