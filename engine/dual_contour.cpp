@@ -564,6 +564,24 @@ private:
         // The active cell (i, j, k), which lies within one step of c.
         const ActiveCell* find(const ActiveCell& c, long i, long j, long k) {
             if (!m_.grid_.contains(i, j, k)) return nullptr;
+            return find_in_grid(c, i, j, k);
+        }
+        // The same, for a neighbour that must be active: every cell around
+        // a cut edge (or across a face with a contour segment) has corners
+        // of both signs, so a miss is a broken active-cell list.
+        // \pre (i, j, k) is in the grid (the face passes test that once
+        // per cell or ring, not per look-up).
+        const ActiveCell& at(const ActiveCell& c, long i, long j, long k) {
+            const ActiveCell* n = find_in_grid(c, i, j, k);
+            if (!n)
+                throw std::logic_error(
+                    "dual_contour: an active neighbour is missing");
+            return *n;
+        }
+
+    private:
+        const ActiveCell* find_in_grid(const ActiveCell& c, long i, long j,
+                                       long k) {
             Cursor& cur =
                 cursor_[std::size_t((j - c.j + 1) * 3 + (k - c.k + 1))];
             const std::size_t r = m_.grid_.row(j, k);
@@ -584,18 +602,6 @@ private:
             return cur.pos < cur.end && cells[cur.pos].i == i ? &cells[cur.pos]
                                                               : nullptr;
         }
-        // The same, for a neighbour that must be active: every cell around
-        // a cut edge (or across a face with a contour segment) has corners
-        // of both signs, so a miss is a broken active-cell list.
-        const ActiveCell& at(const ActiveCell& c, long i, long j, long k) {
-            const ActiveCell* n = find(c, i, j, k);
-            if (!n)
-                throw std::logic_error(
-                    "dual_contour: an active neighbour is missing");
-            return *n;
-        }
-
-    private:
         struct Cursor {
             std::size_t row = std::numeric_limits<std::size_t>::max();
             std::size_t begin = 0, pos = 0, end = 0;
