@@ -19,6 +19,7 @@
 #include "engine/classify_cell.h"
 #include "engine/detail/deferred.h"
 #include "engine/detail/huge_pages.h"
+#include "engine/detail/sample_sign.h"
 #include "engine/exceptions.h"
 #include "engine/plan_cell_vertices.h"
 #include "engine/solve_cubic.h"
@@ -371,7 +372,7 @@ template <class T>
 class Mesher {
 public:
     Mesher(const VolumeView& v, const DualContourParams& p)
-        : view_(v), params_(p) {
+        : view_(v), params_(p), sign_(p.isovalue) {
         const auto& d = v.dims();
         sampler_.s = reinterpret_cast<const T*>(v.data);
         sampler_.nx = d.x();
@@ -455,10 +456,8 @@ private:
                 // Inside the volume: straight reads along the four rows.
                 for (long i = i0; i <= i1; ++i)
                     mask[std::size_t(i - i0)] = std::uint8_t(
-                        positive(double(r00[i])) |
-                        positive(double(r10[i])) << 1 |
-                        positive(double(r01[i])) << 2 |
-                        positive(double(r11[i])) << 3);
+                        sign_(r00[i]) | sign_(r10[i]) << 1 |
+                        sign_(r01[i]) << 2 | sign_(r11[i]) << 3);
             } else {
                 for (long i = i0; i <= i1; ++i)
                     mask[std::size_t(i - i0)] = std::uint8_t(
@@ -502,9 +501,14 @@ private:
                     for (long j = j0; j <= j1; ++j) {
                         const T* row = sample_row(j, k);
                         if (row && i0 >= 0 && i1 < sampler_.nx) {
-                            for (long i = i0; i <= i1; ++i)
-                                (positive(double(row[i])) ? any_pos
-                                                          : any_neg) = true;
+                            bool pos = false, neg = false;
+                            for (long i = i0; i <= i1; ++i) {
+                                const bool p = sign_(row[i]);
+                                pos |= p;
+                                neg |= !p;
+                            }
+                            any_pos |= pos;
+                            any_neg |= neg;
                             continue;
                         }
                         for (long i = i0; i <= i1; ++i)
@@ -1046,8 +1050,12 @@ private:
         place_exact(w, pos, failed, scratch, st);
         // A piece whose positive side holds only samples at iso bounds no
         // volume: flag its vertices so the mesh piece can be recognised.
+        // (Every region holds a corner, so without a sample at iso there
+        // is none.)
         std::array<bool, kMaxComponents> zero_volume{};
-        for (int c = 0; c < w.topo.component_count; ++c) {
+        const bool has_tie = std::any_of(w.values.begin(), w.values.end(),
+                                         [](double x) { return x == 0.0; });
+        for (int c = 0; has_tie && c < w.topo.component_count; ++c) {
             bool only_ties = true;
             for (int q = 0; q < 8; ++q)
                 if (w.topo.corner_region[std::size_t(q)] ==
@@ -1494,13 +1502,15 @@ private:
                             throw std::logic_error(
                                 "dual_contour: a cell's placement differs "
                                 "from its plan");
-                        for (int e = 0; e < 12; ++e)
-                            if (((kCutEdges[c.sign_case] >> e) & 1) &&
-                                w.plan.edge_vertex[std::size_t(e)] !=
-                                    c.edge_vertex(e))
+                        for (unsigned left = kCutEdges[c.sign_case];
+                             left != 0; left &= left - 1) {
+                            const int e = std::countr_zero(left);
+                            if (w.plan.edge_vertex[std::size_t(e)] !=
+                                c.edge_vertex(e))
                                 throw std::logic_error(
                                     "dual_contour: a cell's edge vertices "
                                     "differ from its plan");
+                        }
                         for (int v = 0; v < w.plan.vertex_count; ++v) {
                             const std::size_t at =
                                 c.first_vertex + std::size_t(v);
@@ -1586,6 +1596,7 @@ private:
     VolumeView view_;
     DualContourParams params_;
     Sampler<T> sampler_;
+    detail::SampleSign<T> sign_;
     CellGrid grid_;
     long nbx_ = 0, nby_ = 0, nbz_ = 0;
     std::vector<std::uint8_t> block_active_;
