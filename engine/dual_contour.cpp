@@ -76,13 +76,14 @@ struct CellGrid {
 struct ActiveCell {
     std::int32_t i, j, k;  // cell coordinates (corner V0); find_active_cells
     std::uint32_t first_vertex;  // plan_cells
+    // summarize, in plan_cells: local vertex of cut edge e in bits
+    // [5e, 5e + 5) (one word: a shift per look-up, no e / 6, e mod 6).
+    std::uint64_t edge_vertex_bits;
     // count_faces; relative to the chunk's first triangle and quad (a chunk
     // of kCellGrain cells owns far fewer than 2^16 of each).
     std::uint16_t first_triangle;
     std::uint16_t first_quad;
     // The rest: summarize, in plan_cells.
-    // Local vertex of cut edge e in 5 bits at 5·(e mod 6) of word e / 6.
-    std::array<std::uint32_t, 2> edge_vertex_bits;
     std::uint8_t vertex_count;
     std::uint8_t inner_count;  // inner triangles of split components
     cube::SignCase sign_case;
@@ -99,7 +100,7 @@ struct ActiveCell {
     std::array<std::uint8_t, 6> segment_bits;
     int segments_on(int f) const { return (segment_counts >> (2 * f)) & 3; }
     int edge_vertex(int e) const {
-        return int(edge_vertex_bits[std::size_t(e / 6)] >> (5 * (e % 6))) & 31;
+        return int(edge_vertex_bits >> (5 * e)) & 31;
     }
     // Segment n of the list: its two edges' positions on their face.
     std::array<int, 2> segment(int n) const {
@@ -772,12 +773,12 @@ private:
         c.vertex_count = w.plan.vertex_count;
         c.inner_count = w.plan.triangle_count;
         c.sign_case = w.topo.sign_case;
-        c.edge_vertex_bits = {0, 0};
+        c.edge_vertex_bits = 0;
         for (int e = 0; e < 12; ++e)
             if ((w.topo.cut_edges >> e) & 1)
-                c.edge_vertex_bits[std::size_t(e / 6)] |=
-                    std::uint32_t(w.plan.edge_vertex[std::size_t(e)])
-                    << (5 * (e % 6));
+                c.edge_vertex_bits |=
+                    std::uint64_t(w.plan.edge_vertex[std::size_t(e)])
+                    << (5 * e);
         c.segment_counts = 0;
         c.segment_bits = {};
         int n = 0;
