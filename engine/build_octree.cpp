@@ -43,16 +43,46 @@ Eigen::Vector3d OctreeGridSampler::to_world(const Eigen::Vector3d& index) const 
     return view.to_world(index + Eigen::Vector3d::Constant(double(lo)));
 }
 
-std::pair<std::size_t, std::size_t> FineSurface::cells_in(
-    const CellKey& key) const {
-    const std::uint64_t c0 = octree::finest_code(key, box.depth);
-    const std::uint64_t c1 = c0 + octree::finest_cell_count(key, box.depth);
+void FineSurface::index_codes() {
+    const int depth = box.depth;
+    prefix_level = 0;
+    while (prefix_level < depth &&
+           (std::size_t{1} << (3 * (prefix_level + 1))) <= 8 * cells.size())
+        ++prefix_level;
+    const int shift = 3 * (depth - prefix_level);
+    const std::size_t buckets = std::size_t{1} << (3 * prefix_level);
+    prefix_start.assign(buckets + 1, 0);
+    // Count per bucket, then an exclusive scan: bucket p starts after all
+    // cells of smaller prefixes.
+    for (const FineCell& c : cells) ++prefix_start[(c.code >> shift) + 1];
+    for (std::size_t p = 0; p < buckets; ++p)
+        prefix_start[p + 1] += prefix_start[p];
+}
+
+std::size_t FineSurface::lower_bound(std::uint64_t code) const {
+    std::size_t first = 0, last = cells.size();
+    if (!prefix_start.empty()) {
+        const int shift = 3 * (box.depth - prefix_level);
+        const std::uint64_t p = code >> shift;
+        if (p + 1 >= prefix_start.size()) return cells.size();
+        first = prefix_start[p];
+        // A code on a bucket boundary: every earlier cell is smaller.
+        if ((code & ((std::uint64_t{1} << shift) - 1)) == 0) return first;
+        last = prefix_start[p + 1];
+    }
     const auto by_code = [](const FineCell& c, std::uint64_t x) {
         return c.code < x;
     };
-    const auto b = std::lower_bound(cells.begin(), cells.end(), c0, by_code);
-    const auto e = std::lower_bound(b, cells.end(), c1, by_code);
-    return {std::size_t(b - cells.begin()), std::size_t(e - cells.begin())};
+    return std::size_t(std::lower_bound(cells.begin() + std::ptrdiff_t(first),
+                                        cells.begin() + std::ptrdiff_t(last),
+                                        code, by_code) -
+                       cells.begin());
+}
+
+std::pair<std::size_t, std::size_t> FineSurface::cells_in(
+    const CellKey& key) const {
+    const std::uint64_t c0 = octree::finest_code(key, box.depth);
+    return cells_in_codes(c0, c0 + octree::finest_cell_count(key, box.depth));
 }
 
 FineSurface index_fine_surface(const VolumeView& volume,
@@ -91,6 +121,7 @@ FineSurface index_fine_surface(const VolumeView& volume,
     }
     std::sort(s.cells.begin(), s.cells.end(),
               [](const FineCell& a, const FineCell& b) { return a.code < b.code; });
+    s.index_codes();
     s.vertex_cell.assign(nv, kNoFineCell);
     for (std::size_t c = 0; c < s.cells.size(); ++c)
         for (std::uint32_t k = 0; k < s.cells[c].vertex_count; ++k)

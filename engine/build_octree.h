@@ -92,9 +92,29 @@ struct FineSurface {
     std::vector<std::uint32_t> crossing_offset;
     std::vector<Eigen::Vector3d> crossings;
 
+    //! Bucket table over the top `prefix_level` levels of the Morton code:
+    //! the cells whose code >> 3·(box.depth − prefix_level) is p are
+    //! cells[prefix_start[p], prefix_start[p + 1]) (8^prefix_level + 1
+    //! entries), so a lookup searches one bucket — none for a key at level ≤
+    //! prefix_level — instead of all of `cells`. Empty: search all of them.
+    int prefix_level = 0;
+    std::vector<std::uint32_t> prefix_start;
+
+    //! Rebuilds prefix_start for `cells` (sorted by code): prefix_level is
+    //! the deepest level with at most 8 buckets per cell (≤ 32 bytes per
+    //! cell), at most box.depth.
+    void index_codes();
     //! The index range [begin, end) of `cells` inside `key`.
     std::pair<std::size_t, std::size_t> cells_in(const octree::CellKey& key)
         const;
+    //! The index range of `cells` with code in [c0, c1), c0 ≤ c1 ≤ 8^depth.
+    std::pair<std::size_t, std::size_t> cells_in_codes(std::uint64_t c0,
+                                                       std::uint64_t c1) const {
+        return {lower_bound(c0), lower_bound(c1)};
+    }
+    //! The first index of `cells` with code ≥ `code` (std::lower_bound over
+    //! all of `cells`, answered within one bucket).
+    std::size_t lower_bound(std::uint64_t code) const;
 };
 
 inline constexpr std::uint32_t kNoFineCell = 0xffffffffu;
