@@ -2,6 +2,7 @@
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <cmath>
 #include <limits>
@@ -392,72 +393,52 @@ private:
         return crossings - arcs + disks == 1;
     }
 
+    // Index ranges [begin, end) of s_.cells; a window has at most 43 (see
+    // gather_window).
+    using Ranges = std::array<std::pair<std::size_t, std::size_t>, 64>;
+
     // Rule 6: the largest distance (voxels) of the exact surface points in
     // the window of twice K's size around K from their least-squares plane
     // (infinite if they are not a height field over one direction).
     double flatness(const CellKey& key) const {
-        const int depth = s_.box.depth;
-        const long size = long(octree::size_finest(key, depth));
-        const IndexXyz m = octree::min_corner_finest(key, depth);
-        // Half the cell's size, at least one cell: a margin of one cell only
-        // was measured to let faces stray past the tolerance (sphere 128³ at
-        // 0.1: 0.146 voxels).
-        const long half = std::max(1L, size / 2);
-        long lo[3], hi[3];
-        for (int a = 0; a < 3; ++a) {
-            lo[a] = long(m[std::size_t(a)]) - half;
-            hi[a] = long(m[std::size_t(a)]) + size + half;
-        }
-        std::vector<Eigen::Vector3d> pts, normals;
-        const long side = 1L << key.level;
-        for (int dz = -1; dz <= 1; ++dz)
-            for (int dy = -1; dy <= 1; ++dy)
-                for (int dx = -1; dx <= 1; ++dx) {
-                    const long ijk[3] = {long(key.ijk[0]) + dx,
-                                         long(key.ijk[1]) + dy,
-                                         long(key.ijk[2]) + dz};
-                    if (std::min({ijk[0], ijk[1], ijk[2]}) < 0 ||
-                        std::max({ijk[0], ijk[1], ijk[2]}) >= side)
-                        continue;
-                    const CellKey nb{key.level,
-                                     {std::uint32_t(ijk[0]),
-                                      std::uint32_t(ijk[1]),
-                                      std::uint32_t(ijk[2])}};
-                    const auto [b, e] = s_.cells_in(nb);
-                    for (std::size_t c = b; c < e; ++c) {
-                        const FineCell& cell = s_.cells[c];
-                        const long xyz[3] = {long(cell.x), long(cell.y),
-                                             long(cell.z)};
-                        bool in = true;
-                        for (int a = 0; a < 3; ++a)
-                            in = in && xyz[a] >= lo[a] && xyz[a] < hi[a];
-                        if (!in) continue;
-                        // Fine vertices and grid-edge crossings: together
-                        // they see bumps between cell centres (e.g. the
-                        // closing wall in the padding, 0.1 voxel high on
-                        // Marschner–Lobb, which the vertices alone miss).
-                        for (std::uint32_t i = s_.crossing_offset[c];
-                             i < s_.crossing_offset[c + 1]; ++i)
-                            pts.push_back(s_.crossings[i]);
-                        for (std::uint32_t k = 0; k < cell.vertex_count; ++k) {
-                            const std::uint32_t v = cell.first_vertex + k;
-                            pts.push_back(s_.vertex_index[v]);
-                            for (std::uint32_t i = s_.face_offset[v];
-                                 i < s_.face_offset[v + 1]; ++i)
-                                normals.push_back(s_.face_area[s_.faces[i]]);
-                        }
-                    }
-                }
+        Ranges window;
+        const std::size_t nr = gather_window(key, window);
         // A height field over one direction: otherwise points near a line
         // (a thin needle) or two folds could fit a plane yet be far from the
-        // chords that replace them.
+        // chords that replace them. Normals are summed in window order
+        // (cells, their vertices, each vertex's faces).
         Eigen::Vector3d up = Eigen::Vector3d::Zero();
-        for (const auto& n : normals) up += n;
-        for (const auto& n : normals)
-            if (!(n.dot(up) > 0)) return std::numeric_limits<double>::infinity();
-        if (pts.size() < 4) return 0.0;
+        for_each_face_area(window, nr, [&](const Eigen::Vector3d& n) {
+            up += n;
+            return true;
+        });
+        if (!for_each_face_area(window, nr, [&](const Eigen::Vector3d& n) {
+                return n.dot(up) > 0;
+            }))
+            return std::numeric_limits<double>::infinity();
+        // Fine vertices and grid-edge crossings: together they see bumps
+        // between cell centres (e.g. the closing wall in the padding, 0.1
+        // voxel high on Marschner–Lobb, which the vertices alone miss).
+        // Per thread and reused: the predicate runs concurrently, about a
+        // million times on a 256³ volume, mostly on windows of a few dozen
+        // cells, where allocating dominated.
+        thread_local std::vector<Eigen::Vector3d> pts;
+        pts.clear();
         Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-        for (const auto& q : pts) mean += q;
+        const auto add = [&](const Eigen::Vector3d& q) {
+            pts.push_back(q);
+            mean += q;
+        };
+        for (std::size_t r = 0; r < nr; ++r)
+            for (std::size_t c = window[r].first; c < window[r].second; ++c) {
+                const FineCell& cell = s_.cells[c];
+                for (std::uint32_t i = s_.crossing_offset[c];
+                     i < s_.crossing_offset[c + 1]; ++i)
+                    add(s_.crossings[i]);
+                for (std::uint32_t k = 0; k < cell.vertex_count; ++k)
+                    add(s_.vertex_index[cell.first_vertex + k]);
+            }
+        if (pts.size() < 4) return 0.0;
         mean /= double(pts.size());
         Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
         for (const auto& q : pts) cov += (q - mean) * (q - mean).transpose();
@@ -467,6 +448,84 @@ private:
         for (const auto& q : pts)
             worst = std::max(worst, std::abs(normal.dot(q - mean)));
         return worst;
+    }
+
+    // Calls f(area vector) for every face around every vertex of the cells
+    // of `window`, in order, while it returns true; false iff it did not.
+    template <class F>
+    bool for_each_face_area(const Ranges& window, std::size_t nr,
+                            F&& f) const {
+        for (std::size_t r = 0; r < nr; ++r)
+            for (std::size_t c = window[r].first; c < window[r].second; ++c) {
+                const FineCell& cell = s_.cells[c];
+                const std::uint32_t v1 = cell.first_vertex + cell.vertex_count;
+                for (std::uint32_t i = s_.face_offset[cell.first_vertex];
+                     i < s_.face_offset[v1]; ++i)
+                    if (!f(s_.face_area[s_.faces[i]])) return false;
+            }
+        return true;
+    }
+
+    // The fine cells within half K's size of K, at least one cell, as
+    // ranges of s_.cells into `window`; returns their count. Order: K's
+    // 27-neighbourhood in z, y, x order, each neighbour's cells in code
+    // order. A margin of one cell only was measured to let faces stray past
+    // the tolerance (sphere 128³ at 0.1: 0.146 voxels). K is coarser than
+    // the finest level (subdivide asks only those), so half K's size is one
+    // child of a neighbour: the children facing K, whose codes are runs of
+    // the neighbour's (1 for K, 1, 2 or 4 for a face neighbour, 1 or 2 for
+    // an edge one, 1 for a corner one: at most 43).
+    std::size_t gather_window(const CellKey& key, Ranges& window) const {
+        const int depth = s_.box.depth;
+        const long side = 1L << key.level;
+        const int shift = 3 * (depth - key.level);
+        const std::uint64_t n = std::uint64_t{1} << shift;
+        // Spread coordinates of the neighbours, per axis and offset −1, 0, 1
+        // (valid[a][d] false outside the root).
+        std::uint64_t spread[3][3] = {};
+        bool valid[3][3] = {};
+        for (int a = 0; a < 3; ++a)
+            for (int d = 0; d < 3; ++d) {
+                const long x = long(key.ijk[std::size_t(a)]) + d - 1;
+                valid[a][d] = x >= 0 && x < side;
+                if (valid[a][d])
+                    spread[a][d] = octree::spread_bits3(std::uint64_t(x)) << a;
+            }
+        // Children whose bit on axis a is 1 (child k has offset bit a of k).
+        constexpr unsigned kUpper[3] = {0xaa, 0xcc, 0xf0};
+        std::size_t nr = 0;
+        for (int dz = 0; dz < 3; ++dz)
+            for (int dy = 0; dy < 3; ++dy)
+                for (int dx = 0; dx < 3; ++dx) {
+                    if (!valid[0][dx] || !valid[1][dy] || !valid[2][dz])
+                        continue;
+                    const std::uint64_t c0 =
+                        (spread[0][dx] | spread[1][dy] | spread[2][dz]) << shift;
+                    if (key.level >= depth) {
+                        window[nr++] = s_.cells_in_codes(c0, c0 + n);
+                        continue;
+                    }
+                    // A neighbour below K on an axis gives its upper
+                    // children, one above its lower ones.
+                    unsigned facing = 0xff;
+                    const int d[3] = {dx, dy, dz};
+                    for (int a = 0; a < 3; ++a)
+                        if (d[a] != 1)
+                            facing &= d[a] == 0 ? kUpper[a] : ~kUpper[a];
+                    for (int k = 0; k < 8;) {
+                        if (!(facing >> k & 1)) {
+                            ++k;
+                            continue;
+                        }
+                        int k1 = k + 1;
+                        while (k1 < 8 && (facing >> k1 & 1)) ++k1;
+                        window[nr++] = s_.cells_in_codes(
+                            c0 + std::uint64_t(k) * (n / 8),
+                            c0 + std::uint64_t(k1) * (n / 8));
+                        k = k1;
+                    }
+                }
+        return nr;
     }
 
     const FineSurface& s_;
