@@ -71,6 +71,11 @@ std::size_t FineSurface::lower_bound(std::uint64_t code) const {
         if ((code & ((std::uint64_t{1} << shift) - 1)) == 0) return first;
         last = prefix_start[p + 1];
     }
+    return lower_bound_in(first, last, code);
+}
+
+std::size_t FineSurface::lower_bound_in(std::size_t first, std::size_t last,
+                                        std::uint64_t code) const {
     const auto by_code = [](const FineCell& c, std::uint64_t x) {
         return c.code < x;
     };
@@ -230,6 +235,34 @@ FineSurface index_fine_surface(const VolumeView& volume,
 
 namespace {
 
+// Per neighbour (dx + 3·dy + 9·dz, each offset + 1) of a cell K: its
+// children facing K, as runs [k0, k1) of consecutive child numbers (child k
+// has offset bit a of k on axis a), ended by an empty run. A neighbour
+// below K on an axis gives its upper children there, one above its lower
+// ones; at most 4 runs (a neighbour across x).
+using ChildRuns = std::array<std::pair<int, int>, 5>;
+constexpr std::array<ChildRuns, 27> kFacingRuns = [] {
+    std::array<ChildRuns, 27> t{};
+    for (int nb = 0; nb < 27; ++nb) {
+        const int d[3] = {nb % 3, nb / 3 % 3, nb / 9};
+        const auto facing = [&](int k) {
+            for (int a = 0; a < 3; ++a)
+                if ((d[a] == 0 && !(k >> a & 1)) || (d[a] == 2 && (k >> a & 1)))
+                    return false;
+            return true;
+        };
+        int r = 0;
+        for (int k = 0; k < 8; ++k)
+            if (facing(k)) {
+                if (r > 0 && t[std::size_t(nb)][std::size_t(r - 1)].second == k)
+                    ++t[std::size_t(nb)][std::size_t(r - 1)].second;
+                else
+                    t[std::size_t(nb)][std::size_t(r++)] = {k, k + 1};
+            }
+    }
+    return t;
+}();
+
 class Refiner {
 public:
     Refiner(const VolumeView& volume, const FineSurface& s,
@@ -298,6 +331,55 @@ private:
         const int depth = s_.box.depth;
         const IndexXyz m = octree::min_corner_finest(key, depth);
         const long size = long(octree::size_finest(key, depth));
+        const VolumeView& v = sample_.view;
+        bool inside = true;
+        for (int a = 0; a < 3; ++a) {
+            const long i0 = long(m[std::size_t(a)]) + s_.lo;
+            inside = inside && i0 >= 0 && i0 + size < v.dims()[a];
+        }
+        if (!inside)
+            return crossing_rule(m, size, [&](const long* p, int a) {
+                long q[3] = {p[0], p[1], p[2]};
+                int changes = 0;
+                bool prev = positive(sample_(q[0], q[1], q[2]));
+                for (long t = 1; t <= size; ++t) {
+                    ++q[a];
+                    const bool cur = positive(sample_(q[0], q[1], q[2]));
+                    changes += cur != prev;
+                    prev = cur;
+                }
+                return changes;
+            });
+        // All of K's samples are in the volume (the usual case): walk the
+        // typed samples directly, not through the bounds-checked sampler.
+        return dispatch_dtype(v.dtype, [&](auto tag) {
+            using T = decltype(tag);
+            const T* data = reinterpret_cast<const T*>(v.data);
+            const std::ptrdiff_t stride[3] = {
+                1, std::ptrdiff_t(v.dims().x()),
+                std::ptrdiff_t(v.dims().x()) * v.dims().y()};
+            return crossing_rule(m, size, [&](const long* p, int a) {
+                const T* at = data + std::ptrdiff_t(v.index(
+                                         int(p[0] + s_.lo), int(p[1] + s_.lo),
+                                         int(p[2] + s_.lo)));
+                int changes = 0;
+                bool prev = positive(double(*at));
+                for (long t = 1; t <= size; ++t) {
+                    at += stride[a];
+                    const bool cur = positive(double(*at));
+                    changes += cur != prev;
+                    prev = cur;
+                }
+                return changes;
+            });
+        });
+    }
+
+    // check_crossings over the edges of the cell of `size` at `m`;
+    // changes(p, a) is the number of sign changes along the edge from grid
+    // point p in direction a.
+    template <class Changes>
+    static int crossing_rule(const IndexXyz& m, long size, Changes&& changes) {
         bool crossed[12] = {};
         bool any = false;
         for (int edge = 0; edge < 12; ++edge) {
@@ -305,16 +387,9 @@ private:
             long p[3] = {long(m[0]), long(m[1]), long(m[2])};
             p[(a + 1) % 3] += ob * size;
             p[(a + 2) % 3] += oc * size;
-            int changes = 0;
-            bool prev = positive(sample_(p[0], p[1], p[2]));
-            for (long t = 1; t <= size; ++t) {
-                ++p[a];
-                const bool cur = positive(sample_(p[0], p[1], p[2]));
-                changes += cur != prev;
-                prev = cur;
-            }
-            if (changes > 1) return 1;
-            crossed[edge] = changes == 1;
+            const int n = changes(p, a);
+            if (n > 1) return 1;
+            crossed[edge] = n == 1;
             any = any || crossed[edge];
         }
         if (!any) return 2;
@@ -345,7 +420,10 @@ private:
             const std::uint64_t code = s_.cells[c].code;
             return code >= c0 && code < c1 ? long(c - b) : -1;
         };
-        std::vector<std::uint32_t> parent(e - b);
+        // Union-find over the cells of K; per thread and reused (the
+        // predicate runs concurrently, mostly on a few dozen cells).
+        thread_local std::vector<std::uint32_t> parent;
+        parent.resize(e - b);
         for (std::size_t i = 0; i < parent.size(); ++i)
             parent[i] = std::uint32_t(i);
         const auto find = [&](std::uint32_t x) {
@@ -491,8 +569,6 @@ private:
                 if (valid[a][d])
                     spread[a][d] = octree::spread_bits3(std::uint64_t(x)) << a;
             }
-        // Children whose bit on axis a is 1 (child k has offset bit a of k).
-        constexpr unsigned kUpper[3] = {0xaa, 0xcc, 0xf0};
         std::size_t nr = 0;
         for (int dz = 0; dz < 3; ++dz)
             for (int dy = 0; dy < 3; ++dy)
@@ -501,28 +577,25 @@ private:
                         continue;
                     const std::uint64_t c0 =
                         (spread[0][dx] | spread[1][dy] | spread[2][dz]) << shift;
+                    const auto whole = s_.cells_in_codes(c0, c0 + n);
                     if (key.level >= depth) {
-                        window[nr++] = s_.cells_in_codes(c0, c0 + n);
+                        window[nr++] = whole;
                         continue;
                     }
-                    // A neighbour below K on an axis gives its upper
-                    // children, one above its lower ones.
-                    unsigned facing = 0xff;
-                    const int d[3] = {dx, dy, dz};
-                    for (int a = 0; a < 3; ++a)
-                        if (d[a] != 1)
-                            facing &= d[a] == 0 ? kUpper[a] : ~kUpper[a];
-                    for (int k = 0; k < 8;) {
-                        if (!(facing >> k & 1)) {
-                            ++k;
-                            continue;
-                        }
-                        int k1 = k + 1;
-                        while (k1 < 8 && (facing >> k1 & 1)) ++k1;
-                        window[nr++] = s_.cells_in_codes(
-                            c0 + std::uint64_t(k) * (n / 8),
-                            c0 + std::uint64_t(k1) * (n / 8));
-                        k = k1;
+                    if (whole.first == whole.second) continue;
+                    // The runs of children facing K, searched within the
+                    // neighbour's (mostly a few dozen) cells.
+                    const auto& runs = kFacingRuns[std::size_t(dx + 3 * dy + 9 * dz)];
+                    for (const auto& [k0, k1] : runs) {
+                        if (k0 == k1) break;
+                        const auto at = [&](int k) {
+                            if (k == 0) return whole.first;
+                            if (k == 8) return whole.second;
+                            return s_.lower_bound_in(
+                                whole.first, whole.second,
+                                c0 + std::uint64_t(k) * (n / 8));
+                        };
+                        window[nr++] = {at(k0), at(k1)};
                     }
                 }
         return nr;

@@ -115,6 +115,10 @@ struct FineSurface {
     //! The first index of `cells` with code ≥ `code` (std::lower_bound over
     //! all of `cells`, answered within one bucket).
     std::size_t lower_bound(std::uint64_t code) const;
+    //! The same within [first, last), when lower_bound(code) is known to
+    //! lie there.
+    std::size_t lower_bound_in(std::size_t first, std::size_t last,
+                               std::uint64_t code) const;
 };
 
 inline constexpr std::uint32_t kNoFineCell = 0xffffffffu;
