@@ -76,6 +76,11 @@ std::size_t FineSurface::lower_bound(std::uint64_t code) const {
 
 std::size_t FineSurface::lower_bound_in(std::size_t first, std::size_t last,
                                         std::uint64_t code) const {
+    // A few cells (a fine neighbour in flatness): a scan beats bisection.
+    if (last - first <= 8) {
+        while (first < last && cells[first].code < code) ++first;
+        return first;
+    }
     const auto by_code = [](const FineCell& c, std::uint64_t x) {
         return c.code < x;
     };
@@ -518,8 +523,21 @@ private:
             }
         if (pts.size() < 4) return 0.0;
         mean /= double(pts.size());
-        Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
-        for (const auto& q : pts) cov += (q - mean) * (q - mean).transpose();
+        // The lower triangle (what the solver reads) and its mirror: each
+        // entry the same products summed in the same order as the full
+        // outer product would give.
+        double c00 = 0, c10 = 0, c20 = 0, c11 = 0, c21 = 0, c22 = 0;
+        for (const auto& q : pts) {
+            const Eigen::Vector3d d = q - mean;
+            c00 += d[0] * d[0];
+            c10 += d[1] * d[0];
+            c20 += d[2] * d[0];
+            c11 += d[1] * d[1];
+            c21 += d[2] * d[1];
+            c22 += d[2] * d[2];
+        }
+        Eigen::Matrix3d cov;
+        cov << c00, c10, c20, c10, c11, c21, c20, c21, c22;
         const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);
         const Eigen::Vector3d normal = eig.eigenvectors().col(0);
         double worst = 0.0;
