@@ -44,8 +44,9 @@
 //! A tolerance ≤ 0 never merges cells that S meets, so the adaptive mesh is
 //! then the uniform one. Cells S does not meet (no fine vertex) are never
 //! split: empty space is one coarse leaf, however large, found by one
-//! binary search in the Morton-sorted list of fine cells (the list plays
-//! the part of a min/max pyramid, exactly per cell).
+//! lookup in the Morton-sorted list of fine cells (a prefix table, then a
+//! search within one bucket; the list plays the part of a min/max pyramid,
+//! exactly per cell).
 
 #include <cstddef>
 #include <cstdint>
