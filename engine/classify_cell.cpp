@@ -481,17 +481,30 @@ bool sign_determines_topology(cube::SignCase sign_case) {
     return sign_templates()[sign_case].valid;
 }
 
-CellTopology classify_cell(const CellCorners& cell,
-                           const ClassifyParams& params) {
+void classify_cell(const CellCorners& cell, CellTopology& out,
+                   const ClassifyParams& params) {
     const CellValues t = relative_values(cell);
     unsigned sign_case = 0;
     for (int k = 0; k < 8; ++k) sign_case |= unsigned(is_positive(t[k])) << k;
     const SignTemplate& known = sign_templates()[sign_case];
-    if (!known.valid) return classify_general(cell, params);
-    CellTopology topo = known.topology;
-    topo.centre_value = trilinear(t, Eigen::Vector3d(0.5, 0.5, 0.5));
-    topo.centre_region =
-        std::int8_t(region_at(topo, t, Eigen::Vector3d(0.5, 0.5, 0.5)));
+    if (!known.valid) {
+        out = classify_general(cell, params);
+        return;
+    }
+    out = known.topology;
+    out.centre_value = trilinear(t, Eigen::Vector3d(0.5, 0.5, 0.5));
+    // region_at's two-region rule on the value just computed (it would
+    // evaluate the same trilinear() at the same point again).
+    out.centre_region =
+        out.region_count == 2
+            ? std::int8_t(is_positive(out.centre_value) == is_positive(t[0]) ? 0 : 1)
+            : std::int8_t(region_at(out, t, Eigen::Vector3d(0.5, 0.5, 0.5)));
+}
+
+CellTopology classify_cell(const CellCorners& cell,
+                           const ClassifyParams& params) {
+    CellTopology topo;
+    classify_cell(cell, topo, params);
     return topo;
 }
 

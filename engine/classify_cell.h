@@ -165,6 +165,11 @@ struct ClassifyParams {
 //! \pre all values and the isovalue finite.
 CellTopology classify_cell(const CellCorners& cell,
                            const ClassifyParams& params = {});
+//! The same into `out` (every field written): a caller that keeps one
+//! CellTopology per task copies a sign-determined case's 288-byte template
+//! once instead of twice (into the result, then into its own).
+void classify_cell(const CellCorners& cell, CellTopology& out,
+                   const ClassifyParams& params = {});
 
 //! True if the signs alone decide the topology of a cell of this sign case
 //! (no ambiguous face, one edge-connected corner group per sign: no face or

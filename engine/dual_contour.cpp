@@ -618,7 +618,7 @@ private:
     void classify(const ActiveCell& c, CellWork& w) const {
         load(c.i, c.j, c.k, w.corners);
         w.values = relative_values(w.corners);
-        w.topo = classify_cell(w.corners);
+        classify_cell(w.corners, w.topo);
         const SignOnlySummary& known = sign_determined_summaries()[w.topo.sign_case];
         w.plan = known.valid ? known.plan : plan_cell_vertices(w.topo);
     }
@@ -1093,7 +1093,7 @@ private:
             const double eps = rel * value_scale(w.values);
             for (double& x : p.corners.value) x += eps;
             p.values = relative_values(p.corners);
-            p.topo = classify_cell(p.corners);
+            classify_cell(p.corners, p.topo);
             if (p.topo.component_count != w.topo.component_count ||
                 p.topo.corner_region != w.topo.corner_region ||
                 p.topo.edge_component != w.topo.edge_component ||

@@ -395,6 +395,63 @@ TEST(ClassifyCellSignTemplates, VertexPlanOfSignDeterminedCasesIsValueIndependen
     EXPECT_EQ(cases, 126);
 }
 
+// One CellTopology reused over a stream of cells (as dual_contour does),
+// sign-determined and general ones mixed, equals a fresh classification of
+// each: every field is rewritten.
+TEST(ClassifyCell, InPlaceIntoAReusedTopologyEqualsAFreshOne) {
+    std::mt19937_64 rng(93);
+    CellTopology reused;
+    int templated = 0, general = 0;
+    for (long long n = 0; n < 20000; ++n) {
+        CellCorners cell;
+        cell.value = testing::random_cell(rng, n);
+        const CellTopology fresh = classify_cell(cell);
+        classify_cell(cell, reused);
+        ++(sign_determines_topology(fresh.sign_case) ? templated : general);
+        ASSERT_EQ(reused.sign_case, fresh.sign_case);
+        EXPECT_EQ(reused.mc_case, fresh.mc_case);
+        EXPECT_EQ(reused.sign_class, fresh.sign_class);
+        EXPECT_EQ(reused.configuration, fresh.configuration);
+        EXPECT_EQ(reused.ambiguous_faces, fresh.ambiguous_faces);
+        EXPECT_EQ(reused.faces_joining_positive, fresh.faces_joining_positive);
+        EXPECT_EQ(reused.body_saddle_count, fresh.body_saddle_count);
+        for (int b = 0; b < 2; ++b) {
+            EXPECT_EQ(reused.body_saddles[b].position, fresh.body_saddles[b].position);
+            EXPECT_EQ(reused.body_saddles[b].value, fresh.body_saddles[b].value);
+            EXPECT_EQ(reused.body_saddles[b].joins, fresh.body_saddles[b].joins);
+        }
+        EXPECT_EQ(reused.is_tunnel(), fresh.is_tunnel());
+        EXPECT_EQ(reused.is_interior_unresolved, fresh.is_interior_unresolved);
+        EXPECT_EQ(reused.region_count, fresh.region_count);
+        EXPECT_EQ(reused.corner_region, fresh.corner_region);
+        EXPECT_EQ(reused.positive_region_mask, fresh.positive_region_mask);
+        EXPECT_EQ(reused.centre_value, fresh.centre_value);
+        EXPECT_EQ(reused.centre_region, fresh.centre_region);
+        ASSERT_EQ(reused.component_count, fresh.component_count);
+        for (int c = 0; c < fresh.component_count; ++c) {
+            EXPECT_EQ(reused.components[c].positive_region, fresh.components[c].positive_region);
+            EXPECT_EQ(reused.components[c].negative_region, fresh.components[c].negative_region);
+            EXPECT_EQ(reused.components[c].loops, fresh.components[c].loops);
+            EXPECT_EQ(reused.components[c].edge_mask, fresh.components[c].edge_mask);
+        }
+        ASSERT_EQ(reused.loop_count, fresh.loop_count);
+        for (int l = 0; l < fresh.loop_count; ++l) {
+            EXPECT_EQ(reused.loops[l].component, fresh.loops[l].component);
+            EXPECT_EQ(reused.loops[l].edges, fresh.loops[l].edges);
+            EXPECT_EQ(reused.loops[l].faces, fresh.loops[l].faces);
+        }
+        EXPECT_EQ(reused.cut_edges, fresh.cut_edges);
+        EXPECT_EQ(reused.edge_component, fresh.edge_component);
+        EXPECT_EQ(reused.edge_loop, fresh.edge_loop);
+        // The centre's region by the general rule, against the shortcut.
+        EXPECT_EQ(reused.centre_region,
+                  region_at(fresh, relative_values(cell),
+                            Eigen::Vector3d(0.5, 0.5, 0.5)));
+    }
+    EXPECT_GT(templated, 2000);
+    EXPECT_GT(general, 2000);
+}
+
 TEST(ClassifyCell, RegionsComponentsAndLoopsAreConsistent) {
     std::mt19937_64 rng(41);
     for (long long i = 0; i < 50000; ++i) {
