@@ -230,6 +230,17 @@ constexpr std::uint16_t build_owned_edges() {
 constexpr std::uint16_t kOwnedEdges = build_owned_edges();
 static_assert(std::popcount(unsigned(kOwnedEdges)) == 3);
 
+// Per sign case, how many of the owned edges are cut (an interior cell's
+// quads; a table: std::popcount is a library call without -mpopcnt).
+constexpr std::array<std::uint8_t, 256> build_owned_cut_edge_count() {
+    std::array<std::uint8_t, 256> out{};
+    for (int c = 0; c < 256; ++c)
+        out[std::size_t(c)] = std::uint8_t(
+            std::popcount(unsigned(kCutEdges[std::size_t(c)] & kOwnedEdges)));
+    return out;
+}
+constexpr auto kOwnedCutEdgeCount = build_owned_cut_edge_count();
+
 // The root of f on segment a → b whose two sides are the regions of
 // component `comp`, nearest the segment's middle.
 bool root_on_component(const CellValues& t, const TrilinearMonomials& m,
@@ -856,6 +867,16 @@ private:
     // counting (`kIds` false) the ids of inner faces, quads and box
     // triangles are not looked up (zeros are emitted); fill polygons need
     // them, as a polygon whose ends share a vertex degenerates.
+    // Every ring and face neighbour of c lies in the grid: lo < i < lo +
+    // ncx − 1 on each axis.
+    bool is_interior(const ActiveCell& c) const {
+        const auto inside = [&](long x, long n) {
+            return x > grid_.lo && x < grid_.lo + n - 1;
+        };
+        return inside(c.i, grid_.ncx) && inside(c.j, grid_.ncy) &&
+               inside(c.k, grid_.ncz);
+    }
+
     template <bool kIds, class Emit>
     void for_each_face(const ActiveCell& c,
                        const std::array<std::int8_t, 3>* inner,
@@ -880,8 +901,7 @@ private:
         // of every cut edge this cell is first in). Ring cells lie within one
         // step on each axis, so away from the box every ring is complete and
         // only the owned edges can emit.
-        const bool interior = grid_.contains(c.i - 1, c.j - 1, c.k - 1) &&
-                              grid_.contains(c.i + 1, c.j + 1, c.k + 1);
+        const bool interior = is_interior(c);
         const std::uint16_t edges =
             interior ? std::uint16_t(kCutEdges[c.sign_case] & kOwnedEdges)
                      : kCutEdges[c.sign_case];
@@ -998,9 +1018,17 @@ private:
             Neighbours near(*this);
             std::uint32_t nt = 0, nq = 0;
             for (std::size_t q = c0; q < c1; ++q) {
-                cells_[q].first_triangle = std::uint16_t(nt);
-                cells_[q].first_quad = std::uint16_t(nq);
-                for_each_face<false>(cells_[q], nullptr, near,
+                ActiveCell& cell = cells_[q];
+                cell.first_triangle = std::uint16_t(nt);
+                cell.first_quad = std::uint16_t(nq);
+                if ((cell.flags & kQuietHighFaces) && is_interior(cell)) {
+                    // for_each_face's path for such cells, counted: the
+                    // inner triangles and one quad per owned cut edge.
+                    nt += cell.inner_count;
+                    nq += kOwnedCutEdgeCount[cell.sign_case];
+                    continue;
+                }
+                for_each_face<false>(cell, nullptr, near,
                                      [&](const std::uint32_t*, int n, bool) {
                                          if (n == 4) ++nq;
                                          else ++nt;
@@ -1537,6 +1565,12 @@ private:
                                 else
                                     mesh.quads[u++] = {v[0], v[1], v[2], v[3]};
                             });
+                        if (x + 1 == c1 &&
+                            (t != chunk.first_triangle + chunk.triangles ||
+                             u != chunk.first_quad + chunk.quads))
+                            throw std::logic_error(
+                                "dual_contour: a chunk's faces differ from "
+                                "its count");
                     }
                 }
                 return st;
