@@ -861,12 +861,6 @@ private:
                              std::size_t(it - boundary_keys_.begin()));
     }
 
-    // The faces a cell owns, enumerated identically for counting and
-    // writing. `emit(vertices, n, is_fill)` receives global vertex ids in
-    // order; `inner` holds the cell's inner triangles (local ids). When only
-    // counting (`kIds` false) the ids of inner faces, quads and box
-    // triangles are not looked up (zeros are emitted); fill polygons need
-    // them, as a polygon whose ends share a vertex degenerates.
     // Every ring and face neighbour of c lies in the grid: lo < i < lo +
     // ncx − 1 on each axis.
     bool is_interior(const ActiveCell& c) const {
@@ -877,6 +871,12 @@ private:
                inside(c.k, grid_.ncz);
     }
 
+    // The faces a cell owns, enumerated identically for counting and
+    // writing. `emit(vertices, n, is_fill)` receives global vertex ids in
+    // order; `inner` holds the cell's inner triangles (local ids). When only
+    // counting (`kIds` false) the ids of inner faces, quads and box
+    // triangles are not looked up (zeros are emitted); fill polygons need
+    // them, as a polygon whose ends share a vertex degenerates.
     template <bool kIds, class Emit>
     void for_each_face(const ActiveCell& c,
                        const std::array<std::int8_t, 3>* inner,

@@ -50,8 +50,8 @@ bool splits_along_ac(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
                           ac = c - a, bd = d - b;
     const double nab = ab.norm(), nbc = bc.norm(), ncd = cd.norm(),
                  nad = ad.norm(), nac = ac.norm(), nbd = bd.norm();
-    // Triangle pqr with edge vectors pq, qr, rp = −(r→p stored as `pr`):
-    // the cosine at the vertex facing the shortest edge.
+    // Triangle pqr from pq = q − p, qr = r − q, pr = r − p and their
+    // lengths: the cosine at the vertex facing the shortest edge.
     const auto score = [](const Eigen::Vector3d& pq, double npq,
                           const Eigen::Vector3d& qr, double nqr,
                           const Eigen::Vector3d& pr, double npr) {
