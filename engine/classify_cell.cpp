@@ -325,17 +325,40 @@ void name_configuration(CellTopology& topo) {
 
 std::array<int, 2> edge_faces(int e) { return kEdgeFaces[e]; }
 
-int region_at(const CellTopology& topology, const CellValues& values,
-              const Eigen::Vector3d& p) {
-    // Two regions (most active cells): one per sign, region 0 holding
-    // corner 0 (regions are numbered by lowest corner). corner_reaching
-    // would reach a corner of p's sign (a slice value of one sign comes from
-    // an edge with a corner of that sign) and return its region, so p's
-    // sign, by the same arithmetic, decides.
+namespace {
+
+// region_at for a point whose trilinear value f_p is already known.
+// Two regions (most active cells): one per sign, region 0 holding corner 0
+// (regions are numbered by lowest corner). corner_reaching would reach a
+// corner of p's sign (a slice value of one sign comes from an edge with a
+// corner of that sign) and return its region, so p's sign, by the same
+// arithmetic, decides.
+int region_at_value(const CellTopology& topology, const CellValues& values,
+                    const Eigen::Vector3d& p, double f_p) {
     if (topology.region_count == 2)
-        return is_positive(trilinear(values, p)) == is_positive(values[0]) ? 0 : 1;
+        return is_positive(f_p) == is_positive(values[0]) ? 0 : 1;
     const int corner = corner_reaching(values, p);
     return corner < 0 ? -1 : topology.corner_region[corner];
+}
+
+// centre_value and centre_region of a classified cell (paper P6 roots the
+// region tree there). trilinear() at the centre is the mean of T; using it
+// (not a separate sum) keeps the centre sign identical to what region_at
+// sees.
+void set_centre(const CellValues& t, CellTopology& topo) {
+    const Eigen::Vector3d centre(0.5, 0.5, 0.5);
+    topo.centre_value = trilinear(t, centre);
+    topo.centre_region =
+        std::int8_t(region_at_value(topo, t, centre, topo.centre_value));
+}
+
+}  // namespace
+
+int region_at(const CellTopology& topology, const CellValues& values,
+              const Eigen::Vector3d& p) {
+    // The value is needed only by the two-region rule.
+    return region_at_value(topology, values, p,
+                           topology.region_count == 2 ? trilinear(values, p) : 0.0);
 }
 
 namespace {
@@ -427,12 +450,8 @@ CellTopology classify_general(const CellCorners& cell,
     // 6. Boundary loops by walking the face contours.
     build_loops(t, topo);
 
-    // 7. The centre and its region (paper P6 roots the region tree there).
-    // trilinear() at the centre is the mean of T; using it (not a separate
-    // sum) keeps the centre sign identical to what region_at sees.
-    topo.centre_value = trilinear(t, Eigen::Vector3d(0.5, 0.5, 0.5));
-    topo.centre_region =
-        std::int8_t(region_at(topo, t, Eigen::Vector3d(0.5, 0.5, 0.5)));
+    // 7. The centre and its region.
+    set_centre(t, topo);
 
     // 8. Configuration name.
     name_configuration(topo);
@@ -492,13 +511,7 @@ void classify_cell(const CellCorners& cell, CellTopology& out,
         return;
     }
     out = known.topology;
-    out.centre_value = trilinear(t, Eigen::Vector3d(0.5, 0.5, 0.5));
-    // region_at's two-region rule on the value just computed (it would
-    // evaluate the same trilinear() at the same point again).
-    out.centre_region =
-        out.region_count == 2
-            ? std::int8_t(is_positive(out.centre_value) == is_positive(t[0]) ? 0 : 1)
-            : std::int8_t(region_at(out, t, Eigen::Vector3d(0.5, 0.5, 0.5)));
+    set_centre(t, out);
 }
 
 CellTopology classify_cell(const CellCorners& cell,

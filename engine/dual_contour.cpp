@@ -362,6 +362,15 @@ struct CellWork {
     CellVertexPlan plan;
 };
 
+// A cell's placed vertices (cell-local), which of them are tie vertices,
+// and the points they were chosen from. The fill pass keeps one per task
+// and reuses it cell after cell (CellPoints alone is 1.5 KB).
+struct CellPlacement {
+    std::array<Eigen::Vector3d, kMaxCellVertices> pos{};
+    std::array<bool, kMaxCellVertices> is_tie{};
+    CellPoints points;
+};
+
 struct Stats {
     std::size_t tunnel_cells = 0, split_components = 0, inner_triangles = 0,
                 fill_polygons = 0, attachment_fallbacks = 0,
@@ -1068,15 +1077,14 @@ private:
     // tie convention "value = iso is positive" made geometric. Those
     // vertices are within ε/|∇f| of the exact surface and strictly inside
     // the cell, so neighbouring cells never share a position.
-    void place(const CellWork& w,
-               std::array<Eigen::Vector3d, kMaxCellVertices>& pos,
-               std::array<bool, kMaxCellVertices>& is_tie, CellPoints& scratch,
-               Stats& st) const {
+    void place(const CellWork& w, CellPlacement& out, Stats& st) const {
+        auto& pos = out.pos;
+        auto& is_tie = out.is_tie;
         // Whole-array assignment, not fill(): GCC 12 turns a bool fill into
         // a byte loop, 24 iterations per cell.
         is_tie = {};
         std::array<bool, kMaxCellVertices> failed{};
-        place_exact(w, pos, failed, scratch, st);
+        place_exact(w, pos, failed, out.points, st);
         // A piece whose positive side holds only samples at iso bounds no
         // volume: flag its vertices so the mesh piece can be recognised.
         // (Every region holds a corner, so without a sample at iso there
@@ -1130,7 +1138,7 @@ private:
             std::array<Eigen::Vector3d, kMaxCellVertices> q{};
             std::array<bool, kMaxCellVertices> q_failed{};
             Stats ignored;
-            place_exact(p, q, q_failed, scratch, ignored);
+            place_exact(p, q, q_failed, out.points, ignored);
             bool remaining = false;
             for (int v = 0; v < w.plan.vertex_count; ++v) {
                 if (!needs_tie(v)) continue;
@@ -1151,16 +1159,15 @@ private:
     }
 
     // `failed[v]`: no point of v's component could be found for it; v then
-    // holds a stand-in near the right place, off the surface. `scratch`
-    // holds the cell's points (one per task, reused cell after cell).
+    // holds a stand-in near the right place, off the surface. `pts`
+    // receives the cell's points (the caller's, reused cell after cell).
     void place_exact(const CellWork& w,
                      std::array<Eigen::Vector3d, kMaxCellVertices>& pos,
                      std::array<bool, kMaxCellVertices>& failed,
-                     CellPoints& scratch, Stats& st) const {
+                     CellPoints& pts, Stats& st) const {
         failed = {};
         place_cell_points(w.corners, w.topo,
-                          {.mode = params_.placement, .cell = 0}, scratch);
-        const CellPoints& pts = scratch;
+                          {.mode = params_.placement, .cell = 0}, pts);
         st.placement_fallbacks += std::size_t(pts.stats.projected_fallbacks +
                                               pts.stats.p6_fallbacks);
         const TrilinearMonomials m = trilinear_monomials(w.values);
@@ -1474,11 +1481,10 @@ private:
     }
 
     // Positions (cell-local) and inner faces of a classified cell.
-    void place_cell(CellWork& w,
-                    std::array<Eigen::Vector3d, kMaxCellVertices>& pos,
-                    std::array<bool, kMaxCellVertices>& is_tie,
-                    CellPoints& scratch, Stats& st) const {
-        place(w, pos, is_tie, scratch, st);
+    void place_cell(CellWork& w, CellPlacement& out, Stats& st) const {
+        place(w, out, st);
+        auto& pos = out.pos;
+        const auto& is_tie = out.is_tie;
         build_inner_faces(w.topo, pos, w.plan);
         // Cells touching a tie keep their placement: its vertices were
         // chosen to stay apart at the ε scale.
@@ -1512,9 +1518,9 @@ private:
             [&](std::size_t b, std::size_t e) {
                 Stats st;
                 CellWork w;
-                std::array<Eigen::Vector3d, kMaxCellVertices> pos{};
-                std::array<bool, kMaxCellVertices> is_tie{};
-                CellPoints scratch;
+                CellPlacement placed;
+                const auto& pos = placed.pos;
+                const auto& is_tie = placed.is_tie;
                 for (std::size_t q = b; q < e; ++q) {
                     const ChunkOffsets& chunk = chunks_[q];
                     const std::size_t c0 = q * kCellGrain;
@@ -1524,7 +1530,7 @@ private:
                     for (std::size_t x = c0; x < c1; ++x) {
                         const ActiveCell& c = cells_[x];
                         classify(c, w);
-                        place_cell(w, pos, is_tie, scratch, st);
+                        place_cell(w, placed, st);
                         if (w.plan.triangle_count != c.inner_count ||
                             w.plan.vertex_count != c.vertex_count ||
                             w.topo.sign_case != c.sign_case)
