@@ -297,6 +297,12 @@ constexpr double kMinDepth = 0.02;
 // A vertex closer than this to its cell's boundary (cell units) is taken as
 // lying on it (a tie), and is re-placed on the perturbed surface.
 constexpr double kTieDepth = 1e-9;
+// Vertices of two cells can share a world position only where both lie on
+// the cells' common boundary, up to the rounding of cell index + local
+// position and of the index → world map (~1e-10 cell units for indices
+// below 2^20, as for kMinSeparation): a vertex deeper than this (cell
+// units, 10⁴ times that) is never a weld candidate.
+constexpr double kWeldDepth = 1e-6;
 // Smallest distance (cell units) between two vertices of one cell: far
 // above double rounding at any grid coordinate (cell indices < 2^20 leave
 // ~1e-10 of relative precision), far below any feature worth keeping.
@@ -1556,7 +1562,7 @@ private:
                                     ? kTieVertex
                                     : std::uint8_t(depth_inside(
                                                        pos[std::size_t(v)]) <
-                                                   kMinDepth);
+                                                   kWeldDepth);
                             if (params_.record_vertex_cells)
                                 vertex_cell_[at] = cell_id(c);
                         }
@@ -1742,8 +1748,9 @@ private:
     // Such vertices are welded into one and the faces they collapse are
     // dropped, as collapsing a zero-area patch to a point; an isolated
     // sample at iso among lower ones, the point-sized set {f = iso}, thus
-    // disappears. Only vertices flagged as suspect (closer than kMinDepth to
-    // their cell's boundary, or box crossings at a sample) are compared.
+    // disappears. Only vertices flagged as suspect (closer than kWeldDepth
+    // to their cell's boundary, tie vertices, box crossings at a sample) are
+    // compared.
     std::size_t weld_coincident(IndexedMesh& mesh, std::size_t& dropped) {
         dropped = 0;
         std::vector<std::uint32_t> cand;
@@ -1760,19 +1767,22 @@ private:
             return a < b;
         };
         std::sort(cand.begin(), cand.end(), less);
-        std::vector<std::uint32_t> rep(P.size());
-        for (std::size_t i = 0; i < rep.size(); ++i) rep[i] = std::uint32_t(i);
-        std::size_t welded = 0;
+        // (vertex, the smallest index of its run of equal positions) for
+        // every candidate but the first of its run; the full remap table is
+        // built only if there is one (mostly there is none, and a fresh
+        // table of every vertex costs its page faults).
+        std::vector<std::pair<std::uint32_t, std::uint32_t>> merged;
         for (std::size_t a = 0; a < cand.size();) {
             std::size_t b = a + 1;
-            while (b < cand.size() && P[cand[b]] == P[cand[a]]) {
-                rep[cand[b]] = cand[a];  // the smallest index of the run
-                ++welded;
-                ++b;
-            }
+            for (; b < cand.size() && P[cand[b]] == P[cand[a]]; ++b)
+                merged.emplace_back(cand[b], cand[a]);
             a = b;
         }
-        if (welded == 0) return 0;
+        if (merged.empty()) return 0;
+        std::vector<std::uint32_t> rep(P.size());
+        for (std::size_t i = 0; i < rep.size(); ++i) rep[i] = std::uint32_t(i);
+        for (const auto& [v, r] : merged) rep[v] = r;
+        const std::size_t welded = merged.size();
         std::vector<std::array<std::uint32_t, 3>> tris;
         tris.reserve(mesh.triangles.size());
         for (auto t : mesh.triangles) {
