@@ -18,6 +18,7 @@ option(ISORAY_WITH_TBB "Parallel stages through oneTBB" ON)
 
 include(GNUInstallDirs)
 include(cmake/Warnings.cmake)
+include(cmake/Codegen.cmake)
 include(cmake/Dependencies.cmake)
 
 add_subdirectory(octree)

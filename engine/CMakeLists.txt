@@ -35,7 +35,8 @@ target_compile_features(isoray_engine PUBLIC cxx_std_20)
 target_link_libraries(isoray_engine
   PUBLIC isoray::octree Eigen3::Eigen OpenMesh::Core
   PRIVATE isoray_teem CGAL::CGAL PkgConfig::ISORAY_PLPLOT
-    nlohmann_json::nlohmann_json $<BUILD_INTERFACE:isoray_warnings>)
+    nlohmann_json::nlohmann_json $<BUILD_INTERFACE:isoray_warnings>
+    $<BUILD_INTERFACE:isoray_codegen>)
 # OpenMesh's headers need _USE_MATH_DEFINES on some platforms only; its
 # config adds nothing else we need.
 

@@ -14,7 +14,8 @@ target_include_directories(isoray_octree PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/isoray>)
 target_compile_features(isoray_octree PUBLIC cxx_std_20)
-target_link_libraries(isoray_octree PRIVATE $<BUILD_INTERFACE:isoray_warnings>)
+target_link_libraries(isoray_octree PRIVATE $<BUILD_INTERFACE:isoray_warnings>
+  $<BUILD_INTERFACE:isoray_codegen>)
 if(ISORAY_WITH_TBB)
   target_link_libraries(isoray_octree PUBLIC TBB::tbb)
   target_compile_definitions(isoray_octree PUBLIC ISORAY_WITH_TBB)
