@@ -100,12 +100,13 @@ int quadratic_roots(double q2, double q1, double q0, double* r) {
 // |p/p'| is below kConverged (relative): x is then within a few ulps of the
 // root (grinding the bracket down to one ulp by bisection, as the first
 // version did, cost ~25 more evaluations per root for nothing). Returns the
-// evaluated point of smallest |p|.
+// evaluated point of smallest |p|. fa, fb: evaluate(c, a) and
+// evaluate(c, b), which the caller has computed already.
 // Relative Newton step below which x has converged: 16 ulps.
 constexpr double kConverged = 16 * std::numeric_limits<double>::epsilon();
 
-double refine(const Cubic& c, double a, double b, bool positive_at_a) {
-    const double fa = evaluate(c, a), fb = evaluate(c, b);
+double refine(const Cubic& c, double a, double b, double fa, double fb,
+              bool positive_at_a) {
     double best = a, best_abs = std::abs(fa);
     if (std::abs(fb) < best_abs) best = b, best_abs = std::abs(fb);
     // Start at the secant root of the bracket (the midpoint if rounding
@@ -176,11 +177,19 @@ CubicRoots solve_isolation(const Cubic& c, const SolveCubicParams& params) {
     knot[n] = hi;
     value[n++] = params.value_at_hi ? *params.value_at_hi : evaluate(c, hi);
 
+    // refine reads the polynomial's own values at the knots: a caller-given
+    // end value decides the end's sign but may differ from it.
+    const auto poly = [&](int i) {
+        if (i == 0 && params.value_at_lo) return evaluate(c, lo);
+        if (i == n - 1 && params.value_at_hi) return evaluate(c, hi);
+        return value[std::size_t(i)];
+    };
     CubicRoots roots;
     for (int i = 0; i + 1 < n; ++i) {
         const bool pa = is_positive(value[i]), pb = is_positive(value[i + 1]);
         if (pa == pb) continue;
-        roots.t[roots.count++] = refine(c, knot[i], knot[i + 1], pa);
+        roots.t[roots.count++] =
+            refine(c, knot[i], knot[i + 1], poly(i), poly(i + 1), pa);
     }
     return roots;
 }
