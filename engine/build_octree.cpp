@@ -76,7 +76,7 @@ std::size_t FineSurface::lower_bound(std::uint64_t code) const {
 
 std::size_t FineSurface::lower_bound_in(std::size_t first, std::size_t last,
                                         std::uint64_t code) const {
-    // A few cells (a fine neighbour in flatness): a scan beats bisection.
+    // A few cells (a fine neighbour in is_flat): a scan beats bisection.
     if (last - first <= 8) {
         while (first < last && cells[first].code < code) ++first;
         return first;
@@ -294,7 +294,7 @@ public:
         if (crossing_rule == 1) return count(edges_);
         if (crossing_rule == 2) return count(faces_);
         if (!is_disk(key, b, e)) return count(not_disk_);
-        if (flatness(key) > 0.5 * p_.tolerance) return count(not_flat_);
+        if (!is_flat(key, 0.5 * p_.tolerance)) return count(not_flat_);
         return false;
     }
 
@@ -480,10 +480,10 @@ private:
     // gather_window).
     using Ranges = std::array<std::pair<std::size_t, std::size_t>, 64>;
 
-    // Rule 6: the largest distance (voxels) of the exact surface points in
-    // the window of twice K's size around K from their least-squares plane
-    // (infinite if they are not a height field over one direction).
-    double flatness(const CellKey& key) const {
+    // Rule 6: whether the exact surface points in the window of twice K's
+    // size around K are a height field over one direction and none is
+    // farther than `bound` (voxels) from their least-squares plane.
+    bool is_flat(const CellKey& key, double bound) const {
         Ranges window;
         const std::size_t nr = gather_window(key, window);
         // A height field over one direction: otherwise points near a line
@@ -498,7 +498,7 @@ private:
         if (!for_each_face_area(window, nr, [&](const Eigen::Vector3d& n) {
                 return n.dot(up) > 0;
             }))
-            return std::numeric_limits<double>::infinity();
+            return false;
         // Fine vertices and grid-edge crossings: together they see bumps
         // between cell centres (e.g. the closing wall in the padding, 0.1
         // voxel high on Marschner–Lobb, which the vertices alone miss).
@@ -521,7 +521,7 @@ private:
                 for (std::uint32_t k = 0; k < cell.vertex_count; ++k)
                     add(s_.vertex_index[cell.first_vertex + k]);
             }
-        if (pts.size() < 4) return 0.0;
+        if (pts.size() < 4) return true;
         mean /= double(pts.size());
         // The lower triangle (what the solver reads) and its mirror: each
         // entry the same products summed in the same order as the full
@@ -540,10 +540,11 @@ private:
         cov << c00, c10, c20, c10, c11, c21, c20, c21, c22;
         const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);
         const Eigen::Vector3d normal = eig.eigenvectors().col(0);
-        double worst = 0.0;
+        // Most windows tested are not flat (gen:gyroid:128 at tolerance 0.5:
+        // 76 k of 92 k), so the scan stops at the first point too far.
         for (const auto& q : pts)
-            worst = std::max(worst, std::abs(normal.dot(q - mean)));
-        return worst;
+            if (std::abs(normal.dot(q - mean)) > bound) return false;
+        return true;
     }
 
     // Calls f(area vector) for every face around every vertex of the cells
