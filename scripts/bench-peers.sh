@@ -34,7 +34,19 @@ cmake --build build-peers -j2 --target isoray_peers isoray
 
 data=../shared/data
 inputs=("$data/brainsmall.nhdr" "$data/nut.nhdr" gen:sphere:256 gen:gyroid:256)
-build-peers/bench/peers/isoray_peers "${inputs[@]}" | tee build-peers/peers.md
+# One process per input: Flying Edges' 2-thread time on gyroid 256³ was
+# 172 ms after the other inputs had run in the same process and 60 ms in a
+# process of its own (its output buffers land on fresh or on reused heap),
+# so no input's figures depend on what ran before it. The first run prints
+# the header and table, later ones add their rows.
+for ((n = 0; n < ${#inputs[@]}; ++n)); do
+  if ((n == 0)); then
+    build-peers/bench/peers/isoray_peers "${inputs[n]}"
+  else
+    build-peers/bench/peers/isoray_peers "${inputs[n]}" |
+      awk '/^\| / && !/^\| input / && !/^\|---/'
+  fi
+done | tee build-peers/peers.md
 
 # Peak RSS of the CLI against the issue's budget: volume bytes + 1.5 × the
 # binary PLY it writes + 64 MiB (GNU time's "Maximum resident set size").
