@@ -886,6 +886,13 @@ private:
                inside(c.k, grid_.ncz);
     }
 
+    // An interior cell with quiet high faces emits only its inner
+    // triangles and one quad per owned cut edge: for_each_face stops before
+    // the face loop, count_faces counts it from its plan without walking.
+    static bool emits_only_owned_quads(const ActiveCell& c, bool interior) {
+        return interior && (c.flags & kQuietHighFaces);
+    }
+
     // The faces a cell owns, enumerated identically for counting and
     // writing. `emit(vertices, n, is_fill)` receives global vertex ids in
     // order; `inner` holds the cell's inner triangles (local ids). When only
@@ -974,7 +981,7 @@ private:
         }
         // Face segments: fill polygons on the high faces, boundary polygons
         // on faces that lie on the box.
-        if (interior && (c.flags & kQuietHighFaces)) return;
+        if (emits_only_owned_quads(c, interior)) return;
         int first_segment = 0;
         for (int f = 0; f < 6; ++f) {
             const int segments = c.segments_on(f);
@@ -1036,9 +1043,7 @@ private:
                 ActiveCell& cell = cells_[q];
                 cell.first_triangle = std::uint16_t(nt);
                 cell.first_quad = std::uint16_t(nq);
-                if ((cell.flags & kQuietHighFaces) && is_interior(cell)) {
-                    // for_each_face's path for such cells, counted: the
-                    // inner triangles and one quad per owned cut edge.
+                if (emits_only_owned_quads(cell, is_interior(cell))) {
                     nt += cell.inner_count;
                     nq += kOwnedCutEdgeCount[cell.sign_case];
                     continue;
