@@ -189,16 +189,16 @@ FineSurface index_fine_surface(const VolumeView& volume,
         s.complex_prefix[c + 1] = s.complex_prefix[c] + !s.cells[c].is_simple;
 
     // Geometry in index space, once, for the flatness rule.
-    s.vertex_index.resize(nv);
+    std::vector<Eigen::Vector3d> vertex_index(nv);
     parallel_for(ExecutionPolicy::Parallel, nv, kIndexGrain,
                  [&](std::size_t b, std::size_t e) {
         for (std::size_t v = b; v < e; ++v)
-            s.vertex_index[v] = sample.to_index(mesh.points_world[v]);
+            vertex_index[v] = sample.to_index(mesh.points_world[v]);
     });
     s.face_area.resize(nt + mesh.quads.size());
     parallel_for(ExecutionPolicy::Parallel, s.face_area.size(), kIndexGrain,
                  [&](std::size_t b, std::size_t e) {
-        const auto& P = s.vertex_index;
+        const auto& P = vertex_index;
         for (std::size_t f = b; f < e; ++f) {
             if (f < nt) {
                 const auto& t = mesh.triangles[f];
@@ -209,7 +209,7 @@ FineSurface index_fine_surface(const VolumeView& volume,
             }
         }
     });
-    // Edge crossings: count → scan → fill.
+    // Edge crossings, then the cell's vertices: count → scan → fill.
     std::vector<std::array<Eigen::Vector3d, 3>> found(s.cells.size());
     std::vector<std::uint8_t> found_count(s.cells.size(), 0);
     parallel_for(ExecutionPolicy::Parallel, s.cells.size(), kIndexGrain,
@@ -228,13 +228,22 @@ FineSurface index_fine_surface(const VolumeView& volume,
             }
         }
     });
-    s.crossing_offset.assign(s.cells.size() + 1, 0);
+    s.point_offset.assign(s.cells.size() + 1, 0);
     for (std::size_t c = 0; c < s.cells.size(); ++c)
-        s.crossing_offset[c + 1] = s.crossing_offset[c] + found_count[c];
-    s.crossings.resize(s.crossing_offset.back());
-    for (std::size_t c = 0; c < s.cells.size(); ++c)
-        for (std::uint8_t k = 0; k < found_count[c]; ++k)
-            s.crossings[s.crossing_offset[c] + k] = found[c][k];
+        s.point_offset[c + 1] =
+            s.point_offset[c] + found_count[c] + s.cells[c].vertex_count;
+    s.points.resize(s.point_offset.back());
+    parallel_for(ExecutionPolicy::Parallel, s.cells.size(), kIndexGrain,
+                 [&](std::size_t b, std::size_t e) {
+        for (std::size_t c = b; c < e; ++c) {
+            Eigen::Vector3d* out = s.points.data() + s.point_offset[c];
+            for (std::uint8_t k = 0; k < found_count[c]; ++k)
+                *out++ = found[c][k];
+            const FineCell& cell = s.cells[c];
+            for (std::uint32_t k = 0; k < cell.vertex_count; ++k)
+                *out++ = vertex_index[cell.first_vertex + k];
+        }
+    });
     return s;
 }
 
@@ -293,7 +302,7 @@ public:
         const int crossing_rule = check_crossings(key);
         if (crossing_rule == 1) return count(edges_);
         if (crossing_rule == 2) return count(faces_);
-        if (!is_disk(key, b, e)) return count(not_disk_);
+        if (!is_disk(b, e)) return count(not_disk_);
         if (!is_flat(key, 0.5 * p_.tolerance)) return count(not_flat_);
         return false;
     }
@@ -414,16 +423,13 @@ private:
 
     // Rule 5 on the fine mesh; every cell in [b, e) is simple (one vertex,
     // plain quads only).
-    bool is_disk(const CellKey& key, std::size_t b, std::size_t e) const {
-        const std::uint64_t c0 = octree::finest_code(key, s_.box.depth);
-        const std::uint64_t c1 =
-            c0 + octree::finest_cell_count(key, s_.box.depth);
+    bool is_disk(std::size_t b, std::size_t e) const {
         const std::size_t nt = mesh_.triangles.size();
+        // [b, e) are exactly the cells with codes inside K, so a vertex is
+        // in K iff its cell index is (kNoFineCell is outside any range).
         const auto local = [&](std::uint32_t v) -> long {
-            const std::uint32_t c = s_.vertex_cell[v];
-            if (c == kNoFineCell) return -1;
-            const std::uint64_t code = s_.cells[c].code;
-            return code >= c0 && code < c1 ? long(c - b) : -1;
+            const std::size_t c = s_.vertex_cell[v];
+            return c >= b && c < e ? long(c - b) : -1;
         };
         // Union-find over the cells of K; per thread and reused (the
         // predicate runs concurrently, mostly on a few dozen cells).
@@ -478,7 +484,8 @@ private:
 
     // Index ranges [begin, end) of s_.cells; a window has at most 43 (see
     // gather_window).
-    using Ranges = std::array<std::pair<std::size_t, std::size_t>, 64>;
+    static constexpr std::size_t kMaxRanges = 64;
+    using Ranges = std::array<std::pair<std::size_t, std::size_t>, kMaxRanges>;
 
     // Rule 6: whether the exact surface points in the window of twice K's
     // size around K are a height field over one direction and none is
@@ -486,6 +493,22 @@ private:
     bool is_flat(const CellKey& key, double bound) const {
         Ranges window;
         const std::size_t nr = gather_window(key, window);
+        // Fine vertices and grid-edge crossings: together they see bumps
+        // between cell centres (e.g. the closing wall in the padding, 0.1
+        // voxel high on Marschner–Lobb, which the vertices alone miss). The
+        // window's cell ranges are runs of s_.points.
+        PointRuns runs;
+        std::size_t count = 0;
+        for (std::size_t r = 0; r < nr; ++r) {
+            runs[r] = {s_.points.data() + s_.point_offset[window[r].first],
+                       s_.points.data() + s_.point_offset[window[r].second]};
+            count += std::size_t(runs[r].second - runs[r].first);
+        }
+        // The distance test first: it is what fails (gen:gyroid:128 at
+        // tolerance 0.5: 76 k of 92 k windows, 4 % of those failing on
+        // normals), and the normal test's two face passes read scattered
+        // area vectors. Both are pure, so the order leaves the answer.
+        if (count >= 4 && !near_plane(runs, nr, count, bound)) return false;
         // A height field over one direction: otherwise points near a line
         // (a thin needle) or two folds could fit a plane yet be far from the
         // chords that replace them. Normals are summed in window order
@@ -495,39 +518,38 @@ private:
             up += n;
             return true;
         });
-        if (!for_each_face_area(window, nr, [&](const Eigen::Vector3d& n) {
-                return n.dot(up) > 0;
-            }))
-            return false;
-        // Fine vertices and grid-edge crossings: together they see bumps
-        // between cell centres (e.g. the closing wall in the padding, 0.1
-        // voxel high on Marschner–Lobb, which the vertices alone miss).
-        // Per thread and reused: the predicate runs concurrently, about a
-        // million times on a 256³ volume, mostly on windows of a few dozen
-        // cells, where allocating dominated.
-        thread_local std::vector<Eigen::Vector3d> pts;
-        pts.clear();
-        Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-        const auto add = [&](const Eigen::Vector3d& q) {
-            pts.push_back(q);
-            mean += q;
+        return for_each_face_area(window, nr, [&](const Eigen::Vector3d& n) {
+            return n.dot(up) > 0;
+        });
+    }
+
+    // Runs [begin, end) of s_.points, one per range of a Ranges.
+    using PointRuns =
+        std::array<std::pair<const Eigen::Vector3d*, const Eigen::Vector3d*>,
+                   kMaxRanges>;
+
+    // Whether every point of the first `nr` runs (`count` ≥ 4 in all) lies
+    // within `bound` (voxels) of their least-squares plane.
+    static bool near_plane(const PointRuns& runs, std::size_t nr,
+                           std::size_t count, double bound) {
+        const auto for_each_point = [&](auto&& f) {
+            for (std::size_t r = 0; r < nr; ++r)
+                for (const Eigen::Vector3d* q = runs[r].first;
+                     q != runs[r].second; ++q)
+                    if (!f(*q)) return false;
+            return true;
         };
-        for (std::size_t r = 0; r < nr; ++r)
-            for (std::size_t c = window[r].first; c < window[r].second; ++c) {
-                const FineCell& cell = s_.cells[c];
-                for (std::uint32_t i = s_.crossing_offset[c];
-                     i < s_.crossing_offset[c + 1]; ++i)
-                    add(s_.crossings[i]);
-                for (std::uint32_t k = 0; k < cell.vertex_count; ++k)
-                    add(s_.vertex_index[cell.first_vertex + k]);
-            }
-        if (pts.size() < 4) return true;
-        mean /= double(pts.size());
+        Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+        for_each_point([&](const Eigen::Vector3d& q) {
+            sum += q;
+            return true;
+        });
+        const Eigen::Vector3d mean = sum / double(count);
         // The lower triangle (what the solver reads) and its mirror: each
         // entry the same products summed in the same order as the full
         // outer product would give.
         double c00 = 0, c10 = 0, c20 = 0, c11 = 0, c21 = 0, c22 = 0;
-        for (const auto& q : pts) {
+        for_each_point([&](const Eigen::Vector3d& q) {
             const Eigen::Vector3d d = q - mean;
             c00 += d[0] * d[0];
             c10 += d[1] * d[0];
@@ -535,16 +557,17 @@ private:
             c11 += d[1] * d[1];
             c21 += d[2] * d[1];
             c22 += d[2] * d[2];
-        }
+            return true;
+        });
         Eigen::Matrix3d cov;
         cov << c00, c10, c20, c10, c11, c21, c20, c21, c22;
         const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);
         const Eigen::Vector3d normal = eig.eigenvectors().col(0);
         // Most windows tested are not flat (gen:gyroid:128 at tolerance 0.5:
         // 76 k of 92 k), so the scan stops at the first point too far.
-        for (const auto& q : pts)
-            if (std::abs(normal.dot(q - mean)) > bound) return false;
-        return true;
+        return for_each_point([&](const Eigen::Vector3d& q) {
+            return std::abs(normal.dot(q - mean)) <= bound;
+        });
     }
 
     // Calls f(area vector) for every face around every vertex of the cells

@@ -83,15 +83,16 @@ struct FineSurface {
     std::vector<std::uint32_t> face_offset, faces;
     //! Exclusive prefix count of non-simple cells (size cells.size() + 1).
     std::vector<std::uint32_t> complex_prefix;
-    //! Per fine vertex, its position in octree index space (voxels).
-    std::vector<Eigen::Vector3d> vertex_index;
     //! Per face (triangles, then quads), twice its area vector in index
     //! space; its direction is the face normal (positive → negative side).
     std::vector<Eigen::Vector3d> face_area;
-    //! Per cell (CSR, crossing_offset has cells.size() + 1 entries): the
-    //! exact surface crossings on the three grid edges from its min corner.
-    std::vector<std::uint32_t> crossing_offset;
-    std::vector<Eigen::Vector3d> crossings;
+    //! Per cell (CSR, point_offset has cells.size() + 1 entries): the exact
+    //! surface points the flatness rule reads, in octree index space
+    //! (voxels): the crossings on the three grid edges from the cell's min
+    //! corner, then its fine vertices. Stored in cell order, so the cells
+    //! of a code range own one contiguous run of points.
+    std::vector<std::uint32_t> point_offset;
+    std::vector<Eigen::Vector3d> points;
 
     //! Bucket table over the top `prefix_level` levels of the Morton code:
     //! the cells whose code >> 3·(box.depth − prefix_level) is p are
