@@ -31,30 +31,31 @@ int children_in_data(const CellKey& key, const RootBox& box) {
     return n;
 }
 
-}  // namespace
-
-SubdivideResult subdivide(const SubdivideParams& params,
-                          const ShouldSplit& should_split) {
-    if (params.max_level < 0)
-        throw std::invalid_argument("subdivide: max_level must be ≥ 0");
-    const RootBox box = make_root_box(params.dims_finest);
-    const int max_level = std::min(params.max_level, box.depth);
-    const ExecutionPolicy policy = params.policy;
-
-    // 1. Top-down: decide splits level by level; count, scan, fill children.
+// The subtrees grown from `start` (disjoint keys in Morton order, each
+// asked `should_split` like any other cell) as one Morton-ordered leaf
+// array, with the counts of cells visited, asked and split added to `stats`.
+std::vector<CellKey> grow(const RootBox& box, int max_level,
+                          ExecutionPolicy policy, std::vector<CellKey> start,
+                          const ShouldSplit& should_split,
+                          SubdivideStats& stats) {
+    // 1. Top-down: decide splits one generation at a time; count, scan, fill
+    //    children. A generation holds keys of one level when grown from the
+    //    root, of several when grown from refined leaves.
     std::vector<Level> levels(1);
-    levels[0].keys.push_back(CellKey{});
-    SubdivideStats stats;
-    for (int l = 0;; ++l) {
-        Level& cur = levels[static_cast<std::size_t>(l)];
+    levels[0].keys = std::move(start);
+    for (std::size_t l = 0;; ++l) {
+        Level& cur = levels[l];
         const std::size_t n = cur.keys.size();
         stats.cells_visited += n;
         cur.child_begin.assign(n, 0);
         cur.child_count.assign(n, 0);
-        if (l >= max_level) break;
-        stats.predicate_calls += n;
+        std::size_t asked = 0;
+        for (const CellKey& key : cur.keys) asked += key.level < max_level;
+        stats.predicate_calls += asked;
+        if (asked == 0) break;
         parallel_for(policy, n, kCellGrain, [&](std::size_t b, std::size_t e) {
             for (std::size_t i = b; i < e; ++i) {
+                if (cur.keys[i].level >= max_level) continue;
                 if (!should_split(cur.keys[i])) continue;
                 const int c = children_in_data(cur.keys[i], box);
                 cur.child_count[i] = static_cast<std::uint8_t>(c);
@@ -97,10 +98,13 @@ SubdivideResult subdivide(const SubdivideParams& params,
         });
     }
 
-    // 3. Top-down: first leaf slot of each cell (a scan over siblings), and
-    //    every leaf written straight into its Morton-order slot.
-    std::vector<CellKey> leaves(levels[0].subtree_leaves[0]);
-    levels[0].first_leaf.assign(1, 0);
+    // 3. Top-down: first leaf slot of each cell (a scan over siblings, and
+    //    over the start keys), and every leaf written straight into its
+    //    Morton-order slot.
+    levels[0].first_leaf = levels[0].subtree_leaves;
+    const std::uint32_t total_leaves =
+        exclusive_scan(std::span<std::uint32_t>(levels[0].first_leaf));
+    std::vector<CellKey> leaves(total_leaves);
     for (std::size_t l = 0; l < levels.size(); ++l) {
         Level& cur = levels[l];
         Level* below = l + 1 < levels.size() ? &levels[l + 1] : nullptr;
@@ -122,14 +126,88 @@ SubdivideResult subdivide(const SubdivideParams& params,
                          }
                      });
     }
-
-    // 4. Stats.
     for (const Level& lv : levels)
         for (std::uint8_t c : lv.child_count) stats.cells_split += c != 0;
+    return leaves;
+}
+
+SubdivideResult finish(const RootBox& box, std::vector<CellKey> leaves,
+                       SubdivideStats stats) {
     stats.leaf_count = leaves.size();
     Octree tree = OctreeBuilder::wrap_sorted(box, std::move(leaves));
     stats.leaves_per_level = tree.leaves_per_level();
     return {std::move(tree), std::move(stats)};
+}
+
+}  // namespace
+
+SubdivideResult subdivide(const SubdivideParams& params,
+                          const ShouldSplit& should_split) {
+    if (params.max_level < 0)
+        throw std::invalid_argument("subdivide: max_level must be ≥ 0");
+    const RootBox box = make_root_box(params.dims_finest);
+    SubdivideStats stats;
+    std::vector<CellKey> leaves =
+        grow(box, std::min(params.max_level, box.depth), params.policy,
+             {CellKey{}}, should_split, stats);
+    return finish(box, std::move(leaves), std::move(stats));
+}
+
+SubdivideResult refine(const Octree& tree, std::span<const CellKey> split,
+                       const SubdivideParams& params,
+                       const ShouldSplit& should_split) {
+    if (params.max_level < 0)
+        throw std::invalid_argument("refine: max_level must be ≥ 0");
+    const RootBox& box = tree.box();
+    const int max_level = std::min(params.max_level, box.depth);
+    std::vector<std::uint64_t> codes;
+    codes.reserve(split.size());
+    for (const CellKey& key : split) {
+        const LeafRange r =
+            key.level <= box.depth ? tree.leaves_in(key) : LeafRange{};
+        if (r.size() != 1 || !(tree.leaves()[r.begin] == key))
+            throw std::invalid_argument("refine: a key to split is not a "
+                                        "leaf of the tree");
+        if (key.level < max_level) codes.push_back(finest_code(key, box.depth));
+    }
+    std::sort(codes.begin(), codes.end());
+    codes.erase(std::unique(codes.begin(), codes.end()), codes.end());
+
+    // The split leaves in leaf order, and their children in the data box as
+    // the start of the growth (Morton order, since the leaves are).
+    std::vector<std::size_t> at;
+    std::vector<CellKey> start;
+    const auto leaves = tree.leaves();
+    for (std::size_t i = 0, j = 0; i < leaves.size() && j < codes.size(); ++i) {
+        if (finest_code(leaves[i], box.depth) != codes[j]) continue;
+        at.push_back(i);
+        for (int k = 0; k < 8; ++k) {
+            const CellKey child = leaves[i].child(k);
+            if (intersects_data(child, box)) start.push_back(child);
+        }
+        ++j;
+    }
+    SubdivideStats stats;
+    stats.cells_split = at.size();
+    const std::vector<CellKey> grown =
+        grow(box, max_level, params.policy, std::move(start), should_split,
+             stats);
+    // Each split leaf's subtree is a contiguous run of `grown` (its
+    // children's subtrees in order), which takes the leaf's place.
+    std::vector<CellKey> out;
+    out.reserve(leaves.size() - at.size() + grown.size());
+    std::size_t g = 0;
+    for (std::size_t i = 0, j = 0; i < leaves.size(); ++i) {
+        if (j < at.size() && at[j] == i) {
+            const CellKey leaf = leaves[i];
+            while (g < grown.size() && contains(leaf, grown[g]))
+                out.push_back(grown[g++]);
+            ++j;
+        } else {
+            out.push_back(leaves[i]);
+        }
+    }
+    return finish(box, std::move(out), std::move(stats));
 }
 
 }  // namespace isoray::octree

@@ -1,7 +1,7 @@
 #pragma once
 //! \file
-//! \brief Stage 1a: top-down refinement of the root while a predicate says
-//! so.
+//! \brief Stage 1a: top-down refinement of the root (or of chosen leaves of
+//! a tree) while a predicate says so.
 //!
 //! Starting from the root, a cell is split into its (up to 8) children that
 //! intersect the data box while `should_split(key)` is true and
@@ -15,6 +15,7 @@
 
 #include <cstddef>
 #include <functional>
+#include <span>
 #include <vector>
 
 #include "octree/cell_key.h"
@@ -53,5 +54,21 @@ struct SubdivideResult {
 //! (`make_root_box`) or a negative max_level.
 SubdivideResult subdivide(const SubdivideParams& params,
                           const ShouldSplit& should_split);
+
+//! \brief `tree` with the leaves `split` split and their children refined
+//! by `should_split` as in `subdivide`: when `tree` came from `subdivide`
+//! with a predicate P, the tree `subdivide` would build with "P, or the
+//! cell contains a key of `split`", without asking P again about the cells
+//! of `tree` (an adaptive mesher's later rounds split a few leaves of a tree
+//! that took seconds to build). Keys of `split` at max_level or deeper stay
+//! leaves; repeats are allowed. `params.dims_finest` is not read (the box is
+//! `tree`'s). Stats count the refinement's own cells: those split are the
+//! leaves of `split` that were split and the new internal cells; leaf
+//! counts are the result's.
+//! \throw std::invalid_argument if a key of `split` is not a leaf of `tree`
+//! or max_level is negative.
+SubdivideResult refine(const Octree& tree, std::span<const CellKey> split,
+                       const SubdivideParams& params,
+                       const ShouldSplit& should_split);
 
 }  // namespace isoray::octree

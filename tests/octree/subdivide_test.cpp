@@ -2,7 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <cstdint>
+#include <span>
 #include <vector>
 
 #include "octree/split_predicates.h"
@@ -129,6 +131,71 @@ TEST(Subdivide, SequentialAndParallelBuildsAreIdentical) {
         EXPECT_EQ(seq.stats.cells_split, par.stats.cells_split);
         EXPECT_EQ(seq.stats.leaves_per_level, par.stats.leaves_per_level);
     }
+}
+
+// refine(tree of P, S, P) is subdivide with "P, or the cell contains a key
+// of S" (the oracle), leaf for leaf, whatever leaves S holds (every third
+// or every 17th leaf of random trees over odd boxes), for both policies,
+// with P asked only about cells the first tree does not have.
+TEST(Refine, EqualsSubdivideWithTheSplitLeavesForced) {
+    for (std::uint64_t seed : {11u, 12u, 13u, 14u}) {
+        const IndexXyz dims{37 + std::uint32_t(seed), 20, 9 + 2 * std::uint32_t(seed)};
+        const testing::RandomSplit pred{seed, 1, 40};
+        const SubdivideResult first = subdivide({.dims_finest = dims}, pred);
+        for (std::size_t stride : {3u, 17u}) {
+            std::vector<CellKey> split;
+            for (std::size_t i = seed % stride; i < first.tree.leaf_count();
+                 i += stride)
+                split.push_back(first.tree.leaves()[i]);
+            if (!split.empty()) split.push_back(split.front());  // a repeat
+            const auto forced = [&](const CellKey& key) {
+                if (pred(key)) return true;
+                for (const CellKey& k : split)
+                    if (contains(key, k)) return true;
+                return false;
+            };
+            const SubdivideResult want =
+                subdivide({.dims_finest = dims}, forced);
+            for (ExecutionPolicy policy :
+                 {ExecutionPolicy::Sequential, ExecutionPolicy::Parallel}) {
+                SCOPED_TRACE(::testing::Message() << seed << " " << stride);
+                std::atomic<std::size_t> asked{0};
+                const SubdivideResult got = refine(
+                    first.tree, split, {.policy = policy},
+                    [&](const CellKey& key) {
+                        ++asked;
+                        for (const CellKey& leaf : first.tree.leaves())
+                            EXPECT_FALSE(contains(key, leaf))
+                                << "asked about a cell of the first tree";
+                        return pred(key);
+                    });
+                ASSERT_EQ(got.tree.leaf_count(), want.tree.leaf_count());
+                for (std::size_t i = 0; i < got.tree.leaf_count(); ++i)
+                    ASSERT_EQ(got.tree.leaves()[i], want.tree.leaves()[i]) << i;
+                EXPECT_EQ(got.stats.predicate_calls, asked.load());
+                EXPECT_EQ(got.stats.leaves_per_level, want.stats.leaves_per_level);
+                EXPECT_EQ(first.stats.cells_split + got.stats.cells_split,
+                          want.stats.cells_split);
+                EXPECT_TRUE(check_invariants(got.tree).is_valid);
+            }
+        }
+    }
+}
+
+TEST(Refine, SplittingNothingKeepsTheTreeAndANonLeafThrows) {
+    const IndexXyz dims{19, 23, 8};
+    const Octree tree = testing::random_tree(dims, 5);
+    const SubdivideResult same = refine(tree, {}, {}, MaxLevel{64});
+    ASSERT_EQ(same.tree.leaf_count(), tree.leaf_count());
+    for (std::size_t i = 0; i < tree.leaf_count(); ++i)
+        EXPECT_EQ(same.tree.leaves()[i], tree.leaves()[i]);
+    EXPECT_EQ(same.stats.predicate_calls, 0u);
+    const CellKey root{};
+    EXPECT_THROW(refine(tree, std::span(&root, 1), {}, MaxLevel{64}),
+                 std::invalid_argument);
+    const CellKey below = tree.leaves()[0].child(0);
+    EXPECT_THROW(refine(tree, std::span(&below, 1), {}, MaxLevel{64}),
+                 std::invalid_argument);
 }
 
 TEST(Subdivide, ZeroDimensionThrows) {
