@@ -25,8 +25,9 @@ using octree::IndexXyz;
 constexpr std::size_t kLeafGrain = 64;
 // Fine vertices handed to one task for the leaf look-up (a binary search).
 constexpr std::size_t kVertexGrain = 8192;
-// Octree rebuilds for folded leaves; each splits every folded leaf, so the
-// folds move to finer leaves (the finest level has none to fix).
+// Octree builds: the first and the refinements for folded leaves; each
+// splits every folded leaf, so the folds move to finer leaves (the finest
+// level has none to fix).
 constexpr int kMaxRounds = 8;
 
 struct CoarseLeaf {
@@ -265,20 +266,27 @@ AdaptiveContourResult adaptive_contour(const VolumeView& volume,
     const std::size_t nv = fine.mesh.points_world.size();
 
     AdaptiveContourStats st;
-    std::optional<octree::Octree> final_tree;
     st.fine = fine.stats;
     st.seconds.fine_mesh = fine_seconds;
     std::vector<std::uint32_t> leaf_of(nv, kNoLeaf), rep(nv, 0);
     std::vector<Eigen::Vector3d> position;
     std::vector<std::array<std::uint32_t, 3>> tris;
     std::vector<std::array<std::uint32_t, 4>> quads;
+    std::optional<BuildOctreeResult> built;
+    std::vector<CellKey> folded_leaves;
     for (int round = 0;; ++round) {
-        BuildOctreeResult built = build_octree(volume, surface, fine.mesh, bp);
-        final_tree.emplace(std::move(built.tree));
-        st.octree = std::move(built.stats);
+        // Later rounds split only the folded leaves: the rules' answers
+        // elsewhere cannot change (gen:gyroid:256 at tolerance 0.5 took two
+        // rounds, the second a whole rebuild before).
+        if (round == 0)
+            built.emplace(build_octree(volume, surface, fine.mesh, bp));
+        else
+            built.emplace(refine_octree(volume, surface, fine.mesh,
+                                        std::move(*built), folded_leaves, bp));
+        st.octree = built->stats;
         st.seconds.build_octree += since(t);
         t = Clock::now();
-        const octree::Octree& tree = *final_tree;
+        const octree::Octree& tree = built->tree;
         const int depth = tree.depth();
 
         // Coarse leaves holding surface, in leaf order.
@@ -366,7 +374,7 @@ AdaptiveContourResult adaptive_contour(const VolumeView& volume,
         for (const auto& f : fine.mesh.quads) emit(f.data(), 4);
 
         // Folds: a face around a coarse vertex facing against the leaf's
-        // surface normal. Such leaves are split and the octree rebuilt.
+        // surface normal. Such leaves are split in the next round.
         std::vector<std::uint8_t> folded(coarse.size(), 0);
         const auto check = [&](const std::uint32_t* f, int n) {
             const auto p = [&](int i) { return position[f[i]]; };
@@ -382,12 +390,10 @@ AdaptiveContourResult adaptive_contour(const VolumeView& volume,
         };
         for (const auto& f : tris) check(f.data(), 3);
         for (const auto& f : quads) check(f.data(), 4);
-        std::size_t n_folded = 0;
+        folded_leaves.clear();
         for (std::size_t k = 0; k < coarse.size(); ++k)
-            if (folded[k]) {
-                ++n_folded;
-                bp.force_split.push_back(tree.leaves()[coarse[k].leaf]);
-            }
+            if (folded[k]) folded_leaves.push_back(tree.leaves()[coarse[k].leaf]);
+        const std::size_t n_folded = folded_leaves.size();
         st.seconds.connect += since(t);
         t = Clock::now();
         if (n_folded == 0 || round + 1 == kMaxRounds) {
@@ -398,7 +404,7 @@ AdaptiveContourResult adaptive_contour(const VolumeView& volume,
         st.refined_folds += n_folded;
     }
 
-    AdaptiveContourResult out{{}, std::move(st), std::move(*final_tree),
+    AdaptiveContourResult out{{}, std::move(st), std::move(built->tree),
                               surface.lo, {}};
     // Keep the referenced vertices, in fine order.
     std::vector<std::uint32_t> index(nv, kNoLeaf);

@@ -40,8 +40,10 @@
 //!    are no T-junctions or cracks (tested against for_each_minimal_edge).
 //!    A leaf with several vertices owns each crossing by the fine plan.
 //! 5. A coarse vertex one of whose faces faces against the leaf's surface
-//!    normal (a fold, which could make faces cross) has its leaf split and
-//!    steps 2–4 are redone, until there is none (at most 8 rounds).
+//!    normal (a fold, which could make faces cross) has its leaf split
+//!    (refine_octree: only the cells below it are asked the rules again, the
+//!    tree a rebuild with those leaves forced would give) and steps 3–4 are
+//!    redone, until there is none (at most 8 rounds).
 //! 6. Triangles mode splits the quads by split_quads.
 //!
 //! With tolerance 0 no surface cell is coarse and the result is the
@@ -73,6 +75,8 @@ struct AdaptiveContourParams {
 
 struct AdaptiveContourStats {
     DualContourStats fine;      //!< the uniform mesh of step 1
+    //! Over all rounds: the first build's counts plus each refinement's
+    //! (see refine_octree).
     BuildOctreeStats octree;
     std::size_t coarse_vertices = 0;
     std::size_t diagonal_crossings = 0;  //!< found on coarse diagonals
@@ -98,7 +102,8 @@ struct AdaptiveContourStats {
     //! for benchmarks' per-stage counters, never for tests.
     struct Seconds {
         double fine_mesh = 0;    //!< step 1
-        double build_octree = 0;  //!< step 2, with indexing the fine mesh
+        double build_octree = 0;  //!< step 2 and the refinements of step
+                                  //!< 5, with indexing the fine mesh
         double place = 0;        //!< step 3
         double connect = 0;      //!< steps 4–5
     } seconds;

@@ -655,6 +655,22 @@ private:
 
 }  // namespace
 
+namespace {
+
+// The stats every build reports of its tree.
+void count_leaves(const FineSurface& surface, BuildOctreeResult& r) {
+    r.stats.leaves = r.tree.leaf_count();
+    r.stats.leaves_per_level = r.tree.leaves_per_level();
+    r.stats.coarse_surface_leaves = 0;
+    for (const CellKey& leaf : r.tree.leaves())
+        if (leaf.level < r.tree.depth()) {
+            const auto [b, e] = surface.cells_in(leaf);
+            r.stats.coarse_surface_leaves += b != e;
+        }
+}
+
+}  // namespace
+
 BuildOctreeResult build_octree(const VolumeView& volume,
                                const FineSurface& surface,
                                const IndexedMesh& fine_mesh,
@@ -667,13 +683,48 @@ BuildOctreeResult build_octree(const VolumeView& volume,
         sp, [&refine](const CellKey& key) { return refine(key); });
     BuildOctreeResult r{std::move(sub.tree), {}};
     refine.report(r.stats);
-    r.stats.leaves = r.tree.leaf_count();
-    r.stats.leaves_per_level = r.tree.leaves_per_level();
-    for (const CellKey& leaf : r.tree.leaves())
-        if (leaf.level < r.tree.depth()) {
-            const auto [b, e] = surface.cells_in(leaf);
-            r.stats.coarse_surface_leaves += b != e;
-        }
+    count_leaves(surface, r);
+    return r;
+}
+
+BuildOctreeResult refine_octree(const VolumeView& volume,
+                                const FineSurface& surface,
+                                const IndexedMesh& fine_mesh,
+                                BuildOctreeResult built,
+                                std::span<const CellKey> split,
+                                const BuildOctreeParams& params) {
+    Refiner rules(volume, surface, fine_mesh, params);
+    octree::SubdivideParams sp;
+    sp.policy = params.policy;
+    auto sub = octree::refine(built.tree, split, sp, [&rules](const CellKey& key) {
+        return rules(key);
+    });
+    BuildOctreeStats fresh;
+    rules.report(fresh);
+    // The split leaves, once each: finest leaves stay (nothing to split).
+    std::vector<CellKey> unique(split.begin(), split.end());
+    const int depth = built.tree.depth();
+    std::sort(unique.begin(), unique.end(), [depth](const CellKey& a,
+                                                    const CellKey& b) {
+        return octree::finest_code(a, depth) < octree::finest_code(b, depth);
+    });
+    unique.erase(std::unique(unique.begin(), unique.end()), unique.end());
+    const auto split_leaves = std::size_t(std::count_if(
+        unique.begin(), unique.end(),
+        [depth](const CellKey& k) { return k.level < depth; }));
+    BuildOctreeResult r{std::move(sub.tree), std::move(built.stats)};
+    BuildOctreeStats& st = r.stats;
+    st.predicate_calls += fresh.predicate_calls;
+    st.empty_cells += fresh.empty_cells;
+    st.complex_cells += fresh.complex_cells;
+    st.outside_data += fresh.outside_data;
+    st.edge_crossings += fresh.edge_crossings;
+    st.face_crossings += fresh.face_crossings;
+    st.not_disk += fresh.not_disk;
+    st.not_flat += fresh.not_flat;
+    st.zero_tolerance += fresh.zero_tolerance;
+    st.forced += fresh.forced + split_leaves;
+    count_leaves(surface, r);
     return r;
 }
 

@@ -167,7 +167,9 @@ struct BuildOctreeStats {
     std::size_t not_disk = 0;
     std::size_t not_flat = 0;
     std::size_t zero_tolerance = 0;
-    std::size_t forced = 0;  //!< split by BuildOctreeParams::force_split
+    //! Split by BuildOctreeParams::force_split, or as a leaf refine_octree
+    //! was given.
+    std::size_t forced = 0;
     std::size_t leaves = 0;
     std::size_t coarse_surface_leaves = 0;  //!< level < depth, with surface
     std::vector<std::size_t> leaves_per_level;
@@ -183,5 +185,22 @@ BuildOctreeResult build_octree(const VolumeView& volume,
                                const FineSurface& surface,
                                const IndexedMesh& fine_mesh,
                                const BuildOctreeParams& params);
+
+//! \brief The tree build_octree would make with the leaves `split` added
+//! to `params.force_split`, from `built` (made by build_octree or
+//! refine_octree over the same surface and params): the leaves of `split`
+//! (leaves of built.tree) are split and only the cells below them are
+//! asked the rules. An adaptive mesher that splits folded leaves rebuilds
+//! nothing else. Stats are built's plus the split leaves (as `forced`) and
+//! the new cells' rules, so a cell above a split leaf keeps the rule that
+//! first split it, where a build from scratch counts it forced.
+//! \throw std::invalid_argument if a key of `split` is not a leaf of
+//! built.tree.
+BuildOctreeResult refine_octree(const VolumeView& volume,
+                                const FineSurface& surface,
+                                const IndexedMesh& fine_mesh,
+                                BuildOctreeResult built,
+                                std::span<const octree::CellKey> split,
+                                const BuildOctreeParams& params);
 
 }  // namespace isoray

@@ -1,5 +1,6 @@
 // FineSurface's Morton bucket table answers every lookup exactly as a
-// std::lower_bound over all of `cells` would.
+// std::lower_bound over all of `cells` would; refine_octree gives the tree
+// a build from scratch with the split leaves forced gives.
 
 #include "engine/build_octree.h"
 
@@ -8,8 +9,11 @@
 #include <algorithm>
 #include <cstdint>
 #include <random>
+#include <string_view>
 #include <vector>
 
+#include "engine/dual_contour.h"
+#include "engine/generate_volume.h"
 #include "octree/cell_key.h"
 #include "octree/morton.h"
 
@@ -112,6 +116,97 @@ TEST(FineSurfaceCodeIndex, TableStaysWithinEightBucketsPerCell) {
     for (std::size_t count : {1, 9, 64, 513, 4096}) {
         const FineSurface s = random_surface(10, count, false, rng);
         EXPECT_LE(s.prefix_start.size() - 1, 8 * count) << count;
+    }
+}
+
+// Every `stride`-th leaf of `tree` that holds surface, coarse or finest
+// (a finest one stays a leaf).
+std::vector<octree::CellKey> every_surface_leaf(const octree::Octree& tree,
+                                                const FineSurface& s,
+                                                std::size_t stride,
+                                                std::size_t offset) {
+    std::vector<octree::CellKey> out;
+    std::size_t n = 0;
+    for (const octree::CellKey& leaf : tree.leaves()) {
+        const auto [b, e] = s.cells_in(leaf);
+        if (b != e && n++ % stride == offset) out.push_back(leaf);
+    }
+    return out;
+}
+
+void expect_same_leaves(const octree::Octree& got, const octree::Octree& want) {
+    ASSERT_EQ(got.leaf_count(), want.leaf_count());
+    for (std::size_t i = 0; i < got.leaf_count(); ++i)
+        ASSERT_EQ(got.leaves()[i], want.leaves()[i]) << i;
+}
+
+// Two rounds of refine_octree (as the adaptive mesher's fold rounds split
+// leaves) against build_octree with every split leaf in force_split, on
+// analytic and random fields, open and closed boundary, both policies: the
+// same leaves, the same number of rule evaluations over the rounds, and
+// `forced` counting the split leaves once each.
+TEST(RefineOctree, EqualsABuildWithTheSplitLeavesForced) {
+    // Random fields are complex nearly everywhere: their leaves are finest
+    // (which stay leaves when split); the analytic ones have coarse ones.
+    for (const char* spec : {"gen:torus:40", "gen:gyroid:64", "gen:tangle:36",
+                             "gen:random:11:seed=4", "gen:random:12:seed=9"}) {
+        const GeneratedVolume g = generate_volume(spec);
+        for (bool closed : {false, true})
+            for (ExecutionPolicy policy :
+                 {ExecutionPolicy::Sequential, ExecutionPolicy::Parallel}) {
+                SCOPED_TRACE(::testing::Message() << spec << " closed " << closed);
+                DualContourParams dp;
+                dp.isovalue = g.default_isovalue;
+                dp.faces = FaceKind::Quads;
+                dp.close_boundary = closed;
+                dp.record_vertex_cells = true;
+                const DualContourResult fine = dual_contour(g.volume.view(), dp);
+                const FineSurface s = index_fine_surface(
+                    g.volume.view(), fine, dp.isovalue, closed);
+                BuildOctreeParams bp;
+                bp.isovalue = dp.isovalue;
+                bp.tolerance = 1.0;
+                bp.close_boundary = closed;
+                bp.policy = policy;
+                const auto view = g.volume.view();
+                BuildOctreeResult first = build_octree(view, s, fine.mesh, bp);
+                const std::size_t first_leaves = first.tree.leaf_count();
+                const auto split1 = every_surface_leaf(first.tree, s, 4, 1);
+                ASSERT_FALSE(split1.empty());
+                const BuildOctreeStats first_stats = first.stats;
+                BuildOctreeResult second = refine_octree(
+                    view, s, fine.mesh, std::move(first), split1, bp);
+                const auto split2 = every_surface_leaf(second.tree, s, 7, 3);
+                BuildOctreeResult third = refine_octree(
+                    view, s, fine.mesh, second, split2, bp);
+
+                BuildOctreeParams forced = bp;
+                forced.force_split = split1;
+                const BuildOctreeResult want2 =
+                    build_octree(view, s, fine.mesh, forced);
+                expect_same_leaves(second.tree, want2.tree);
+                forced.force_split.insert(forced.force_split.end(),
+                                          split2.begin(), split2.end());
+                const BuildOctreeResult want3 =
+                    build_octree(view, s, fine.mesh, forced);
+                expect_same_leaves(third.tree, want3.tree);
+                EXPECT_EQ(second.stats.predicate_calls, want2.stats.predicate_calls);
+                EXPECT_EQ(third.stats.predicate_calls, want3.stats.predicate_calls);
+                EXPECT_EQ(third.stats.leaves_per_level, want3.stats.leaves_per_level);
+                EXPECT_EQ(third.stats.coarse_surface_leaves,
+                          want3.stats.coarse_surface_leaves);
+                const auto coarse = [&](const std::vector<octree::CellKey>& v) {
+                    return std::size_t(std::count_if(
+                        v.begin(), v.end(), [&](const octree::CellKey& k) {
+                            return k.level < s.box.depth;
+                        }));
+                };
+                EXPECT_EQ(third.stats.forced, first_stats.forced +
+                                                  coarse(split1) + coarse(split2));
+                if (std::string_view(spec).starts_with("gen:random")) continue;
+                EXPECT_GT(coarse(split1), 0u);
+                EXPECT_GT(second.tree.leaf_count(), first_leaves);
+            }
     }
 }
 
