@@ -274,6 +274,8 @@ AdaptiveContourResult adaptive_contour(const VolumeView& volume,
     std::vector<std::array<std::uint32_t, 4>> quads;
     std::optional<BuildOctreeResult> built;
     std::vector<CellKey> folded_leaves;
+    std::vector<CoarseLeaf> placed;  // the last round's, with their keys
+    std::vector<CellKey> placed_keys;
     for (int round = 0;; ++round) {
         // Later rounds split only the folded leaves: the rules' answers
         // elsewhere cannot change (gen:gyroid:256 at tolerance 0.5 took two
@@ -289,14 +291,28 @@ AdaptiveContourResult adaptive_contour(const VolumeView& volume,
         const octree::Octree& tree = built->tree;
         const int depth = tree.depth();
 
-        // Coarse leaves holding surface, in leaf order.
+        // Coarse leaves holding surface, in leaf order. A leaf the last
+        // round placed is still a leaf unless it folded, and its point
+        // depends on the leaf alone, so it keeps it; the rest are placed.
         std::vector<CoarseLeaf> coarse;
         std::vector<std::uint32_t> coarse_of_leaf(tree.leaf_count(), kNoLeaf);
+        std::vector<std::uint32_t> to_place;
+        std::size_t old = 0;
         for (std::size_t l = 0; l < tree.leaf_count(); ++l) {
             const CellKey key = tree.leaves()[l];
             if (key.level == depth) continue;
             const auto [b, e] = surface.cells_in(key);
             if (b == e) continue;
+            coarse_of_leaf[l] = std::uint32_t(coarse.size());
+            const std::uint64_t code = octree::finest_code(key, depth);
+            while (old < placed_keys.size() &&
+                   octree::finest_code(placed_keys[old], depth) < code)
+                ++old;
+            if (old < placed_keys.size() && placed_keys[old] == key) {
+                coarse.push_back(placed[old]);
+                coarse.back().leaf = std::uint32_t(l);
+                continue;
+            }
             CoarseLeaf c;
             c.leaf = std::uint32_t(l);
             c.cell_begin = b;
@@ -305,14 +321,16 @@ AdaptiveContourResult adaptive_contour(const VolumeView& volume,
             for (std::size_t q = b; q < e; ++q)
                 c.representative =
                     std::min(c.representative, surface.cells[q].first_vertex);
-            coarse_of_leaf[l] = std::uint32_t(coarse.size());
+            to_place.push_back(std::uint32_t(coarse.size()));
             coarse.push_back(c);
         }
-        parallel_for(params.policy, coarse.size(), kLeafGrain,
+        parallel_for(params.policy, to_place.size(), kLeafGrain,
                      [&](std::size_t b, std::size_t e) {
-            for (std::size_t c = b; c < e; ++c)
-                placer.place(tree.leaves()[coarse[c].leaf], depth, fine.mesh,
-                             params.placement, coarse[c]);
+            for (std::size_t i = b; i < e; ++i) {
+                CoarseLeaf& c = coarse[to_place[i]];
+                placer.place(tree.leaves()[c.leaf], depth, fine.mesh,
+                             params.placement, c);
+            }
         });
         st.diagonal_crossings = st.vertex_fallbacks = st.projected_fallbacks = 0;
         for (const CoarseLeaf& c : coarse) {
@@ -390,6 +408,10 @@ AdaptiveContourResult adaptive_contour(const VolumeView& volume,
         };
         for (const auto& f : tris) check(f.data(), 3);
         for (const auto& f : quads) check(f.data(), 4);
+        placed = coarse;
+        placed_keys.resize(coarse.size());
+        for (std::size_t k = 0; k < coarse.size(); ++k)
+            placed_keys[k] = tree.leaves()[coarse[k].leaf];
         folded_leaves.clear();
         for (std::size_t k = 0; k < coarse.size(); ++k)
             if (folded[k]) folded_leaves.push_back(tree.leaves()[coarse[k].leaf]);
