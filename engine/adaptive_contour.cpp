@@ -11,6 +11,7 @@
 
 #include "engine/cell_field.h"
 #include "engine/cube.h"
+#include "engine/detail/huge_pages.h"
 #include "engine/exceptions.h"
 #include "engine/solve_cubic.h"
 #include "engine/split_quads.h"
@@ -268,10 +269,17 @@ AdaptiveContourResult adaptive_contour(const VolumeView& volume,
     AdaptiveContourStats st;
     st.fine = fine.stats;
     st.seconds.fine_mesh = fine_seconds;
-    std::vector<std::uint32_t> leaf_of(nv, kNoLeaf), rep(nv, 0);
+    // Per fine vertex and per fine face, advised for huge pages (see
+    // huge_pages.h); a fine face gives at most one triangle or quad.
+    std::vector<std::uint32_t> leaf_of, rep;
+    detail::assign_on_huge_pages(leaf_of, nv, kNoLeaf);
+    detail::assign_on_huge_pages(rep, nv, 0u);
     std::vector<Eigen::Vector3d> position;
+    detail::reserve_on_huge_pages(position, nv);
     std::vector<std::array<std::uint32_t, 3>> tris;
     std::vector<std::array<std::uint32_t, 4>> quads;
+    detail::reserve_on_huge_pages(tris, fine.mesh.face_count());
+    detail::reserve_on_huge_pages(quads, fine.mesh.quads.size());
     std::optional<BuildOctreeResult> built;
     std::vector<CellKey> folded_leaves;
     std::vector<CoarseLeaf> placed;  // the last round's, with their keys
@@ -408,13 +416,13 @@ AdaptiveContourResult adaptive_contour(const VolumeView& volume,
         };
         for (const auto& f : tris) check(f.data(), 3);
         for (const auto& f : quads) check(f.data(), 4);
-        placed = coarse;
-        placed_keys.resize(coarse.size());
-        for (std::size_t k = 0; k < coarse.size(); ++k)
-            placed_keys[k] = tree.leaves()[coarse[k].leaf];
         folded_leaves.clear();
-        for (std::size_t k = 0; k < coarse.size(); ++k)
-            if (folded[k]) folded_leaves.push_back(tree.leaves()[coarse[k].leaf]);
+        placed_keys.resize(coarse.size());
+        for (std::size_t k = 0; k < coarse.size(); ++k) {
+            placed_keys[k] = tree.leaves()[coarse[k].leaf];
+            if (folded[k]) folded_leaves.push_back(placed_keys[k]);
+        }
+        placed = std::move(coarse);
         const std::size_t n_folded = folded_leaves.size();
         st.seconds.connect += since(t);
         t = Clock::now();
@@ -429,12 +437,15 @@ AdaptiveContourResult adaptive_contour(const VolumeView& volume,
     AdaptiveContourResult out{{}, std::move(st), std::move(built->tree),
                               surface.lo, {}};
     // Keep the referenced vertices, in fine order.
-    std::vector<std::uint32_t> index(nv, kNoLeaf);
+    std::vector<std::uint32_t> index;
+    detail::assign_on_huge_pages(index, nv, kNoLeaf);
     for (const auto& t : tris)
         for (auto x : t) index[x] = 0;
     for (const auto& q : quads)
         for (auto x : q) index[x] = 0;
     IndexedMesh& mesh = out.mesh;
+    detail::reserve_on_huge_pages(mesh.points_world, nv);
+    detail::reserve_on_huge_pages(out.vertex_leaf, nv);
     for (std::size_t v = 0; v < nv; ++v)
         if (index[v] == 0) {
             index[v] = std::uint32_t(mesh.points_world.size());

@@ -8,6 +8,7 @@
 #include <limits>
 #include <Eigen/Geometry>
 
+#include "engine/detail/huge_pages.h"
 #include "engine/exceptions.h"
 #include "octree/morton.h"
 #include "octree/subdivide.h"
@@ -113,7 +114,10 @@ FineSurface index_fine_surface(const VolumeView& volume,
     s.box = octree::make_root_box(n);
 
     // Cells in vertex order (each cell's vertices are consecutive), then
-    // sorted by Morton code.
+    // sorted by Morton code. The large arrays here are advised for huge
+    // pages (see huge_pages.h: a first touch of a 4 KiB page costs ~11 µs
+    // on the benchmark VM); at most one cell per vertex.
+    detail::reserve_on_huge_pages(s.cells, nv);
     for (std::size_t v = 0; v < nv;) {
         const std::int64_t id = fine.vertex_cell[v];
         std::size_t w = v + 1;
@@ -133,7 +137,7 @@ FineSurface index_fine_surface(const VolumeView& volume,
     std::sort(s.cells.begin(), s.cells.end(),
               [](const FineCell& a, const FineCell& b) { return a.code < b.code; });
     s.index_codes();
-    s.vertex_cell.assign(nv, kNoFineCell);
+    detail::assign_on_huge_pages(s.vertex_cell, nv, kNoFineCell);
     for (std::size_t c = 0; c < s.cells.size(); ++c)
         for (std::uint32_t k = 0; k < s.cells[c].vertex_count; ++k)
             s.vertex_cell[s.cells[c].first_vertex + k] = std::uint32_t(c);
@@ -141,15 +145,16 @@ FineSurface index_fine_surface(const VolumeView& volume,
     // Vertex → faces, counted then filled (face order within a vertex is
     // face order).
     const std::size_t nt = mesh.triangles.size();
-    s.face_offset.assign(nv + 1, 0);
+    detail::assign_on_huge_pages(s.face_offset, nv + 1, 0u);
     for (const auto& t : mesh.triangles)
         for (auto x : t) ++s.face_offset[x + 1];
     for (const auto& q : mesh.quads)
         for (auto x : q) ++s.face_offset[x + 1];
     for (std::size_t v = 0; v < nv; ++v) s.face_offset[v + 1] += s.face_offset[v];
-    s.faces.assign(s.face_offset[nv], 0);
-    std::vector<std::uint32_t> cursor(s.face_offset.begin(),
-                                      s.face_offset.end() - 1);
+    detail::assign_on_huge_pages(s.faces, s.face_offset[nv], 0u);
+    std::vector<std::uint32_t> cursor;
+    detail::reserve_on_huge_pages(cursor, nv);
+    cursor.assign(s.face_offset.begin(), s.face_offset.end() - 1);
     for (std::size_t f = 0; f < nt; ++f)
         for (auto x : mesh.triangles[f]) s.faces[cursor[x]++] = std::uint32_t(f);
     for (std::size_t f = 0; f < mesh.quads.size(); ++f)
@@ -184,18 +189,19 @@ FineSurface index_fine_surface(const VolumeView& volume,
             cell.is_simple = ok;
         }
     });
-    s.complex_prefix.assign(s.cells.size() + 1, 0);
+    detail::assign_on_huge_pages(s.complex_prefix, s.cells.size() + 1, 0u);
     for (std::size_t c = 0; c < s.cells.size(); ++c)
         s.complex_prefix[c + 1] = s.complex_prefix[c] + !s.cells[c].is_simple;
 
     // Geometry in index space, once, for the flatness rule.
-    std::vector<Eigen::Vector3d> vertex_index(nv);
+    std::vector<Eigen::Vector3d> vertex_index;
+    detail::resize_on_huge_pages(vertex_index, nv);
     parallel_for(ExecutionPolicy::Parallel, nv, kIndexGrain,
                  [&](std::size_t b, std::size_t e) {
         for (std::size_t v = b; v < e; ++v)
             vertex_index[v] = sample.to_index(mesh.points_world[v]);
     });
-    s.face_area.resize(nt + mesh.quads.size());
+    detail::resize_on_huge_pages(s.face_area, nt + mesh.quads.size());
     parallel_for(ExecutionPolicy::Parallel, s.face_area.size(), kIndexGrain,
                  [&](std::size_t b, std::size_t e) {
         const auto& P = vertex_index;
@@ -210,8 +216,10 @@ FineSurface index_fine_surface(const VolumeView& volume,
         }
     });
     // Edge crossings, then the cell's vertices: count → scan → fill.
-    std::vector<std::array<Eigen::Vector3d, 3>> found(s.cells.size());
-    std::vector<std::uint8_t> found_count(s.cells.size(), 0);
+    std::vector<std::array<Eigen::Vector3d, 3>> found;
+    detail::resize_on_huge_pages(found, s.cells.size());
+    std::vector<std::uint8_t> found_count;
+    detail::assign_on_huge_pages(found_count, s.cells.size(), std::uint8_t{0});
     parallel_for(ExecutionPolicy::Parallel, s.cells.size(), kIndexGrain,
                  [&](std::size_t b, std::size_t e) {
         for (std::size_t c = b; c < e; ++c) {
@@ -228,11 +236,11 @@ FineSurface index_fine_surface(const VolumeView& volume,
             }
         }
     });
-    s.point_offset.assign(s.cells.size() + 1, 0);
+    detail::assign_on_huge_pages(s.point_offset, s.cells.size() + 1, 0u);
     for (std::size_t c = 0; c < s.cells.size(); ++c)
         s.point_offset[c + 1] =
             s.point_offset[c] + found_count[c] + s.cells[c].vertex_count;
-    s.points.resize(s.point_offset.back());
+    detail::resize_on_huge_pages(s.points, s.point_offset.back());
     parallel_for(ExecutionPolicy::Parallel, s.cells.size(), kIndexGrain,
                  [&](std::size_t b, std::size_t e) {
         for (std::size_t c = b; c < e; ++c) {

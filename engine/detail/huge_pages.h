@@ -46,20 +46,35 @@ inline void advise_huge_pages(const void* p, std::size_t bytes) {
 #endif
 }
 
-//! `v.resize(n)`; when that needs a larger buffer, the buffer is allocated
-//! here and advised for huge pages before anything is written to it (the
-//! elements already in `v` are moved over first).
+//! `v.reserve(n)`; when that needs a larger buffer, the buffer is
+//! allocated here and advised for huge pages before anything is written to
+//! it (the elements already in `v` are moved over first). Later `assign`,
+//! `resize` or `push_back` within the capacity write to the advised buffer.
+template <class Vector>
+void reserve_on_huge_pages(Vector& v, std::size_t n) {
+    if (n <= v.capacity()) return;
+    Vector grown;
+    grown.reserve(n);
+    advise_huge_pages(grown.data(), n * sizeof(typename Vector::value_type));
+    grown.insert(grown.end(), std::make_move_iterator(v.begin()),
+                 std::make_move_iterator(v.end()));
+    v = std::move(grown);
+}
+
+//! `v.resize(n)` into a buffer advised as by reserve_on_huge_pages.
 template <class Vector>
 void resize_on_huge_pages(Vector& v, std::size_t n) {
-    if (n > v.capacity()) {
-        Vector grown;
-        grown.reserve(n);
-        advise_huge_pages(grown.data(), n * sizeof(typename Vector::value_type));
-        grown.insert(grown.end(), std::make_move_iterator(v.begin()),
-                     std::make_move_iterator(v.end()));
-        v = std::move(grown);
-    }
+    reserve_on_huge_pages(v, n);
     v.resize(n);
+}
+
+//! `v.assign(n, x)` into a buffer advised as by reserve_on_huge_pages.
+template <class Vector>
+void assign_on_huge_pages(Vector& v, std::size_t n,
+                          const typename Vector::value_type& x) {
+    v.clear();
+    reserve_on_huge_pages(v, n);
+    v.assign(n, x);
 }
 
 }  // namespace isoray::detail

@@ -43,6 +43,21 @@ TEST(HugePages, ResizeOfANonEmptyVectorKeepsItsElements) {
     EXPECT_EQ(v[9], 9);
 }
 
+TEST(HugePages, AssignAndReserveAreThePlainOnes) {
+    const std::size_t n = 2 * detail::kHugePageBytes / sizeof(std::uint32_t) + 5;
+    std::vector<std::uint32_t> v(17, 3), plain;
+    detail::assign_on_huge_pages(v, n, 0xffffffffu);
+    plain.assign(n, 0xffffffffu);
+    EXPECT_EQ(v, plain);
+    detail::assign_on_huge_pages(v, 4, 7u);  // within the capacity
+    EXPECT_EQ(v, std::vector<std::uint32_t>(4, 7u));
+    std::vector<int> r(5);
+    std::iota(r.begin(), r.end(), 1);
+    detail::reserve_on_huge_pages(r, n);
+    EXPECT_GE(r.capacity(), n);
+    EXPECT_EQ(r, (std::vector<int>{1, 2, 3, 4, 5}));
+}
+
 TEST(HugePages, AdviceOnEmptyOrUnalignedRangesIsHarmless) {
     detail::advise_huge_pages(nullptr, 0);
     detail::advise_huge_pages(nullptr, detail::kHugePageBytes * 4);
