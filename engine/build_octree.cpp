@@ -215,39 +215,39 @@ FineSurface index_fine_surface(const VolumeView& volume,
             }
         }
     });
-    // Edge crossings, then the cell's vertices: count → scan → fill.
-    std::vector<std::array<Eigen::Vector3d, 3>> found;
-    detail::resize_on_huge_pages(found, s.cells.size());
-    std::vector<std::uint8_t> found_count;
-    detail::assign_on_huge_pages(found_count, s.cells.size(), std::uint8_t{0});
+    // Edge crossings, then the cell's vertices: count → scan → fill. The
+    // crossings are found twice (three samples each) rather than held
+    // between the passes (72 bytes per cell, 92 MB on gen:gyroid:256).
+    const auto for_each_crossing = [&](const FineCell& cell, auto&& f) {
+        const long x = cell.x, y = cell.y, z = cell.z;
+        const double t0 = sample(x, y, z) - isovalue;
+        for (int a = 0; a < 3; ++a) {
+            const double t1 =
+                sample(x + (a == 0), y + (a == 1), z + (a == 2)) - isovalue;
+            if ((t0 >= 0) == (t1 >= 0)) continue;
+            Eigen::Vector3d p{double(x), double(y), double(z)};
+            p[a] += t0 / (t0 - t1);
+            f(p);
+        }
+    };
+    detail::assign_on_huge_pages(s.point_offset, s.cells.size() + 1, 0u);
     parallel_for(ExecutionPolicy::Parallel, s.cells.size(), kIndexGrain,
                  [&](std::size_t b, std::size_t e) {
         for (std::size_t c = b; c < e; ++c) {
-            const FineCell& cell = s.cells[c];
-            const long x = cell.x, y = cell.y, z = cell.z;
-            const double t0 = sample(x, y, z) - isovalue;
-            for (int a = 0; a < 3; ++a) {
-                const double t1 =
-                    sample(x + (a == 0), y + (a == 1), z + (a == 2)) - isovalue;
-                if ((t0 >= 0) == (t1 >= 0)) continue;
-                Eigen::Vector3d p{double(x), double(y), double(z)};
-                p[a] += t0 / (t0 - t1);
-                found[c][found_count[c]++] = p;
-            }
+            std::uint32_t n = s.cells[c].vertex_count;
+            for_each_crossing(s.cells[c], [&](const Eigen::Vector3d&) { ++n; });
+            s.point_offset[c + 1] = n;
         }
     });
-    detail::assign_on_huge_pages(s.point_offset, s.cells.size() + 1, 0u);
     for (std::size_t c = 0; c < s.cells.size(); ++c)
-        s.point_offset[c + 1] =
-            s.point_offset[c] + found_count[c] + s.cells[c].vertex_count;
+        s.point_offset[c + 1] += s.point_offset[c];
     detail::resize_on_huge_pages(s.points, s.point_offset.back());
     parallel_for(ExecutionPolicy::Parallel, s.cells.size(), kIndexGrain,
                  [&](std::size_t b, std::size_t e) {
         for (std::size_t c = b; c < e; ++c) {
             Eigen::Vector3d* out = s.points.data() + s.point_offset[c];
-            for (std::uint8_t k = 0; k < found_count[c]; ++k)
-                *out++ = found[c][k];
             const FineCell& cell = s.cells[c];
+            for_each_crossing(cell, [&](const Eigen::Vector3d& p) { *out++ = p; });
             for (std::uint32_t k = 0; k < cell.vertex_count; ++k)
                 *out++ = vertex_index[cell.first_vertex + k];
         }
