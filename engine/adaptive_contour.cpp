@@ -286,8 +286,8 @@ AdaptiveContourResult adaptive_contour(const VolumeView& volume,
     std::vector<CellKey> placed_keys;
     for (int round = 0;; ++round) {
         // Later rounds split only the folded leaves: the rules' answers
-        // elsewhere cannot change (gen:gyroid:256 at tolerance 0.5 took two
-        // rounds, the second a whole rebuild before).
+        // elsewhere cannot change (gen:gyroid:256 at tolerance 0.5 takes two
+        // rounds, and a rebuild would cost as much as the first).
         if (round == 0)
             built.emplace(build_octree(volume, surface, fine.mesh, bp));
         else

@@ -315,17 +315,19 @@ public:
         return false;
     }
 
+    // Adds this build's rule counts to `st` (a refinement's go onto the
+    // counts of the tree it refines).
     void report(BuildOctreeStats& st) const {
-        st.predicate_calls = calls_;
-        st.empty_cells = empty_;
-        st.complex_cells = complex_;
-        st.outside_data = outside_;
-        st.edge_crossings = edges_;
-        st.face_crossings = faces_;
-        st.not_disk = not_disk_;
-        st.not_flat = not_flat_;
-        st.zero_tolerance = zero_tol_;
-        st.forced = forced_count_;
+        st.predicate_calls += calls_;
+        st.empty_cells += empty_;
+        st.complex_cells += complex_;
+        st.outside_data += outside_;
+        st.edge_crossings += edges_;
+        st.face_crossings += faces_;
+        st.not_disk += not_disk_;
+        st.not_flat += not_flat_;
+        st.zero_tolerance += zero_tol_;
+        st.forced += forced_count_;
     }
 
 private:
@@ -707,8 +709,6 @@ BuildOctreeResult refine_octree(const VolumeView& volume,
     auto sub = octree::refine(built.tree, split, sp, [&rules](const CellKey& key) {
         return rules(key);
     });
-    BuildOctreeStats fresh;
-    rules.report(fresh);
     // The split leaves, once each: finest leaves stay (nothing to split).
     std::vector<CellKey> unique(split.begin(), split.end());
     const int depth = built.tree.depth();
@@ -721,17 +721,8 @@ BuildOctreeResult refine_octree(const VolumeView& volume,
         unique.begin(), unique.end(),
         [depth](const CellKey& k) { return k.level < depth; }));
     BuildOctreeResult r{std::move(sub.tree), std::move(built.stats)};
-    BuildOctreeStats& st = r.stats;
-    st.predicate_calls += fresh.predicate_calls;
-    st.empty_cells += fresh.empty_cells;
-    st.complex_cells += fresh.complex_cells;
-    st.outside_data += fresh.outside_data;
-    st.edge_crossings += fresh.edge_crossings;
-    st.face_crossings += fresh.face_crossings;
-    st.not_disk += fresh.not_disk;
-    st.not_flat += fresh.not_flat;
-    st.zero_tolerance += fresh.zero_tolerance;
-    st.forced += fresh.forced + split_leaves;
+    rules.report(r.stats);
+    r.stats.forced += split_leaves;
     count_leaves(surface, r);
     return r;
 }
