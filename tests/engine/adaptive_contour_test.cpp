@@ -107,6 +107,28 @@ TEST(AdaptiveContour, RandomFieldsKeepUniformTopology) {
     }
 }
 
+// Every vertex of `a` is on the trilinear surface of `v` and inside its
+// leaf; returns how many are in coarse leaves.
+std::size_t expect_exact_and_in_leaf(const VolumeView& v, double iso,
+                                     const AdaptiveContourResult& a) {
+    std::size_t coarse = 0;
+    for (std::size_t i = 0; i < a.mesh.points_world.size(); ++i) {
+        EXPECT_LE(test::voxel_distance_to_surface(v, iso, a.mesh.points_world[i]),
+                  1e-9);
+        if (a.vertex_leaf[i] == kNoLeaf) continue;  // a box crossing
+        const octree::CellKey leaf = a.tree.leaves()[a.vertex_leaf[i]];
+        const Eigen::Vector3d p = test::in_voxels(
+            IndexedMesh{{a.mesh.points_world[i]}, {}, {}}, v).points_world[0];
+        const octree::IndexBox box = octree::box_finest(leaf, a.tree.depth());
+        for (int ax = 0; ax < 3; ++ax) {
+            EXPECT_GE(p[ax], double(box.min[std::size_t(ax)]) + a.lo);
+            EXPECT_LE(p[ax], double(box.max[std::size_t(ax)]) + a.lo);
+        }
+        coarse += leaf.level < a.tree.depth();
+    }
+    return coarse;
+}
+
 TEST(AdaptiveContour, CoarseVerticesAreExactAndInsideTheirLeaf) {
     for (const char* spec : {"gen:sphere:64", "gen:torus:64",
                              "gen:marschner-lobb:41"}) {
@@ -118,25 +140,30 @@ TEST(AdaptiveContour, CoarseVerticesAreExactAndInsideTheirLeaf) {
         const AdaptiveContourResult a = adaptive_contour(
             v, {.isovalue = g.default_isovalue, .tolerance = 1.0, .placement = mode});
         ASSERT_GT(a.stats.coarse_vertices, 0u);
-        std::size_t coarse = 0;
-        for (std::size_t i = 0; i < a.mesh.points_world.size(); ++i) {
-            EXPECT_LE(test::voxel_distance_to_surface(v, g.default_isovalue,
-                                                      a.mesh.points_world[i]),
-                      1e-9);
-            if (a.vertex_leaf[i] == kNoLeaf) continue;  // a box crossing
-            const octree::CellKey leaf = a.tree.leaves()[a.vertex_leaf[i]];
-            const Eigen::Vector3d p = test::in_voxels(
-                IndexedMesh{{a.mesh.points_world[i]}, {}, {}}, v).points_world[0];
-            const octree::IndexBox box = octree::box_finest(leaf, a.tree.depth());
-            for (int ax = 0; ax < 3; ++ax) {
-                EXPECT_GE(p[ax], double(box.min[std::size_t(ax)]) + a.lo);
-                EXPECT_LE(p[ax], double(box.max[std::size_t(ax)]) + a.lo);
-            }
-            coarse += leaf.level < a.tree.depth();
-        }
-        EXPECT_EQ(coarse, a.stats.coarse_vertices);
+        EXPECT_EQ(expect_exact_and_in_leaf(v, g.default_isovalue, a),
+                  a.stats.coarse_vertices);
         EXPECT_EQ(a.stats.vertex_fallbacks, 0u);
         }
+    }
+}
+
+// Where folds take further rounds, the leaves split for them get points of
+// their own and the leaves that stayed keep theirs: every vertex is still
+// exact and inside its (final) leaf, and no fold is left. Inputs where
+// folded leaves have coarse children (a stale point would land outside
+// them).
+TEST(AdaptiveContour, FoldRoundsLeaveEveryVertexExactAndInItsLeaf) {
+    for (const char* spec : {"gen:spheres:64", "gen:torus:96"}) {
+        SCOPED_TRACE(spec);
+        const GeneratedVolume g = generate_volume(spec);
+        const VolumeView v = g.volume.view();
+        const AdaptiveContourResult a = adaptive_contour(
+            v, {.isovalue = g.default_isovalue, .tolerance = 2.0});
+        EXPECT_GE(a.stats.rounds, 2);
+        EXPECT_GT(a.stats.refined_folds, 0u);
+        EXPECT_EQ(a.stats.folded_leaves, 0u);
+        EXPECT_EQ(expect_exact_and_in_leaf(v, g.default_isovalue, a),
+                  a.stats.coarse_vertices);
     }
 }
 
