@@ -195,13 +195,16 @@ int run_mesh(const MeshOptions& o) {
                         {"vertex_fallbacks", s.vertex_fallbacks},
                         {"collapsed_faces", s.collapsed_faces},
                         {"pinched_faces", s.pinched_faces},
+                        {"fold_rounds", s.rounds},
+                        {"folded_leaves_split", s.refined_folds},
                         {"split_because",
                          {{"complex_cells", s.octree.complex_cells},
                           {"outside_data", s.octree.outside_data},
                           {"edge_crossings", s.octree.edge_crossings},
                           {"face_crossings", s.octree.face_crossings},
                           {"not_disk", s.octree.not_disk},
-                          {"not_flat", s.octree.not_flat}}}};
+                          {"not_flat", s.octree.not_flat},
+                          {"folds", s.octree.forced}}}};
     } else {
         isoray::DualContourResult dc = isoray::dual_contour(
             view, {.isovalue = iso,

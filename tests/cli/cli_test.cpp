@@ -230,6 +230,22 @@ TEST_F(Cli, AdaptiveGivesFewerTrianglesAndReportsItsOctree) {
     EXPECT_EQ(j["adaptive"]["pinched_faces"].get<std::size_t>(), 0u);
 }
 
+// gen:sphere:64 at TOL 1 folds once (projected placement): the JSON says
+// how many rounds the octree took and that the leaves split for folds are
+// the ones the octree counts as split for folds.
+TEST_F(Cli, AdaptiveReportsItsFoldRounds) {
+    const CliRun r = run("mesh --in gen:sphere:64 --adaptive 1 --out " +
+                         path("a.off") + " --stats-json " + path("a.json"));
+    ASSERT_EQ(r.status, 0) << r.out;
+    std::ifstream f(dir_ / "a.json");
+    const nlohmann::json j = nlohmann::json::parse(f);
+    const auto& a = j["adaptive"];
+    EXPECT_GE(a["fold_rounds"].get<int>(), 2);
+    EXPECT_GT(a["folded_leaves_split"].get<std::size_t>(), 0u);
+    EXPECT_EQ(a["split_because"]["folds"].get<std::size_t>(),
+              a["folded_leaves_split"].get<std::size_t>());
+}
+
 TEST_F(Cli, CloseBoundaryClosesSurfacesLeavingTheVolume) {
     // A sphere larger than the box is cut open by it; closing it gives a
     // mesh without boundary.
