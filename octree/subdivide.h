@@ -59,12 +59,12 @@ SubdivideResult subdivide(const SubdivideParams& params,
 //! by `should_split` as in `subdivide`: when `tree` came from `subdivide`
 //! with a predicate P, the tree `subdivide` would build with "P, or the
 //! cell contains a key of `split`", without asking P again about the cells
-//! of `tree` (an adaptive mesher's later rounds split a few leaves of a tree
-//! that took seconds to build). Keys of `split` at max_level or deeper stay
-//! leaves; repeats are allowed. `params.dims_finest` is not read (the box is
-//! `tree`'s). Stats count the refinement's own cells: those split are the
-//! leaves of `split` that were split and the new internal cells; leaf
-//! counts are the result's.
+//! of `tree` (for callers that split a few leaves of a tree whose
+//! predicate calls were expensive). Keys of `split` at max_level or deeper
+//! stay leaves; repeats are allowed. `params.dims_finest` is not read (the
+//! box is `tree`'s). Stats count the refinement's own cells: those split
+//! are the leaves of `split` that were split and the new internal cells;
+//! leaf counts are the result's.
 //! \throw std::invalid_argument if a key of `split` is not a leaf of `tree`
 //! or max_level is negative.
 SubdivideResult refine(const Octree& tree, std::span<const CellKey> split,
