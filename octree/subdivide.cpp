@@ -160,33 +160,30 @@ SubdivideResult refine(const Octree& tree, std::span<const CellKey> split,
         throw std::invalid_argument("refine: max_level must be ≥ 0");
     const RootBox& box = tree.box();
     const int max_level = std::min(params.max_level, box.depth);
-    std::vector<std::uint64_t> codes;
-    codes.reserve(split.size());
+    // The split leaves by index (the look-up that validates a key finds
+    // it), in leaf order, once each.
+    std::vector<std::size_t> at;
+    at.reserve(split.size());
     for (const CellKey& key : split) {
         const LeafRange r =
             key.level <= box.depth ? tree.leaves_in(key) : LeafRange{};
         if (r.size() != 1 || !(tree.leaves()[r.begin] == key))
             throw std::invalid_argument("refine: a key to split is not a "
                                         "leaf of the tree");
-        if (key.level < max_level) codes.push_back(finest_code(key, box.depth));
+        if (key.level < max_level) at.push_back(r.begin);
     }
-    std::sort(codes.begin(), codes.end());
-    codes.erase(std::unique(codes.begin(), codes.end()), codes.end());
+    std::sort(at.begin(), at.end());
+    at.erase(std::unique(at.begin(), at.end()), at.end());
 
-    // The split leaves in leaf order, and their children in the data box as
-    // the start of the growth (Morton order, since the leaves are).
-    std::vector<std::size_t> at;
-    std::vector<CellKey> start;
+    // Their children in the data box start the growth (Morton order, since
+    // the leaves are).
     const auto leaves = tree.leaves();
-    for (std::size_t i = 0, j = 0; i < leaves.size() && j < codes.size(); ++i) {
-        if (finest_code(leaves[i], box.depth) != codes[j]) continue;
-        at.push_back(i);
+    std::vector<CellKey> start;
+    for (std::size_t i : at)
         for (int k = 0; k < 8; ++k) {
             const CellKey child = leaves[i].child(k);
             if (intersects_data(child, box)) start.push_back(child);
         }
-        ++j;
-    }
     SubdivideStats stats;
     stats.cells_split = at.size();
     const std::vector<CellKey> grown =
