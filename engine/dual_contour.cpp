@@ -28,14 +28,12 @@
 namespace isoray {
 namespace {
 
-// Cells per block edge for empty-space skipping: 8³ cells share one
-// min/max, small enough to hug the surface, large enough that the block
-// pass costs well under 1 % of the cell pass.
+// Cells per block edge of DualContourStats' block census.
 constexpr long kBlock = 8;
 // Active cells handed to one task: the fill pass costs ~1 µs per cell
 // (gyroid 256³, 1 thread), so a task is a few hundred µs.
 constexpr std::size_t kCellGrain = 256;
-// Cell rows (or blocks) handed to one task in the skipping passes.
+// Sample or cell rows (or blocks) handed to one task in the sweeps.
 constexpr std::size_t kRowGrain = 16;
 
 template <class T>
@@ -458,96 +456,137 @@ private:
                    std::size_t(sampler_.nx);
     }
 
-    // Sets the bit of every active cell of cell row r (bit i − lo) inside
-    // active blocks; returns how many. A cell is active iff its 8 corner
-    // signs differ: each sample's sign is read once per row as a 4-bit mask
-    // over the row's four sample lines (j or j + 1, k or k + 1), and a cell
-    // takes the masks of its two x-ends.
+    // Sign bits of sample row (j, k) of the grid (padding included): bit
+    // i − lo of word (i − lo) / 64 is the sign of sample (i, j, k).
+    const std::uint64_t* sign_row(long j, long k) const {
+        return sign_bits_.data() +
+               (std::size_t(k - grid_.lo) * std::size_t(grid_.ncy + 1) +
+                std::size_t(j - grid_.lo)) *
+                   sign_words_;
+    }
+
+    // Every sample's sign once, one bit each, row by row (the volume is
+    // read once, straight along its rows; the cell passes below never read
+    // it). Padding samples take the sign of `outside`.
+    void build_sign_bits() {
+        const long samples = grid_.ncx + 1;  // per row, padding included
+        sign_words_ = std::size_t((samples + 63) / 64);
+        const std::size_t rows =
+            std::size_t(grid_.ncy + 1) * std::size_t(grid_.ncz + 1);
+        sign_bits_.assign(rows * sign_words_, 0);
+        const bool outside_positive =
+            sampler_.padded && positive(sampler_.outside);
+        const long shift = -grid_.lo;  // bit of sample i is i + shift
+        parallel_for(params_.policy, rows, kRowGrain,
+                     [&](std::size_t r0, std::size_t r1) {
+            for (std::size_t r = r0; r < r1; ++r) {
+                const long j = grid_.lo + long(r) % (grid_.ncy + 1);
+                const long k = grid_.lo + long(r) / (grid_.ncy + 1);
+                std::uint64_t* out = sign_bits_.data() + r * sign_words_;
+                const auto set = [out](long x) {
+                    out[std::size_t(x / 64)] |= std::uint64_t{1} << (x % 64);
+                };
+                const T* row = sample_row(j, k);
+                if (!row) {
+                    if (outside_positive)
+                        for (long x = 0; x < samples; ++x) set(x);
+                    continue;
+                }
+                for (long i0 = 0; i0 < sampler_.nx; i0 += 64) {
+                    const std::uint64_t w = detail::sign_word(
+                        row + i0, int(std::min<long>(64, sampler_.nx - i0)),
+                        sign_);
+                    const long x = i0 + shift;
+                    const std::size_t at = std::size_t(x / 64);
+                    out[at] |= w << (x % 64);
+                    // Bits shifted past the word belong to samples that
+                    // exist, so their word exists.
+                    if (x % 64 != 0) out[at + 1] |= w >> (64 - x % 64);
+                }
+                if (outside_positive) {
+                    set(0);
+                    set(samples - 1);
+                }
+            }
+        });
+    }
+
+    // Sets the bit of every active cell of cell row r (bit i − lo) and
+    // returns how many. A cell is active iff its 8 corner signs differ: the
+    // four sample rows (j or j + 1, k or k + 1) are combined 64 cells per
+    // word, "some corner positive" and "every corner positive" over the
+    // samples x and x + 1 of cell x.
     std::size_t mark_active_cells(std::size_t r,
                                   std::span<std::uint64_t> bits) const {
         const long j = grid_.lo + long(r) % grid_.ncy;
         const long k = grid_.lo + long(r) / grid_.ncy;
-        const long by = (j - grid_.lo) / kBlock, bz = (k - grid_.lo) / kBlock;
-        std::array<std::uint8_t, kBlock + 1> mask{};
+        const std::uint64_t* a = sign_row(j, k);
+        const std::uint64_t* b = sign_row(j + 1, k);
+        const std::uint64_t* c = sign_row(j, k + 1);
+        const std::uint64_t* d = sign_row(j + 1, k + 1);
         std::size_t n = 0;
-        for (long bx = 0; bx < nbx_; ++bx) {
-            if (!block_active_[std::size_t((bz * nby_ + by) * nbx_ + bx)])
-                continue;
-            const long i0 = grid_.lo + bx * kBlock;
-            const long i1 = std::min(i0 + kBlock, grid_.lo + grid_.ncx);
-            const T* r00 = sample_row(j, k);
-            const T* r10 = sample_row(j + 1, k);
-            const T* r01 = sample_row(j, k + 1);
-            const T* r11 = sample_row(j + 1, k + 1);
-            if (r00 && r10 && r01 && r11 && i0 >= 0 && i1 < sampler_.nx) {
-                // Inside the volume: straight reads along the four rows.
-                for (long i = i0; i <= i1; ++i)
-                    mask[std::size_t(i - i0)] = std::uint8_t(
-                        sign_(r00[i]) | sign_(r10[i]) << 1 |
-                        sign_(r01[i]) << 2 | sign_(r11[i]) << 3);
-            } else {
-                for (long i = i0; i <= i1; ++i)
-                    mask[std::size_t(i - i0)] = std::uint8_t(
-                        positive(sampler_(i, j, k)) |
-                        positive(sampler_(i, j + 1, k)) << 1 |
-                        positive(sampler_(i, j, k + 1)) << 2 |
-                        positive(sampler_(i, j + 1, k + 1)) << 3);
+        for (std::size_t w = 0; w < bits.size(); ++w) {
+            const std::uint64_t some = a[w] | b[w] | c[w] | d[w];
+            const std::uint64_t every = a[w] & b[w] & c[w] & d[w];
+            std::uint64_t some_next = 0, every_next = 0;
+            if (w + 1 < sign_words_) {
+                some_next = a[w + 1] | b[w + 1] | c[w + 1] | d[w + 1];
+                every_next = a[w + 1] & b[w + 1] & c[w + 1] & d[w + 1];
             }
-            for (long i = i0; i < i1; ++i) {
-                const unsigned m = unsigned(mask[std::size_t(i - i0)]) |
-                                   unsigned(mask[std::size_t(i - i0 + 1)]) << 4;
-                if (m == 0 || m == 0xFF) continue;
-                const std::size_t x = std::size_t(i - grid_.lo);
-                bits[x / 64] |= std::uint64_t{1} << (x % 64);
-                ++n;
-            }
+            const std::uint64_t some2 = some | (some >> 1) | (some_next << 63);
+            const std::uint64_t every2 =
+                every & ((every >> 1) | (every_next << 63));
+            std::uint64_t active = some2 & ~every2;
+            const long last = grid_.ncx - long(64 * w);  // cells in this word
+            if (last < 64) active &= (std::uint64_t{1} << last) - 1;
+            bits[w] = active;
+            n += std::size_t(std::popcount(active));
         }
         return n;
     }
 
-    // 1–2. Block skipping and the sorted active-cell list.
-    void find_active_cells(DualContourStats& stats) {
-        nbx_ = (grid_.ncx + kBlock - 1) / kBlock;
-        nby_ = (grid_.ncy + kBlock - 1) / kBlock;
-        nbz_ = (grid_.ncz + kBlock - 1) / kBlock;
-        const std::size_t nblocks = std::size_t(nbx_ * nby_ * nbz_);
-        block_active_.assign(nblocks, 0);
-        parallel_for(params_.policy, nblocks, kRowGrain,
-                     [&](std::size_t b0, std::size_t b1) {
-            for (std::size_t b = b0; b < b1; ++b) {
-                const long bx = long(b) % nbx_, by = (long(b) / nbx_) % nby_,
-                           bz = long(b) / (nbx_ * nby_);
-                const long i0 = grid_.lo + bx * kBlock,
-                           j0 = grid_.lo + by * kBlock,
-                           k0 = grid_.lo + bz * kBlock;
-                const long i1 = std::min(i0 + kBlock, grid_.lo + grid_.ncx);
-                const long j1 = std::min(j0 + kBlock, grid_.lo + grid_.ncy);
-                const long k1 = std::min(k0 + kBlock, grid_.lo + grid_.ncz);
-                bool any_pos = false, any_neg = false;
-                for (long k = k0; k <= k1 && !(any_pos && any_neg); ++k)
-                    for (long j = j0; j <= j1; ++j) {
-                        const T* row = sample_row(j, k);
-                        if (row && i0 >= 0 && i1 < sampler_.nx) {
-                            bool pos = false, neg = false;
-                            for (long i = i0; i <= i1; ++i) {
-                                const bool p = sign_(row[i]);
-                                pos |= p;
-                                neg |= !p;
-                            }
-                            any_pos |= pos;
-                            any_neg |= neg;
-                            continue;
+    // 8³-cell blocks whose samples have both signs (a census for reports;
+    // the word-wide sweep above needs no skipping).
+    std::size_t count_active_blocks(std::size_t& blocks) const {
+        const long nbx = (grid_.ncx + kBlock - 1) / kBlock;
+        const long nby = (grid_.ncy + kBlock - 1) / kBlock;
+        const long nbz = (grid_.ncz + kBlock - 1) / kBlock;
+        blocks = std::size_t(nbx * nby * nbz);
+        return parallel_reduce(
+            params_.policy, blocks, kRowGrain * 64, std::size_t{0},
+            [&](std::size_t b0, std::size_t b1) {
+                std::size_t n = 0;
+                for (std::size_t b = b0; b < b1; ++b) {
+                    const long x0 = long(b) % nbx * kBlock;
+                    const long y0 = long(b) / nbx % nby * kBlock;
+                    const long z0 = long(b) / (nbx * nby) * kBlock;
+                    const long len = std::min(kBlock, grid_.ncx - x0) + 1;
+                    const std::uint64_t full = (std::uint64_t{1} << len) - 1;
+                    const std::size_t at = std::size_t(x0 / 64);
+                    const long s = x0 % 64;
+                    bool some = false, every = true;
+                    for (long z = z0; z <= std::min(z0 + kBlock, grid_.ncz); ++z)
+                        for (long y = y0; y <= std::min(y0 + kBlock, grid_.ncy);
+                             ++y) {
+                            const std::uint64_t* row =
+                                sign_row(grid_.lo + y, grid_.lo + z);
+                            std::uint64_t v = row[at] >> s;
+                            if (s + len > 64) v |= row[at + 1] << (64 - s);
+                            v &= full;
+                            some |= v != 0;
+                            every &= v == full;
                         }
-                        for (long i = i0; i <= i1; ++i)
-                            (positive(sampler_(i, j, k)) ? any_pos : any_neg) =
-                                true;
-                    }
-                block_active_[b] = any_pos && any_neg;
-            }
-        });
-        stats.blocks = nblocks;
-        stats.active_blocks = std::size_t(
-            std::count(block_active_.begin(), block_active_.end(), 1));
+                    n += some && !every;
+                }
+                return n;
+            },
+            [](std::size_t x, std::size_t y) { return x + y; });
+    }
+
+    // 1–2. Sample signs and the sorted active-cell list.
+    void find_active_cells(DualContourStats& stats) {
+        build_sign_bits();
+        stats.active_blocks = count_active_blocks(stats.blocks);
 
         // Per cell row, one bit per cell: set in the counting sweep, read
         // back by the fill (the samples are read once).
@@ -1650,8 +1689,8 @@ private:
     Sampler<T> sampler_;
     detail::SampleSign<T> sign_;
     CellGrid grid_;
-    long nbx_ = 0, nby_ = 0, nbz_ = 0;
-    std::vector<std::uint8_t> block_active_;
+    std::size_t sign_words_ = 0;  // words per sample row of sign_bits_
+    std::vector<std::uint64_t> sign_bits_;
     std::vector<std::size_t> row_offset_;
     std::vector<ActiveCell, DefaultInit<ActiveCell>> cells_;
     std::vector<ChunkOffsets> chunks_;

@@ -8,10 +8,11 @@
 //!
 //! Pipeline, every pass data-parallel and lock-free, output bit-identical
 //! for any thread count:
-//! 1. Blocks of 8³ cells with min/max of their samples; blocks the isovalue
-//!    cannot cut are skipped whole.
-//! 2. Active cells (corners of both signs) row by row: count → scan → fill,
-//!    giving one sorted list (no per-voxel index array, no hash map).
+//! 1. Every sample's sign, one bit each, in one straight read of the volume.
+//! 2. Active cells (corners of both signs) row by row, 64 cells per word
+//!    operation on the sign bits of the row's four sample lines: count →
+//!    scan → fill, giving one sorted list (no per-voxel index array, no
+//!    hash map).
 //! 3. Per active cell: classify (classify_cell) and plan its vertices
 //!    (plan_cell_vertices); the active-cell entry keeps what the face passes
 //!    need (signs, cut edges, edge → vertex map, contour segments per face).
@@ -35,9 +36,9 @@
 //! to it; `close_boundary` instead pads the volume virtually with one layer
 //! of its minimum value, which closes every surface.
 //!
-//! Memory: the sorted active-cell list (56 bytes per active cell, freed
-//! before the clean-up), per-row offsets, one bit per cell while the list is
-//! built, and the output; never a copy of the volume.
+//! Memory: the sorted active-cell list (40 bytes per active cell, freed
+//! before the clean-up), per-row offsets, one bit per sample and one per
+//! cell while the list is built, and the output; never a copy of the volume.
 
 #include <cstddef>
 #include <cstdint>
@@ -65,6 +66,8 @@ struct DualContourParams {
 };
 
 struct DualContourStats {
+    //! 8³-cell blocks, and those whose samples have both signs (a census of
+    //! how much of the volume the surface touches).
     std::size_t blocks = 0;
     std::size_t active_blocks = 0;
     std::size_t active_cells = 0;

@@ -8,6 +8,8 @@
 #include <cmath>
 #include <filesystem>
 #include <numbers>
+#include <random>
+#include <vector>
 
 #include "engine/generate_volume.h"
 #include "engine/read_volume.h"
@@ -187,6 +189,86 @@ TEST(DualContour, NutIsOneClosedGenusOneSurface) {
     expect_clean_closed(r.mesh);
     EXPECT_EQ(test::euler_characteristic(r.mesh), 0);
     EXPECT_EQ(test::connected_components(r.mesh), 1u);
+}
+
+// The word-wide sweep that finds active cells against a cell-by-cell count
+// of mixed corner signs, and the 8³ block census against its definition:
+// random samples of every type on rows that end inside, at and across
+// 64-bit words (x extents 2, 63–66, 129), both boundary modes, every vertex
+// in an active cell.
+template <class T>
+void check_active_cells(const Eigen::Vector3i& dims, std::uint64_t seed) {
+    std::mt19937_64 rng(seed);
+    Volume vol({.dims = dims}, dtype_of<T>());
+    std::uniform_int_distribution<int> d(0, 20);
+    for (T& x : vol.samples<T>()) x = T(d(rng));
+    const VolumeView v = vol.view();
+    double lowest = 1e300;
+    for (const T x : vol.samples<T>()) lowest = std::min(lowest, double(x));
+    // Samples equal to iso are positive; at iso = the minimum the padding
+    // (the minimum) is positive too and nothing is active.
+    for (const double iso : {10.0, lowest})
+    for (const bool close : {false, true}) {
+        const double outside = lowest;
+        const long lo = close ? -1 : 0;
+        const Eigen::Vector3i n = dims + Eigen::Vector3i::Constant(close ? 1 : -1);
+        const auto positive = [&](long i, long j, long k) {
+            const bool in = i >= 0 && j >= 0 && k >= 0 && i < dims.x() &&
+                            j < dims.y() && k < dims.z();
+            return (in ? v.value(int(i), int(j), int(k)) : outside) >= iso;
+        };
+        std::vector<char> active(std::size_t(n.prod()), 0);
+        std::size_t cells = 0;
+        for (long k = 0; k < n.z(); ++k)
+            for (long j = 0; j < n.y(); ++j)
+                for (long i = 0; i < n.x(); ++i) {
+                    int pos = 0;
+                    for (int q = 0; q < 8; ++q)
+                        pos += positive(lo + i + (q & 1), lo + j + (q >> 1 & 1),
+                                        lo + k + (q >> 2));
+                    const bool a = pos != 0 && pos != 8;
+                    active[std::size_t((k * n.y() + j) * n.x() + i)] = a;
+                    cells += a;
+                }
+        std::size_t blocks = 0, cut_blocks = 0;
+        for (long bz = 0; bz < n.z(); bz += 8)
+            for (long by = 0; by < n.y(); by += 8)
+                for (long bx = 0; bx < n.x(); bx += 8) {
+                    ++blocks;
+                    bool some = false, every = true;
+                    for (long k = bz; k <= std::min<long>(bz + 8, n.z()); ++k)
+                        for (long j = by; j <= std::min<long>(by + 8, n.y()); ++j)
+                            for (long i = bx; i <= std::min<long>(bx + 8, n.x()); ++i) {
+                                const bool p = positive(lo + i, lo + j, lo + k);
+                                some |= p;
+                                every &= p;
+                            }
+                    cut_blocks += some && !every;
+                }
+        const DualContourResult r = dual_contour(
+            v, {.isovalue = iso, .close_boundary = close, .record_vertex_cells = true});
+        SCOPED_TRACE(testing::Message() << dims.transpose() << " close " << close
+                                        << " iso " << iso);
+        EXPECT_EQ(cells > 0, iso == 10.0);
+        EXPECT_EQ(r.stats.active_cells, cells);
+        EXPECT_EQ(r.stats.blocks, blocks);
+        EXPECT_EQ(r.stats.active_blocks, cut_blocks);
+        for (const std::int64_t c : r.vertex_cell) {
+            if (c == kNoCell) continue;
+            ASSERT_TRUE(active[std::size_t(c)]) << c;
+        }
+    }
+}
+
+TEST(DualContour, ActiveCellsAndBlocksEqualACellByCellCount) {
+    std::uint64_t seed = 1;
+    for (const int nx : {2, 63, 64, 65, 66, 129}) {
+        const Eigen::Vector3i dims(nx, 3 + nx % 5, 10);
+        check_active_cells<std::uint8_t>(dims, seed++);
+        check_active_cells<std::int16_t>(dims, seed++);
+        check_active_cells<float>(dims, seed++);
+        check_active_cells<double>(dims, seed++);
+    }
 }
 
 TEST(DualContour, OutputIsBitIdenticalForAnyThreadCount) {

@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -59,6 +60,42 @@ void check_type() {
     }
     EXPECT_GT(positives, 1000);
     EXPECT_GT(negatives, 1000);
+}
+
+// sign_word's packed bits against the one-sample test: every n ≤ 64, every
+// offset into a row of probe samples (ties to the isovalue included), each
+// sample's own value as the isovalue.
+template <class T>
+void check_word() {
+    std::mt19937_64 rng(5);
+    std::vector<T> samples = probe_samples<T>(rng);
+    std::shuffle(samples.begin(), samples.end(), rng);
+    int words = 0;
+    for (std::size_t t = 0; t < 12; ++t) {
+        const SampleSign<T> sign(double(samples[t]));
+        for (std::size_t at = 0; at + 64 <= samples.size(); at += 7)
+            for (int n = 1; n <= 64; ++n) {
+                const std::uint64_t w = sign_word(samples.data() + at, n, sign);
+                for (int b = 0; b < 64; ++b) {
+                    const bool expected = b < n && sign(samples[at + std::size_t(b)]);
+                    ASSERT_EQ((w >> b & 1) != 0, expected)
+                        << "n " << n << " bit " << b << " at " << at;
+                }
+                words += w != 0 && ~w != 0;
+            }
+    }
+    EXPECT_GT(words, 1000);  // words of mixed signs were tested
+}
+
+TEST(SampleSign, PackedWordEqualsTheSampleTestBitForBit) {
+    check_word<std::uint8_t>();
+    check_word<std::int8_t>();
+    check_word<std::uint16_t>();
+    check_word<std::int16_t>();
+    check_word<std::uint32_t>();
+    check_word<std::int32_t>();
+    check_word<float>();
+    check_word<double>();
 }
 
 TEST(SampleSign, EqualsTheDoubleComparisonForEverySampleType) {
