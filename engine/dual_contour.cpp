@@ -511,6 +511,11 @@ private:
         });
     }
 
+    bool sign_at(long i, long j, long k) const {
+        const long x = i - grid_.lo;
+        return (sign_row(j, k)[std::size_t(x / 64)] >> (x % 64) & 1) != 0;
+    }
+
     // Sets the bit of every active cell of cell row r (bit i − lo) and
     // returns how many. A cell is active iff its 8 corner signs differ: the
     // four sample rows (j or j + 1, k or k + 1) are combined 64 cells per
@@ -897,10 +902,8 @@ private:
                             if (d != a && (p[d] == 0 || p[d] == n[d] - 1))
                                 on_box = true;
                         if (!on_box) continue;
-                        const double v0 = sampler_(i, j, k);
-                        const double v1 = sampler_(i + (a == 0), j + (a == 1),
-                                                   k + (a == 2));
-                        if (positive(v0) != positive(v1))
+                        if (sign_at(i, j, k) !=
+                            sign_at(i + (a == 0), j + (a == 1), k + (a == 2)))
                             boundary_keys_.push_back(edge_key(i, j, k, a));
                     }
                 }
