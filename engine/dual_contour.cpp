@@ -499,9 +499,11 @@ private:
                     const long x = i0 + shift;
                     const std::size_t at = std::size_t(x / 64);
                     out[at] |= w << (x % 64);
-                    // Bits shifted past the word belong to samples that
-                    // exist, so their word exists.
-                    if (x % 64 != 0) out[at + 1] |= w >> (64 - x % 64);
+                    // Bits shifted past the word: none when the row ends
+                    // in it (its next word is the next row's, written by
+                    // another task).
+                    if (x % 64 != 0 && at + 1 < sign_words_)
+                        out[at + 1] |= w >> (64 - x % 64);
                 }
                 if (outside_positive) {
                     set(0);
