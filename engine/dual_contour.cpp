@@ -427,6 +427,7 @@ public:
         plan_cells(out.stats);
         seconds.plan_cells = lap();
         collect_boundary_vertices();
+        sign_bits_ = std::vector<std::uint64_t>();  // its last reader
         count_faces();
         seconds.count_faces = lap();
         const Stats cell_stats = fill(out);
@@ -465,9 +466,10 @@ private:
                    sign_words_;
     }
 
-    // Every sample's sign once, one bit each, row by row (the volume is
-    // read once, straight along its rows; the cell passes below never read
-    // it). Padding samples take the sign of `outside`.
+    // Every sample's sign once, one bit each, row by row, in one straight
+    // read of the volume: the sweeps for active cells, blocks and box
+    // crossings read these bits, not the samples. Padding samples take the
+    // sign of `outside`.
     void build_sign_bits() {
         const long samples = grid_.ncx + 1;  // per row, padding included
         sign_words_ = std::size_t((samples + 63) / 64);

@@ -37,8 +37,9 @@
 //! of its minimum value, which closes every surface.
 //!
 //! Memory: the sorted active-cell list (40 bytes per active cell, freed
-//! before the clean-up), per-row offsets, one bit per sample and one per
-//! cell while the list is built, and the output; never a copy of the volume.
+//! before the clean-up), per-row offsets, one bit per cell while the list is
+//! built, one bit per sample until the box crossings are found, and the
+//! output; never a copy of the volume.
 
 #include <cstddef>
 #include <cstdint>
