@@ -534,9 +534,11 @@ private:
         const std::uint64_t* c = sign_row(j, k + 1);
         const std::uint64_t* d = sign_row(j + 1, k + 1);
         std::size_t n = 0;
+        // Each word's "some" and "every" once: word w + 1's are kept for the
+        // next step.
+        std::uint64_t some = a[0] | b[0] | c[0] | d[0];
+        std::uint64_t every = a[0] & b[0] & c[0] & d[0];
         for (std::size_t w = 0; w < bits.size(); ++w) {
-            const std::uint64_t some = a[w] | b[w] | c[w] | d[w];
-            const std::uint64_t every = a[w] & b[w] & c[w] & d[w];
             std::uint64_t some_next = 0, every_next = 0;
             if (w + 1 < sign_words_) {
                 some_next = a[w + 1] | b[w + 1] | c[w + 1] | d[w + 1];
@@ -550,6 +552,8 @@ private:
             if (last < 64) active &= (std::uint64_t{1} << last) - 1;
             bits[w] = active;
             n += std::size_t(std::popcount(active));
+            some = some_next;
+            every = every_next;
         }
         return n;
     }
