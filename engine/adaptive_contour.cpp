@@ -31,15 +31,17 @@ constexpr std::size_t kVertexGrain = 8192;
 // level has none to fix).
 constexpr int kMaxRounds = 8;
 
+// 72 bytes, fields ordered so that none needs padding: two of these arrays
+// (the round's and the last round's) are alive at the fold test.
 struct CoarseLeaf {
-    std::uint32_t leaf = 0;
-    std::size_t cell_begin = 0, cell_end = 0;  //!< FineSurface::cells range
-    std::uint32_t representative = 0;          //!< smallest fine vertex
     Eigen::Vector3d position_index = Eigen::Vector3d::Zero();
+    Eigen::Vector3d normal_world = Eigen::Vector3d::Zero();  //!< unnormalised
+    std::uint32_t leaf = 0;
+    std::uint32_t cell_begin = 0, cell_end = 0;  //!< FineSurface::cells range
+    std::uint32_t representative = 0;            //!< smallest fine vertex
+    std::int32_t crossings = 0;
     bool is_fallback = false;            //!< no diagonal crossing either
     bool is_projected_fallback = false;  //!< normal ray missed
-    Eigen::Vector3d normal_world = Eigen::Vector3d::Zero();  //!< unnormalised
-    int crossings = 0;
 };
 
 class LeafPlacer {
@@ -256,8 +258,11 @@ AdaptiveContourResult adaptive_contour(const VolumeView& volume,
     DualContourResult fine = dual_contour(volume, dp);
     const double fine_seconds = since(t);
     t = Clock::now();
-    const FineSurface surface = index_fine_surface(
+    FineSurface surface = index_fine_surface(
         volume, fine, params.isovalue, params.close_boundary);
+    // The index holds its own copy, a third of the size (10 MB on
+    // gen:gyroid:256).
+    fine.vertex_cell = decltype(fine.vertex_cell)();
     BuildOctreeParams bp;
     bp.isovalue = params.isovalue;
     bp.tolerance = params.tolerance;
@@ -274,12 +279,23 @@ AdaptiveContourResult adaptive_contour(const VolumeView& volume,
     std::vector<std::uint32_t> leaf_of, rep;
     detail::assign_on_huge_pages(leaf_of, nv, kNoLeaf);
     detail::assign_on_huge_pages(rep, nv, 0u);
-    std::vector<Eigen::Vector3d> position;
-    detail::reserve_on_huge_pages(position, nv);
+    // Per leaf of the round's tree: its index in `coarse`, or kNoLeaf.
+    std::vector<std::uint32_t> coarse_of_leaf;
     std::vector<std::array<std::uint32_t, 3>> tris;
     std::vector<std::array<std::uint32_t, 4>> quads;
     detail::reserve_on_huge_pages(tris, fine.mesh.face_count());
     detail::reserve_on_huge_pages(quads, fine.mesh.quads.size());
+    // A coarse leaf's representative is placed at the leaf's point; every
+    // other fine vertex keeps its fine point. Looked up, not copied (31 MB
+    // on gen:gyroid:256).
+    const auto position_of = [&](const std::vector<CoarseLeaf>& coarse,
+                                 std::uint32_t x) -> Eigen::Vector3d {
+        const std::uint32_t l = leaf_of[x];
+        const std::uint32_t k = l == kNoLeaf ? kNoLeaf : coarse_of_leaf[l];
+        if (k == kNoLeaf || coarse[k].representative != x)
+            return fine.mesh.points_world[x];
+        return placer.grid().to_world(coarse[k].position_index);
+    };
     std::optional<BuildOctreeResult> built;
     std::vector<CellKey> folded_leaves;
     std::vector<CoarseLeaf> placed;  // the last round's, with their keys
@@ -302,16 +318,23 @@ AdaptiveContourResult adaptive_contour(const VolumeView& volume,
         // Coarse leaves holding surface, in leaf order. A leaf the last
         // round placed is still a leaf unless it folded, and its point
         // depends on the leaf alone, so it keeps it; the rest are placed.
-        std::vector<CoarseLeaf> coarse;
-        std::vector<std::uint32_t> coarse_of_leaf(tree.leaf_count(), kNoLeaf);
-        std::vector<std::uint32_t> to_place;
-        std::size_t old = 0;
+        // Counted first, so the array is allocated once at its size.
+        coarse_of_leaf.assign(tree.leaf_count(), kNoLeaf);
+        std::uint32_t n_coarse = 0;
         for (std::size_t l = 0; l < tree.leaf_count(); ++l) {
             const CellKey key = tree.leaves()[l];
             if (key.level == depth) continue;
             const auto [b, e] = surface.cells_in(key);
-            if (b == e) continue;
-            coarse_of_leaf[l] = std::uint32_t(coarse.size());
+            if (b != e) coarse_of_leaf[l] = n_coarse++;
+        }
+        std::vector<CoarseLeaf> coarse;
+        coarse.reserve(n_coarse);
+        std::vector<std::uint32_t> to_place;
+        std::size_t old = 0;
+        for (std::size_t l = 0; l < tree.leaf_count(); ++l) {
+            if (coarse_of_leaf[l] == kNoLeaf) continue;
+            const CellKey key = tree.leaves()[l];
+            const auto [b, e] = surface.cells_in(key);
             const std::uint64_t code = octree::finest_code(key, depth);
             while (old < placed_keys.size() &&
                    octree::finest_code(placed_keys[old], depth) < code)
@@ -323,8 +346,8 @@ AdaptiveContourResult adaptive_contour(const VolumeView& volume,
             }
             CoarseLeaf c;
             c.leaf = std::uint32_t(l);
-            c.cell_begin = b;
-            c.cell_end = e;
+            c.cell_begin = std::uint32_t(b);
+            c.cell_end = std::uint32_t(e);
             c.representative = std::numeric_limits<std::uint32_t>::max();
             for (std::size_t q = b; q < e; ++q)
                 c.representative =
@@ -332,6 +355,7 @@ AdaptiveContourResult adaptive_contour(const VolumeView& volume,
             to_place.push_back(std::uint32_t(coarse.size()));
             coarse.push_back(c);
         }
+        placed = decltype(placed)();  // its survivors are copied
         parallel_for(params.policy, to_place.size(), kLeafGrain,
                      [&](std::size_t b, std::size_t e) {
             for (std::size_t i = b; i < e; ++i) {
@@ -365,10 +389,9 @@ AdaptiveContourResult adaptive_contour(const VolumeView& volume,
                 if (k != kNoLeaf) rep[v] = coarse[k].representative;
             }
         });
-        position = fine.mesh.points_world;
-        for (const CoarseLeaf& c : coarse)
-            position[c.representative] =
-                placer.grid().to_world(c.position_index);
+        const auto position = [&](std::uint32_t x) {
+            return position_of(coarse, x);
+        };
 
         // Faces with their vertices replaced; a polygon keeps its vertices
         // in order with runs of one vertex merged (cyclically).
@@ -403,7 +426,7 @@ AdaptiveContourResult adaptive_contour(const VolumeView& volume,
         // surface normal. Such leaves are split in the next round.
         std::vector<std::uint8_t> folded(coarse.size(), 0);
         const auto check = [&](const std::uint32_t* f, int n) {
-            const auto p = [&](int i) { return position[f[i]]; };
+            const auto p = [&](int i) { return position(f[i]); };
             const Eigen::Vector3d area =
                 n == 3 ? Eigen::Vector3d((p(1) - p(0)).cross(p(2) - p(0)))
                        : Eigen::Vector3d((p(2) - p(0)).cross(p(3) - p(1)));
@@ -436,6 +459,13 @@ AdaptiveContourResult adaptive_contour(const VolumeView& volume,
 
     AdaptiveContourResult out{{}, std::move(st), std::move(built->tree),
                               surface.lo, {}};
+    // The output needs only the fine points and the last round's leaves:
+    // the index and the fine faces go before it is assembled, where the
+    // peak would otherwise be (150 MB of index on gen:gyroid:256).
+    // (Move-assigning empties frees; `= {}` would keep the capacity.)
+    surface = FineSurface();
+    fine.mesh.quads = decltype(fine.mesh.quads)();
+    fine.mesh.triangles = decltype(fine.mesh.triangles)();
     // Keep the referenced vertices, in fine order.
     std::vector<std::uint32_t> index;
     detail::assign_on_huge_pages(index, nv, kNoLeaf);
@@ -443,13 +473,14 @@ AdaptiveContourResult adaptive_contour(const VolumeView& volume,
         for (auto x : t) index[x] = 0;
     for (const auto& q : quads)
         for (auto x : q) index[x] = 0;
+    const auto kept = std::size_t(std::count(index.begin(), index.end(), 0u));
     IndexedMesh& mesh = out.mesh;
-    detail::reserve_on_huge_pages(mesh.points_world, nv);
-    detail::reserve_on_huge_pages(out.vertex_leaf, nv);
+    detail::reserve_on_huge_pages(mesh.points_world, kept);
+    detail::reserve_on_huge_pages(out.vertex_leaf, kept);
     for (std::size_t v = 0; v < nv; ++v)
         if (index[v] == 0) {
             index[v] = std::uint32_t(mesh.points_world.size());
-            mesh.points_world.push_back(position[v]);
+            mesh.points_world.push_back(position_of(placed, std::uint32_t(v)));
             out.vertex_leaf.push_back(leaf_of[v]);
         }
     for (auto& t : tris)
