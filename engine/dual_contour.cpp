@@ -154,6 +154,59 @@ struct ChunkOffsets {
     bool has_several_vertex_cells = false;
 };
 
+// `to` takes `from`'s buffer, emptied: its capacity, not its elements.
+template <class Vector>
+void move_emptied(Vector& to, Vector& from) {
+    to = std::exchange(from, Vector());
+    to.clear();
+}
+
+// Bytes of capacity of `v`.
+template <class Vector>
+std::size_t capacity_bytes_of(const Vector& v) {
+    return v.capacity() * sizeof(typename Vector::value_type);
+}
+
+}  // namespace
+
+// Every buffer of the mesher that grows with its input, kept emptied
+// between calls (see DualContourWorkspace).
+struct DualContourWorkspace::Buffers {
+    std::vector<std::uint64_t> sign_bits, active_bits, boundary_keys;
+    std::vector<std::size_t> row_offset;
+    std::vector<ActiveCell, DefaultInit<ActiveCell>> cells;
+    std::vector<ChunkOffsets> chunks;
+    std::vector<std::uint8_t> suspect;
+    // For the next result: the recycled ones' buffers, and the quad
+    // split's input (triangle mode).
+    std::vector<std::int64_t> vertex_cell;
+    std::vector<Eigen::Vector3d> points;
+    std::vector<std::array<std::uint32_t, 3>> triangles;
+    std::vector<std::array<std::uint32_t, 4>> quads;
+
+    std::size_t bytes() const {
+        return capacity_bytes_of(sign_bits) + capacity_bytes_of(active_bits) +
+               capacity_bytes_of(boundary_keys) +
+               capacity_bytes_of(row_offset) + capacity_bytes_of(cells) +
+               capacity_bytes_of(chunks) + capacity_bytes_of(suspect) +
+               capacity_bytes_of(vertex_cell) + capacity_bytes_of(points) +
+               capacity_bytes_of(triangles) + capacity_bytes_of(quads);
+    }
+};
+
+namespace {
+
+// A buffer the mesher is done with: back to the workspace's slot (emptied)
+// when there is one, else freed. (Move-assigning empties frees; `= {}`
+// would keep the capacity.)
+template <class Vector>
+void put_back(Vector& v, Vector* slot) {
+    if (slot)
+        move_emptied(*slot, v);
+    else
+        v = Vector();
+}
+
 // C-local edge on face f (of C) → the same grid edge in the neighbour
 // across f.
 constexpr std::array<std::array<std::int8_t, 12>, 6> build_across_edge() {
@@ -396,8 +449,10 @@ struct Stats {
 template <class T>
 class Mesher {
 public:
-    Mesher(const VolumeView& v, const DualContourParams& p)
-        : view_(v), params_(p), sign_(p.isovalue) {
+    // `ws`: the workspace's buffers, or null for a call without one.
+    Mesher(const VolumeView& v, const DualContourParams& p,
+           DualContourWorkspace::Buffers* ws)
+        : view_(v), params_(p), sign_(p.isovalue), ws_(ws) {
         const auto& d = v.dims();
         sampler_.s = reinterpret_cast<const T*>(v.data);
         sampler_.nx = d.x();
@@ -413,6 +468,15 @@ public:
     }
 
     DualContourResult run() {
+        if (ws_) {
+            move_emptied(sign_bits_, ws_->sign_bits);
+            move_emptied(row_offset_, ws_->row_offset);
+            move_emptied(cells_, ws_->cells);
+            move_emptied(chunks_, ws_->chunks);
+            move_emptied(boundary_keys_, ws_->boundary_keys);
+            move_emptied(suspect_, ws_->suspect);
+            move_emptied(vertex_cell_, ws_->vertex_cell);
+        }
         DualContourResult out;
         auto& seconds = out.stats.seconds;
         auto t = std::chrono::steady_clock::now();
@@ -427,17 +491,27 @@ public:
         plan_cells(out.stats);
         seconds.plan_cells = lap();
         collect_boundary_vertices();
-        sign_bits_ = std::vector<std::uint64_t>();  // its last reader
+        put_back(sign_bits_, slot(&Buffers::sign_bits));  // its last reader
         count_faces();
         seconds.count_faces = lap();
         const Stats cell_stats = fill(out);
         seconds.fill = lap();
         finish(out, cell_stats);
         seconds.finish = lap();
+        put_back(boundary_keys_, slot(&Buffers::boundary_keys));
+        put_back(suspect_, slot(&Buffers::suspect));
         return out;
     }
 
 private:
+    using Buffers = DualContourWorkspace::Buffers;
+
+    // The workspace's slot for a buffer, or null without a workspace.
+    template <class Vector>
+    Vector* slot(Vector Buffers::*member) const {
+        return ws_ ? &(ws_->*member) : nullptr;
+    }
+
     bool positive(double value) const { return value >= params_.isovalue; }
 
     void load(long i, long j, long k, CellCorners& c) const {
@@ -605,7 +679,9 @@ private:
         // back by the fill (the samples are read once).
         const std::size_t nrows = std::size_t(grid_.ncy * grid_.ncz);
         const std::size_t words = std::size_t((grid_.ncx + 63) / 64);
-        std::vector<std::uint64_t> active_bits(nrows * words, 0);
+        std::vector<std::uint64_t> active_bits;
+        if (ws_) move_emptied(active_bits, ws_->active_bits);
+        active_bits.assign(nrows * words, 0);
         row_offset_.assign(nrows + 1, 0);
         parallel_for(params_.policy, nrows, kRowGrain,
                      [&](std::size_t r0, std::size_t r1) {
@@ -634,6 +710,7 @@ private:
                     }
             }
         });
+        put_back(active_bits, slot(&Buffers::active_bits));
         stats.active_cells = total;
     }
 
@@ -1562,8 +1639,19 @@ private:
     // 5. Write vertices and faces at their offsets.
     Stats fill(DualContourResult& out) {
         IndexedMesh& mesh = out.mesh;
+        if (ws_) {
+            move_emptied(mesh.points_world, ws_->points);
+            move_emptied(mesh.triangles, ws_->triangles);
+            move_emptied(mesh.quads, ws_->quads);
+        }
         const std::size_t vertices = cell_vertices_ + boundary_keys_.size();
         detail::resize_on_huge_pages(mesh.points_world, vertices);
+        // In triangle mode the quad split appends two per quad: room for
+        // them now, so that it neither reallocates nor copies.
+        detail::reserve_on_huge_pages(
+            mesh.triangles, triangle_total_ + (params_.faces == FaceKind::Triangles
+                                                   ? 2 * quad_total_
+                                                   : 0));
         detail::resize_on_huge_pages(mesh.triangles, triangle_total_);
         detail::resize_on_huge_pages(mesh.quads, quad_total_);
         detail::resize_on_huge_pages(suspect_, vertices);
@@ -1644,10 +1732,9 @@ private:
             },
             [](Stats a, const Stats& b) { return a += b; });
         // The face passes are done: release the list before the clean-up.
-        // (Move-assigning empties frees; `= {}` would keep the capacity.)
-        cells_ = decltype(cells_)();
-        chunks_ = decltype(chunks_)();
-        row_offset_ = decltype(row_offset_)();
+        put_back(cells_, slot(&Buffers::cells));
+        put_back(chunks_, slot(&Buffers::chunks));
+        put_back(row_offset_, slot(&Buffers::row_offset));
         // Box crossings (serial: O(n²) edges at most).
         for (std::size_t b = 0; b < boundary_keys_.size(); ++b) {
             const std::uint64_t key = boundary_keys_[b];
@@ -1680,8 +1767,12 @@ private:
         std::size_t dropped_by_weld = 0;
         st.welded_vertices = weld_coincident(mesh, dropped_by_weld);
         st.dropped_faces += dropped_by_weld;
-        if (params_.faces == FaceKind::Triangles)
-            split_quads(mesh, params_.policy);
+        if (params_.faces == FaceKind::Triangles) {
+            auto quads = std::exchange(mesh.quads, {});
+            append_split_quads(mesh.points_world, quads, mesh.triangles,
+                               params_.policy);
+            put_back(quads, slot(&Buffers::quads));
+        }
         out.vertex_cell = std::move(vertex_cell_);
         st.inner_triangles = s.inner_triangles;
         st.fill_polygons = s.fill_polygons;
@@ -1712,6 +1803,7 @@ private:
     static constexpr std::uint8_t kTieVertex = 2;
     // Per vertex with record_vertex_cells: its cell (see DualContourResult).
     std::vector<std::int64_t> vertex_cell_;
+    DualContourWorkspace::Buffers* ws_ = nullptr;
 
     std::int64_t cell_id(const ActiveCell& c) const {
         return ((std::int64_t(c.k) - grid_.lo) * grid_.ncy +
@@ -1870,8 +1962,11 @@ private:
 
 }  // namespace
 
-DualContourResult dual_contour(const VolumeView& volume,
-                               const DualContourParams& params) {
+namespace {
+
+DualContourResult run_mesher(const VolumeView& volume,
+                             const DualContourParams& params,
+                             DualContourWorkspace::Buffers* ws) {
     const auto& d = volume.dims();
     if (d.x() < 2 || d.y() < 2 || d.z() < 2)
         throw InvalidInput("dual_contour: every dimension needs at least 2 "
@@ -1880,8 +1975,49 @@ DualContourResult dual_contour(const VolumeView& volume,
         throw InvalidInput("dual_contour: isovalue must be finite");
     return dispatch_dtype(volume.dtype, [&](auto tag) {
         using T = decltype(tag);
-        return Mesher<T>(volume, params).run();
+        return Mesher<T>(volume, params, ws).run();
     });
 }
+
+}  // namespace
+
+DualContourResult dual_contour(const VolumeView& volume,
+                               const DualContourParams& params) {
+    return run_mesher(volume, params, nullptr);
+}
+
+DualContourResult dual_contour(const VolumeView& volume,
+                               const DualContourParams& params,
+                               DualContourWorkspace& workspace) {
+    if (!workspace.buffers_)
+        workspace.buffers_ = std::make_unique<DualContourWorkspace::Buffers>();
+    return run_mesher(volume, params, workspace.buffers_.get());
+}
+
+DualContourWorkspace::DualContourWorkspace() = default;
+DualContourWorkspace::~DualContourWorkspace() = default;
+DualContourWorkspace::DualContourWorkspace(DualContourWorkspace&&) noexcept =
+    default;
+DualContourWorkspace& DualContourWorkspace::operator=(
+    DualContourWorkspace&&) noexcept = default;
+
+void DualContourWorkspace::recycle(DualContourResult&& result) {
+    if (!buffers_) buffers_ = std::make_unique<Buffers>();
+    // A slot keeps the larger of its buffer and the result's.
+    const auto keep = [](auto& slot, auto& v) {
+        if (v.capacity() > slot.capacity()) move_emptied(slot, v);
+    };
+    keep(buffers_->points, result.mesh.points_world);
+    keep(buffers_->triangles, result.mesh.triangles);
+    keep(buffers_->quads, result.mesh.quads);
+    keep(buffers_->vertex_cell, result.vertex_cell);
+    result = DualContourResult();
+}
+
+std::size_t DualContourWorkspace::capacity_bytes() const {
+    return buffers_ ? buffers_->bytes() : 0;
+}
+
+void DualContourWorkspace::release() { buffers_.reset(); }
 
 }  // namespace isoray

@@ -43,6 +43,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 #include "engine/indexed_mesh.h"
@@ -121,9 +122,57 @@ struct DualContourResult {
     std::vector<std::int64_t> vertex_cell;
 };
 
+//! \brief Memory kept between calls of dual_contour, for callers that
+//! extract again and again (an isovalue slider, animation frames, a
+//! benchmark's repetitions).
+//!
+//! Why: a first write to a fresh 4 KiB page is a page fault, ~11 µs on the
+//! benchmark VM, and every call allocates its buffers afresh (the large
+//! ones come from mmap and go back to the kernel when freed). A call given
+//! a workspace takes its internal buffers from it and leaves them there,
+//! emptied, and writes its mesh into the buffers of the last result handed
+//! back by recycle(), so a repeated extraction of a like-sized volume
+//! touches no fresh page. The trade: those buffers stay allocated between
+//! calls (capacity_bytes()), and within a call the ones a plain call frees
+//! early (the active-cell list before the clean-up) stay too, so the peak
+//! is higher.
+//!
+//! The mesh is bit-identical with and without a workspace, whatever ran
+//! in it before (tested). One workspace serves one call at a time.
+class DualContourWorkspace {
+public:
+    DualContourWorkspace();
+    ~DualContourWorkspace();
+    DualContourWorkspace(DualContourWorkspace&&) noexcept;
+    DualContourWorkspace& operator=(DualContourWorkspace&&) noexcept;
+
+    //! Takes a finished result's buffers (mesh and vertex cells) for the
+    //! next call's mesh, where they are larger than the ones kept already;
+    //! `result` is left empty.
+    void recycle(DualContourResult&& result);
+    //! Bytes of buffer capacity held.
+    std::size_t capacity_bytes() const;
+    //! Frees every buffer.
+    void release();
+
+    //! The buffers; defined (and used) by dual_contour.cpp only.
+    struct Buffers;
+
+private:
+    std::unique_ptr<Buffers> buffers_;
+    friend DualContourResult dual_contour(const VolumeView&,
+                                          const DualContourParams&,
+                                          DualContourWorkspace&);
+};
+
 //! \throw InvalidInput if any dimension is < 2 or the isovalue is not
 //!        finite. An isovalue outside the data range gives an empty mesh.
 DualContourResult dual_contour(const VolumeView& volume,
                                const DualContourParams& params = {});
+
+//! As above, with the buffers of `workspace` (see DualContourWorkspace).
+DualContourResult dual_contour(const VolumeView& volume,
+                               const DualContourParams& params,
+                               DualContourWorkspace& workspace);
 
 }  // namespace isoray

@@ -72,20 +72,23 @@ bool splits_along_ac(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
     return std::max(abc, acd) <= std::max(bcd, bda);
 }
 
-void split_quads(IndexedMesh& mesh, ExecutionPolicy policy) {
+void append_split_quads(std::span<const Eigen::Vector3d> points,
+                        std::span<const std::array<std::uint32_t, 4>> quads,
+                        std::vector<std::array<std::uint32_t, 3>>& triangles,
+                        ExecutionPolicy policy) {
     // Quads handed to one task: six norms and twelve dots per quad.
     constexpr std::size_t kGrain = 4096;
-    const std::size_t first = mesh.triangles.size();
-    detail::resize_on_huge_pages(mesh.triangles, first + 2 * mesh.quads.size());
-    const auto& P = mesh.points_world;
-    parallel_for(policy, mesh.quads.size(), kGrain,
+    const std::size_t first = triangles.size();
+    detail::resize_on_huge_pages(triangles, first + 2 * quads.size());
+    const auto& P = points;
+    parallel_for(policy, quads.size(), kGrain,
                  [&](std::size_t b, std::size_t e) {
         for (std::size_t q = b; q < e; ++q) {
-            const auto& v = mesh.quads[q];
+            const auto& v = quads[q];
             const bool use02 =
                 splits_along_ac(P[v[0]], P[v[1]], P[v[2]], P[v[3]]);
-            auto& t0 = mesh.triangles[first + 2 * q];
-            auto& t1 = mesh.triangles[first + 2 * q + 1];
+            auto& t0 = triangles[first + 2 * q];
+            auto& t1 = triangles[first + 2 * q + 1];
             if (use02) {
                 t0 = {v[0], v[1], v[2]};
                 t1 = {v[0], v[2], v[3]};
@@ -95,6 +98,10 @@ void split_quads(IndexedMesh& mesh, ExecutionPolicy policy) {
             }
         }
     });
+}
+
+void split_quads(IndexedMesh& mesh, ExecutionPolicy policy) {
+    append_split_quads(mesh.points_world, mesh.quads, mesh.triangles, policy);
     // Move-assigning an empty vector frees the quads (clear() keeps them).
     mesh.quads = std::vector<std::array<std::uint32_t, 4>>();
 }

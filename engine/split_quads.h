@@ -11,6 +11,10 @@
 //! is "the same triangles".
 
 #include <Eigen/Core>
+#include <array>
+#include <cstdint>
+#include <span>
+#include <vector>
 
 #include "engine/indexed_mesh.h"
 #include "octree/parallel.h"
@@ -30,5 +34,13 @@ bool splits_along_ac(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
 //! Replaces every quad of `mesh` by two triangles (see the file comment).
 void split_quads(IndexedMesh& mesh,
                  ExecutionPolicy policy = ExecutionPolicy::Parallel);
+
+//! Appends the two triangles of each of `quads` (vertices indexing
+//! `points`) to `triangles`, as split_quads does; for a caller that keeps
+//! the quads' buffer for reuse.
+void append_split_quads(std::span<const Eigen::Vector3d> points,
+                        std::span<const std::array<std::uint32_t, 4>> quads,
+                        std::vector<std::array<std::uint32_t, 3>>& triangles,
+                        ExecutionPolicy policy = ExecutionPolicy::Parallel);
 
 }  // namespace isoray
