@@ -1,12 +1,15 @@
 // Extraction on the same inputs: Marching Cubes (the uniform baseline) and
 // uniform dual contouring with either vertex placement, at 1 and 2 threads.
 //
-// Benchmarks `Extract/mc`, `Extract/dual_projected` and
-// `Extract/dual_diagonal`, args (shape, res, threads): res is the samples
-// per axis of a generator (ignored, 0, for the NRRD files), threads the TBB
-// worker limit. Counters: cells per second (SetItemsProcessed, all
-// (nx−1)(ny−1)(nz−1) cells), triangles, vertices, minor page faults per
-// iteration, and for the dual benchmarks `ratio_to_mc`.
+// Benchmarks `Extract/mc`, `Extract/dual_projected`,
+// `Extract/dual_diagonal` and `Extract/dual_workspace` (projected, with a
+// DualContourWorkspace whose result is recycled every iteration, as a
+// caller extracting again and again would), args (shape, res, threads):
+// res is the samples per axis of a generator (ignored, 0, for the NRRD
+// files), threads the TBB worker limit. Counters: cells per second
+// (SetItemsProcessed, all (nx−1)(ny−1)(nz−1) cells), triangles, vertices,
+// minor page faults per iteration, and for the dual benchmarks
+// `ratio_to_mc` (`ratio_to_plain` for the workspace one).
 //
 // `ratio_to_mc` = this benchmark's wall time / the wall time of Marching
 // Cubes on the same input and thread count, **measured in the same run,
@@ -14,7 +17,9 @@
 // outside the benchmark's timer (PauseTiming), and both runs are timed with
 // steady_clock; the ratio is of the sums over the iterations, so both sides
 // see the same load of a shared machine. `mc_ref_ms` is that MC time per
-// iteration, `mc_ref_page_faults` its page faults.
+// iteration, `mc_ref_page_faults` its page faults. `Extract/dual_workspace`
+// interleaves a plain dual_contour call (projected) the same way instead:
+// `ratio_to_plain`, `plain_ref_ms`, `plain_ref_page_faults`.
 //
 // As in marching_cubes_bench.cpp, each iteration allocates its output
 // afresh, so first-touch page faults are part of every time (`page_faults`
@@ -57,7 +62,7 @@ using bench::minor_page_faults;
 using bench::seconds_since;
 
 
-enum class Method { Mc, DualProjected, DualDiagonal };
+enum class Method { Mc, DualProjected, DualDiagonal, DualWorkspace };
 
 void BM_Extract(benchmark::State& state, Method method) {
     const int shape = int(state.range(0));
@@ -81,26 +86,42 @@ void BM_Extract(benchmark::State& state, Method method) {
         .policy = ExecutionPolicy::Parallel};
     const MarchingCubesParams mc{.isovalue = in->isovalue};
     std::size_t triangles = 0, vertices = 0;
-    double own_seconds = 0.0, mc_seconds = 0.0;
-    long own_faults = 0, mc_faults = 0;
+    double own_seconds = 0.0, ref_seconds = 0.0;
+    long own_faults = 0, ref_faults = 0;
+    // Steady state of a caller extracting again and again: the workspace
+    // has served one call already (a 256³ input runs one iteration per
+    // repetition, which would otherwise time the first, cold call).
+    DualContourWorkspace workspace;
+    if (method == Method::DualWorkspace)
+        workspace.recycle(dual_contour(view, dual, workspace));
     for (auto _ : state) {
         if (method != Method::Mc) {
-            // The MC reference run, outside the benchmark's timer.
+            // The reference run (MC, or the plain dual call for the
+            // workspace), outside the benchmark's timer.
             state.PauseTiming();
             const long f0 = minor_page_faults();
             const auto t0 = std::chrono::steady_clock::now();
             {
-                const MarchingCubesResult r = marching_cubes(view, mc);
-                benchmark::DoNotOptimize(r.mesh.triangles.data());
+                const IndexedMesh mesh = method == Method::DualWorkspace
+                                             ? dual_contour(view, dual).mesh
+                                             : marching_cubes(view, mc).mesh;
+                benchmark::DoNotOptimize(mesh.triangles.data());
                 benchmark::ClobberMemory();
             }
-            mc_seconds += seconds_since(t0);
-            mc_faults += minor_page_faults() - f0;
+            ref_seconds += seconds_since(t0);
+            ref_faults += minor_page_faults() - f0;
             state.ResumeTiming();
         }
         const long f0 = minor_page_faults();
         const auto t0 = std::chrono::steady_clock::now();
-        {
+        if (method == Method::DualWorkspace) {
+            DualContourResult r = dual_contour(view, dual, workspace);
+            triangles = r.mesh.triangles.size();
+            vertices = r.mesh.points_world.size();
+            benchmark::DoNotOptimize(r.mesh.triangles.data());
+            benchmark::ClobberMemory();
+            workspace.recycle(std::move(r));
+        } else {
             const IndexedMesh mesh = method == Method::Mc
                                          ? marching_cubes(view, mc).mesh
                                          : dual_contour(view, dual).mesh;
@@ -119,9 +140,11 @@ void BM_Extract(benchmark::State& state, Method method) {
     state.counters["vertices"] = double(vertices);
     state.counters["page_faults"] = double(own_faults) / iterations;
     if (method != Method::Mc) {
-        state.counters["ratio_to_mc"] = own_seconds / mc_seconds;
-        state.counters["mc_ref_ms"] = mc_seconds / iterations * 1e3;
-        state.counters["mc_ref_page_faults"] = double(mc_faults) / iterations;
+        const std::string ref = method == Method::DualWorkspace ? "plain" : "mc";
+        state.counters["ratio_to_" + ref] = own_seconds / ref_seconds;
+        state.counters[ref + "_ref_ms"] = ref_seconds / iterations * 1e3;
+        state.counters[ref + "_ref_page_faults"] =
+            double(ref_faults) / iterations;
     }
 }
 
@@ -139,7 +162,8 @@ void register_extract_benchmarks() {
     const std::pair<const char*, Method> methods[] = {
         {"Extract/mc", Method::Mc},
         {"Extract/dual_projected", Method::DualProjected},
-        {"Extract/dual_diagonal", Method::DualDiagonal}};
+        {"Extract/dual_diagonal", Method::DualDiagonal},
+        {"Extract/dual_workspace", Method::DualWorkspace}};
     for (const auto& [name, method] : methods)
         benchmark::RegisterBenchmark(name, BM_Extract, method)
             ->ArgNames({"shape", "res", "threads"})

@@ -4,7 +4,7 @@
 // What is measured: for every input volume (command-line specs, as accepted
 // by isoray::read_volume, at the isovalue the input suggests) and for 1 and
 // 2 threads, the wall time of one extraction by each method:
-//   isoray uniform dual contouring, isoray adaptive (tolerance 0.5 voxels),
+//   isoray uniform dual contouring (plain and with a workspace), isoray adaptive (tolerance 0.5 voxels),
 //   isoray Marching Cubes, VTK Flying Edges (SMP backend, TBB when present),
 //   OpenVDB's dense → FloatGrid conversion (its own row) and volumeToMesh at
 //   adaptivity 0 and 0.5 on that grid.
@@ -14,7 +14,10 @@
 // 5 times under the same isoray::ThreadLimit (a tbb::global_control, which
 // also caps VTK's TBB backend and OpenVDB, both TBB-based); the table
 // reports the median steady_clock time, the triangle count (a quad counts
-// as 2) and the time relative to Flying Edges at the same thread count.
+// as 2), the time relative to Flying Edges at the same thread count and, at
+// 2 threads, the speed-up over the method's own 1-thread time. isoray dual
+// runs twice: plain, and with a DualContourWorkspace recycled between runs
+// (repeated extraction without fresh pages).
 // Building each result's mesh is timed; destroying it is not.
 //
 // Output: a markdown header (CPU, threads, library versions) and one table
@@ -185,6 +188,25 @@ void bench_input(const std::string& spec, std::vector<Row>& rows) {
             [&](isoray::DualContourResult r) { triangles = triangles_of(r.mesh); });
         add("isoray dual (uniform)", ms, triangles);
 
+        // The same with a DualContourWorkspace whose result is recycled
+        // after each run, as a caller extracting again and again would; one
+        // call before the clock fills it (the steady state, not the first
+        // call).
+        {
+            isoray::DualContourWorkspace workspace;
+            workspace.recycle(isoray::dual_contour(view, {.isovalue = iso}, workspace));
+            ms = median_ms(
+                [&] {
+                    return isoray::dual_contour(view, {.isovalue = iso},
+                                                workspace);
+                },
+                [&](isoray::DualContourResult r) {
+                    triangles = triangles_of(r.mesh);
+                    workspace.recycle(std::move(r));
+                });
+            add("isoray dual (uniform), workspace", ms, triangles);
+        }
+
         ms = median_ms(
             [&] {
                 return isoray::adaptive_contour(
@@ -239,20 +261,34 @@ void bench_input(const std::string& spec, std::vector<Row>& rows) {
     }
 }
 
+// The row of `method` on `input` at `threads`, or null.
+const Row* find_row(const std::vector<Row>& rows, const std::string& input,
+                    int threads, const std::string& method) {
+    for (const Row& r : rows)
+        if (r.input == input && r.threads == threads && r.method == method)
+            return &r;
+    return nullptr;
+}
+
 void print_table(const std::vector<Row>& rows) {
-    std::printf("| input | threads | method | median ms | triangles | time / FE |\n");
-    std::printf("|---|---:|---|---:|---:|---:|\n");
+    std::printf("| input | threads | method | median ms | triangles | time / FE "
+                "| speed-up over 1 thread |\n");
+    std::printf("|---|---:|---|---:|---:|---:|---:|\n");
     for (const Row& row : rows) {
-        double fe_ms = 0.0;
-        for (const Row& other : rows)
-            if (other.input == row.input && other.threads == row.threads &&
-                other.method == kFlyingEdges)
-                fe_ms = other.median_ms;
+        const Row* fe = find_row(rows, row.input, row.threads, kFlyingEdges);
+        const Row* one = find_row(rows, row.input, 1, row.method);
         const std::string triangles =
             row.triangles ? std::to_string(*row.triangles) : "–";
-        std::printf("| %s | %d | %s | %.2f | %s | %.2f |\n", row.input.c_str(),
-                    row.threads, row.method.c_str(), row.median_ms,
-                    triangles.c_str(), fe_ms > 0.0 ? row.median_ms / fe_ms : 0.0);
+        char speed_up[32] = "–";
+        if (row.threads > 1 && one && row.median_ms > 0.0)
+            std::snprintf(speed_up, sizeof speed_up, "%.2f",
+                          one->median_ms / row.median_ms);
+        std::printf("| %s | %d | %s | %.2f | %s | %.2f | %s |\n",
+                    row.input.c_str(), row.threads, row.method.c_str(),
+                    row.median_ms, triangles.c_str(),
+                    fe && fe->median_ms > 0.0 ? row.median_ms / fe->median_ms
+                                              : 0.0,
+                    speed_up);
     }
 }
 
