@@ -193,7 +193,7 @@ void build_loops(const CellValues& t, CellTopology& topo) {
     for (int f = 0; f < 6; ++f) {
         partner[f].fill(-1);
         const auto& c = cube::kFaceCorners[f];
-        const auto fe = cube::face_edges(f);
+        const auto& fe = cube::kFaceEdges[std::size_t(f)];
         std::array<int, 4> cut{};
         int n = 0;
         for (int i = 0; i < 4; ++i)

@@ -68,6 +68,16 @@ constexpr std::array<int, 4> face_edges(int f) {
     return e;
 }
 
+//! face_edges(f) for every face, for hot loops: a call with a run-time f
+//! searches the edge list unless the compiler folds it (GCC stopped doing
+//! so in the mesher's fill pass when the pass grew: 15 M instructions on
+//! brainsmall).
+inline constexpr std::array<std::array<int, 4>, 6> kFaceEdges = [] {
+    std::array<std::array<int, 4>, 6> t{};
+    for (int f = 0; f < 6; ++f) t[std::size_t(f)] = face_edges(f);
+    return t;
+}();
+
 //! Sign case of a cell: bit c is set iff corner c is positive (value ≥ iso).
 using SignCase = std::uint8_t;
 

@@ -176,6 +176,8 @@ struct DualContourWorkspace::Buffers {
     std::vector<std::size_t> row_offset;
     std::vector<ActiveCell, DefaultInit<ActiveCell>> cells;
     std::vector<ChunkOffsets> chunks;
+    // Per chunk; the inner vectors keep their capacity too.
+    std::vector<std::vector<CellTopology>> kept_topology;
     std::vector<std::uint8_t> suspect;
     // For the next result: the recycled ones' buffers, and the quad
     // split's input (triangle mode).
@@ -188,9 +190,15 @@ struct DualContourWorkspace::Buffers {
         return capacity_bytes_of(sign_bits) + capacity_bytes_of(active_bits) +
                capacity_bytes_of(boundary_keys) +
                capacity_bytes_of(row_offset) + capacity_bytes_of(cells) +
-               capacity_bytes_of(chunks) + capacity_bytes_of(suspect) +
+               capacity_bytes_of(chunks) + kept_topology_bytes() +
+               capacity_bytes_of(suspect) +
                capacity_bytes_of(vertex_cell) + capacity_bytes_of(points) +
                capacity_bytes_of(triangles) + capacity_bytes_of(quads);
+    }
+    std::size_t kept_topology_bytes() const {
+        std::size_t n = capacity_bytes_of(kept_topology);
+        for (const auto& v : kept_topology) n += capacity_bytes_of(v);
+        return n;
     }
 };
 
@@ -473,6 +481,8 @@ public:
             move_emptied(row_offset_, ws_->row_offset);
             move_emptied(cells_, ws_->cells);
             move_emptied(chunks_, ws_->chunks);
+            // Not emptied: its per-chunk vectors are, by the plan pass.
+            kept_topology_ = std::exchange(ws_->kept_topology, {});
             move_emptied(boundary_keys_, ws_->boundary_keys);
             move_emptied(suspect_, ws_->suspect);
             move_emptied(vertex_cell_, ws_->vertex_cell);
@@ -770,10 +780,16 @@ private:
         std::array<Cursor, 9> cursor_{};
     };
 
-    void classify(const ActiveCell& c, CellWork& w) const {
+    // `kept`: the topology the plan pass found for this cell, if any (then
+    // it is not classified again).
+    void classify(const ActiveCell& c, CellWork& w,
+                  const CellTopology* kept = nullptr) const {
         load(c.i, c.j, c.k, w.corners);
         w.values = relative_values(w.corners);
-        classify_cell(w.corners, w.topo);
+        if (kept)
+            w.topo = *kept;
+        else
+            classify_cell(w.corners, w.topo);
         const SignOnlySummary& known = sign_determined_summaries()[w.topo.sign_case];
         w.plan = known.valid ? known.plan : plan_cell_vertices(w.topo);
     }
@@ -782,6 +798,7 @@ private:
     //    in the ActiveCell; count vertices → scan.
     void plan_cells(DualContourStats& stats) {
         chunks_.assign((cells_.size() + kCellGrain - 1) / kCellGrain, {});
+        kept_topology_.resize(chunks_.size());
         const Stats s = parallel_reduce(
             params_.policy, cells_.size(), kCellGrain, Stats{},
             [&](std::size_t b, std::size_t e) {
@@ -790,6 +807,8 @@ private:
                 std::size_t vertices = 0;
                 bool several = false;
                 const auto& sign_only = sign_determined_summaries();
+                auto& kept = kept_topology_[b / kCellGrain];
+                kept.clear();
                 for (std::size_t q = b; q < e; ++q) {
                     ActiveCell& c = cells_[q];
                     const SignOnlySummary& known =
@@ -804,6 +823,7 @@ private:
                         w.plan.triangle_count =
                             std::uint8_t(inner_triangle_count(w.topo));
                         summarize(w, c);
+                        kept.push_back(w.topo);
                     }
                     vertices += c.vertex_count;
                     // Cleared below for the low neighbours of cells with
@@ -946,7 +966,7 @@ private:
                     const int e0 = loop.edges[std::size_t(s)];
                     const int e1 =
                         loop.edges[std::size_t((s + 1) % loop.edge_count)];
-                    const auto fe = cube::face_edges(f);
+                    const auto& fe = cube::kFaceEdges[std::size_t(f)];
                     const auto at = [&](int e) {
                         return int(std::find(fe.begin(), fe.end(), e) -
                                    fe.begin());
@@ -1123,7 +1143,7 @@ private:
             if (on_box && params_.close_boundary) continue;
             const ActiveCell* d = on_box ? nullptr : &near.at(c, ni, nj, nk);
             for (int s = first_segment - segments; s < first_segment; ++s) {
-                const auto fe = cube::face_edges(f);
+                const auto& fe = cube::kFaceEdges[std::size_t(f)];
                 const auto seg = c.segment(s);
                 const int e0 = fe[std::size_t(seg[0])];
                 const int e1 = fe[std::size_t(seg[1])];
@@ -1670,15 +1690,20 @@ private:
                 CellPlacement placed;
                 const auto& pos = placed.pos;
                 const auto& is_tie = placed.is_tie;
+                const auto& sign_only = sign_determined_summaries();
                 for (std::size_t q = b; q < e; ++q) {
                     const ChunkOffsets& chunk = chunks_[q];
                     const std::size_t c0 = q * kCellGrain;
                     const std::size_t c1 =
                         std::min(c0 + kCellGrain, cells_.size());
                     Neighbours near(*this);
+                    // The chunk's general cells in list order, as the plan
+                    // pass kept them.
+                    const CellTopology* kept = kept_topology_[q].data();
                     for (std::size_t x = c0; x < c1; ++x) {
                         const ActiveCell& c = cells_[x];
-                        classify(c, w);
+                        classify(c, w,
+                                 sign_only[c.sign_case].valid ? nullptr : kept++);
                         place_cell(w, placed, st);
                         if (w.plan.triangle_count != c.inner_count ||
                             w.plan.vertex_count != c.vertex_count ||
@@ -1734,6 +1759,10 @@ private:
         // The face passes are done: release the list before the clean-up.
         put_back(cells_, slot(&Buffers::cells));
         put_back(chunks_, slot(&Buffers::chunks));
+        if (ws_)
+            ws_->kept_topology = std::exchange(kept_topology_, {});
+        else
+            kept_topology_ = decltype(kept_topology_)();
         put_back(row_offset_, slot(&Buffers::row_offset));
         // Box crossings (serial: O(n²) edges at most).
         for (std::size_t b = 0; b < boundary_keys_.size(); ++b) {
@@ -1796,6 +1825,11 @@ private:
     std::vector<std::size_t> row_offset_;
     std::vector<ActiveCell, DefaultInit<ActiveCell>> cells_;
     std::vector<ChunkOffsets> chunks_;
+    // Per chunk, the topology of each cell that is not sign-determined, in
+    // list order (288 bytes each; 7 % of brainsmall's active cells, none of
+    // the analytic fields'): the fill pass takes it instead of classifying
+    // the cell again.
+    std::vector<std::vector<CellTopology>> kept_topology_;
     std::vector<std::uint64_t> boundary_keys_;
     // Per vertex: 0, 1 = may coincide with another, kTieVertex = placed on
     // the tie-perturbed surface.
