@@ -24,7 +24,10 @@
 //! 5. Per active cell: classify again, place its points (place_points),
 //!    write vertices and faces at their offsets. (Classifying twice costs
 //!    less than buffering every placed vertex between the passes, which
-//!    was the largest allocation after the volume.)
+//!    was the largest allocation after the volume.) A cell whose signs
+//!    leave its topology open takes the one step 3 kept for it instead:
+//!    its general classification is the expensive part, and such cells are
+//!    few (7 % of brainsmall's, none of a smooth analytic field's).
 //!
 //! Faces: around every cut interior grid edge a quad of the four cells'
 //! attachment vertices, normals from the positive (≥ iso) to the negative
@@ -36,10 +39,11 @@
 //! to it; `close_boundary` instead pads the volume virtually with one layer
 //! of its minimum value, which closes every surface.
 //!
-//! Memory: the sorted active-cell list (40 bytes per active cell, freed
-//! before the clean-up), per-row offsets, one bit per cell while the list is
-//! built, one bit per sample until the box crossings are found, and the
-//! output; never a copy of the volume.
+//! Memory: the sorted active-cell list (40 bytes per active cell) and the
+//! kept topologies (288 bytes per cell that is not sign-determined), both
+//! freed before the clean-up, per-row offsets, one bit per cell while the
+//! list is built, one bit per sample until the box crossings are found,
+//! and the output; never a copy of the volume.
 
 #include <cstddef>
 #include <cstdint>
