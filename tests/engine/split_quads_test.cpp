@@ -6,8 +6,10 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <random>
+#include <vector>
 
 namespace isoray {
 namespace {
@@ -115,6 +117,20 @@ TEST(SplitQuads, ParallelAndSequentialSplitsAreIdentical) {
     split_quads(m, ExecutionPolicy::Parallel);
     split_quads(s, ExecutionPolicy::Sequential);
     EXPECT_EQ(m.triangles, s.triangles);
+}
+
+TEST(SplitQuads, AppendingFromSeparateQuadsEqualsSplittingTheMesh) {
+    std::mt19937_64 rng(7);
+    std::uniform_real_distribution<double> d(-1.0, 1.0);
+    IndexedMesh m;
+    for (int i = 0; i < 20000; ++i) m.points_world.push_back({d(rng), d(rng), d(rng)});
+    m.triangles = {{0, 1, 2}};
+    for (std::uint32_t i = 0; i + 3 < 20000; i += 4) m.quads.push_back({i, i + 1, i + 2, i + 3});
+    const auto quads = m.quads;
+    std::vector<std::array<std::uint32_t, 3>> appended = m.triangles;
+    append_split_quads(m.points_world, quads, appended);
+    split_quads(m);
+    EXPECT_EQ(appended, m.triangles);
 }
 
 }  // namespace
