@@ -134,8 +134,10 @@ FineSurface index_fine_surface(const VolumeView& volume,
         }
         v = w;
     }
-    std::sort(s.cells.begin(), s.cells.end(),
-              [](const FineCell& a, const FineCell& b) { return a.code < b.code; });
+    // Codes are distinct (one cell per run of vertices), so the parallel
+    // sort's order is the one order.
+    parallel_sort(ExecutionPolicy::Parallel, s.cells.begin(), s.cells.end(),
+                  [](const FineCell& a, const FineCell& b) { return a.code < b.code; });
     s.index_codes();
     detail::assign_on_huge_pages(s.vertex_cell, nv, kNoFineCell);
     for (std::size_t c = 0; c < s.cells.size(); ++c)

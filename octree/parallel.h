@@ -13,6 +13,7 @@
 //! counts into offsets with `exclusive_scan` and fill disjoint ranges, which
 //! keeps their output bit-identical for any thread count.
 
+#include <algorithm>
 #include <cstddef>
 #include <cstdint>
 #include <memory>
@@ -25,6 +26,7 @@
 #include <tbb/global_control.h>
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_reduce.h>
+#include <tbb/parallel_sort.h>
 #include <tbb/task_arena.h>
 #endif
 
@@ -78,6 +80,25 @@ T parallel_reduce(ExecutionPolicy policy, std::size_t n, std::size_t grain,
     T acc = identity;
     for (const T& p : partial) acc = join(acc, p);
     return acc;
+}
+
+//! \brief Sorts [first, last) by `less`, in parallel under
+//! ExecutionPolicy::Parallel. Not stable: the result is std::sort's, the
+//! same for every thread count, when no two elements compare equal, which
+//! is what callers must ensure.
+template <class RandomIt, class Less>
+void parallel_sort(ExecutionPolicy policy, RandomIt first, RandomIt last,
+                   const Less& less) {
+#ifdef ISORAY_WITH_TBB
+    if (policy == ExecutionPolicy::Parallel) {
+        tbb::this_task_arena::isolate(
+            [&] { tbb::parallel_sort(first, last, less); });
+        return;
+    }
+#else
+    (void)policy;
+#endif
+    std::sort(first, last, less);
 }
 
 //! \brief In-place exclusive prefix sum; returns the total.

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cstdint>
 #include <vector>
 
 namespace isoray {
@@ -45,6 +47,37 @@ TEST(Parallel, ReduceIsBitIdenticalForAnyThreadCount) {
     }
     EXPECT_EQ(seq, one);
     EXPECT_EQ(seq, two);
+}
+
+TEST(Parallel, SortOfDistinctKeysEqualsStdSortForAnyThreadCount) {
+    // Distinct keys in a scrambled order, each carrying its original
+    // position, so that a wrong or merely different order shows.
+    struct Item {
+        std::uint64_t key;
+        std::size_t from;
+    };
+    std::vector<Item> items(300001);
+    std::uint64_t k = 1;
+    for (std::size_t i = 0; i < items.size(); ++i) {
+        k = k * 6364136223846793005ull + 1442695040888963407ull;
+        items[i] = {(k >> 20) * items.size() + i, i};  // distinct: + i
+    }
+    const auto less = [](const Item& a, const Item& b) { return a.key < b.key; };
+    std::vector<Item> expected = items;
+    std::sort(expected.begin(), expected.end(), less);
+    for (int threads : {1, 2}) {
+        for (ExecutionPolicy p : {ExecutionPolicy::Sequential,
+                                  ExecutionPolicy::Parallel}) {
+            const ThreadLimit limit(threads);
+            std::vector<Item> got = items;
+            parallel_sort(p, got.begin(), got.end(), less);
+            ASSERT_EQ(got.size(), expected.size());
+            for (std::size_t i = 0; i < got.size(); ++i) {
+                ASSERT_EQ(got[i].key, expected[i].key);
+                ASSERT_EQ(got[i].from, expected[i].from);
+            }
+        }
+    }
 }
 
 TEST(Parallel, ExclusiveScanGivesOffsetsAndTotal) {
