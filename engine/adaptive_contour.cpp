@@ -31,8 +31,9 @@ constexpr std::size_t kVertexGrain = 8192;
 // level has none to fix).
 constexpr int kMaxRounds = 8;
 
-// 72 bytes, fields ordered so that none needs padding: two of these arrays
-// (the round's and the last round's) are alive at the fold test.
+// One per coarse leaf holding surface (273 k on gen:gyroid:256 at TOL
+// 0.5), and a round's array is built while the last round's is alive:
+// fields ordered so that only the tail pads, 72 bytes (was 96).
 struct CoarseLeaf {
     Eigen::Vector3d position_index = Eigen::Vector3d::Zero();
     Eigen::Vector3d normal_world = Eigen::Vector3d::Zero();  //!< unnormalised
@@ -43,6 +44,7 @@ struct CoarseLeaf {
     bool is_fallback = false;            //!< no diagonal crossing either
     bool is_projected_fallback = false;  //!< normal ray missed
 };
+static_assert(sizeof(CoarseLeaf) == 72);
 
 class LeafPlacer {
 public:
@@ -461,7 +463,8 @@ AdaptiveContourResult adaptive_contour(const VolumeView& volume,
                               surface.lo, {}};
     // The output needs only the fine points and the last round's leaves:
     // the index and the fine faces go before it is assembled, where the
-    // peak would otherwise be (150 MB of index on gen:gyroid:256).
+    // peak would otherwise be (about 180 MB of index on gen:gyroid:256,
+    // by massif).
     // (Move-assigning empties frees; `= {}` would keep the capacity.)
     surface = FineSurface();
     fine.mesh.quads = decltype(fine.mesh.quads)();

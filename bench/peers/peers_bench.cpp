@@ -4,10 +4,11 @@
 // What is measured: for every input volume (command-line specs, as accepted
 // by isoray::read_volume, at the isovalue the input suggests) and for 1 and
 // 2 threads, the wall time of one extraction by each method:
-//   isoray uniform dual contouring (plain and with a workspace), isoray adaptive (tolerance 0.5 voxels),
-//   isoray Marching Cubes, VTK Flying Edges (SMP backend, TBB when present),
-//   OpenVDB's dense → FloatGrid conversion (its own row) and volumeToMesh at
-//   adaptivity 0 and 0.5 on that grid.
+//   isoray uniform dual contouring (plain and with a workspace), isoray
+//   adaptive (tolerance 0.5 voxels), isoray Marching Cubes, VTK Flying
+//   Edges (SMP backend, TBB when present), OpenVDB's dense → FloatGrid
+//   conversion (its own row) and volumeToMesh at adaptivity 0 and 0.5 on
+//   that grid.
 // How: every method runs on the SAME in-memory volume; the copies the peers
 // need (a vtkImageData in the native sample type, a float buffer for
 // OpenVDB) are made once per input, outside every timing. Each method runs
@@ -194,7 +195,8 @@ void bench_input(const std::string& spec, std::vector<Row>& rows) {
         // call).
         {
             isoray::DualContourWorkspace workspace;
-            workspace.recycle(isoray::dual_contour(view, {.isovalue = iso}, workspace));
+            workspace.recycle(
+                isoray::dual_contour(view, {.isovalue = iso}, workspace));
             ms = median_ms(
                 [&] {
                     return isoray::dual_contour(view, {.isovalue = iso},
