@@ -13,14 +13,8 @@
 namespace isoray {
 namespace {
 
-constexpr int kDefaultSamples = 64;
-constexpr int kMaxGeneratedSamples = 1024;
 
-struct Spec {
-    std::string name;
-    int n = kDefaultSamples;
-    std::map<std::string, double> keys;
-};
+using Spec = GeneratorSpec;
 
 double parse_number(std::string_view text, std::string_view what) {
     double v = 0.0;
@@ -58,7 +52,9 @@ const std::map<std::string, std::map<std::string, double>>& generator_keys() {
     return keys;
 }
 
-Spec parse_spec(std::string_view spec) {
+}  // namespace
+
+GeneratorSpec parse_generator_spec(std::string_view spec) {
     if (!is_generator_spec(spec))
         throw InvalidInput("generator spec must start with 'gen:', got '" +
                            std::string(spec) + "'");
@@ -96,8 +92,21 @@ Spec parse_spec(std::string_view spec) {
                                key + "'");
         s.keys[key] = parse_number(p.substr(eq + 1), key);
     }
+    // Checked here, before generate_volume allocates up to N³ samples.
+    if (s.name == "random") {
+        const double seed = s.keys.at("seed");
+        if (seed < 0 || seed != std::floor(seed) || seed > 9.0e15)
+            throw InvalidInput("generator 'random': seed must be a "
+                               "non-negative integer");
+        const double levels = s.keys.at("levels");
+        if (levels < 0 || levels != std::floor(levels) || levels > 1 << 20)
+            throw InvalidInput("generator 'random': levels must be an "
+                               "integer in [0, 2^20]");
+    }
     return s;
 }
+
+namespace {
 
 double default_iso(const std::string& name) {
     if (name == "marschner-lobb" || name == "random") return 0.5;
@@ -160,7 +169,7 @@ bool is_generator_spec(std::string_view spec) {
 }
 
 GeneratedVolume generate_volume(std::string_view spec_text) {
-    const Spec s = parse_spec(spec_text);
+    const Spec s = parse_generator_spec(spec_text);
     VolumeGeometry g;
     g.dims = Eigen::Vector3i::Constant(s.n);
     const double h = 2.0 / double(s.n - 1);
@@ -174,15 +183,9 @@ GeneratedVolume generate_volume(std::string_view spec_text) {
 
     if (s.name == "random") {
         const double seed = s.keys.at("seed");
-        if (seed < 0 || seed != std::floor(seed) || seed > 9.0e15)
-            throw InvalidInput("generator 'random': seed must be a "
-                               "non-negative integer");
         const std::uint64_t base = splitmix64(std::uint64_t(seed));
         const bool border = s.keys.at("border") != 0.0;
         const double levels = s.keys.at("levels");
-        if (levels < 0 || levels != std::floor(levels) || levels > 1 << 20)
-            throw InvalidInput("generator 'random': levels must be a "
-                               "non-negative integer");
         const float q = float(levels);
         parallel_for(ExecutionPolicy::Parallel, n, kSliceGrain,
                      [&](std::size_t k0, std::size_t k1) {
@@ -220,7 +223,7 @@ GeneratedVolume generate_volume(std::string_view spec_text) {
 }
 
 double generator_field(std::string_view spec, const Eigen::Vector3d& p_world) {
-    const Spec s = parse_spec(spec);
+    const Spec s = parse_generator_spec(spec);
     return field(s, p_world, 2.0 / double(s.n - 1));
 }
 

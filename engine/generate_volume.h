@@ -24,6 +24,7 @@
 //! rounds every value down to a multiple of 1/L, so that samples equal
 //! isovalues such as 0.5 exactly (for tie tests).
 
+#include <map>
 #include <string>
 #include <string_view>
 
@@ -37,11 +38,32 @@ struct GeneratedVolume {
     std::string name;               //!< canonical generator name
 };
 
+//! Samples per axis when a spec gives none.
+inline constexpr int kDefaultGeneratedSamples = 64;
+//! Largest N a spec may give: 1024³ float32 samples are 4 GiB, and a larger
+//! N is far more likely a typo than a wish for a bigger test volume.
+inline constexpr int kMaxGeneratedSamples = 1024;
+
+//! A parsed generator spec.
+struct GeneratorSpec {
+    std::string name;                      //!< canonical generator name
+    int n = kDefaultGeneratedSamples;      //!< samples per axis
+    std::map<std::string, double> keys{};  //!< every key, defaults filled in
+};
+
+//! Parses and checks `spec` without generating anything, so that callers
+//! (and fuzzers) can look at N before N³ samples are allocated.
+//! \throw InvalidInput for a spec not starting with "gen:", an unknown
+//!        name or key, an N outside [2, kMaxGeneratedSamples], a value that
+//!        is not a finite number, or a `random` seed or levels that is not
+//!        a non-negative integer.
+GeneratorSpec parse_generator_spec(std::string_view spec);
+
 //! True if `spec` starts with "gen:".
 bool is_generator_spec(std::string_view spec);
 
 //! Builds the volume described by `spec`.
-//! \throw InvalidInput for an unknown name, bad N or unknown key.
+//! \throw InvalidInput as `parse_generator_spec`, before any allocation.
 GeneratedVolume generate_volume(std::string_view spec);
 
 //! The analytic field of a generator spec at world point p (exact, not

@@ -7,9 +7,15 @@
 #include <CGAL/IO/STL.h>
 
 #include <algorithm>
+#include <array>
 #include <cctype>
+#include <charconv>
+#include <cmath>
 #include <cstdint>
+#include <cstring>
+#include <fstream>
 #include <limits>
+#include <sstream>
 #include <string>
 #include <system_error>
 #include <vector>
@@ -18,8 +24,290 @@
 
 namespace isoray {
 
+namespace {
+
+using Point = CGAL::Exact_predicates_inexact_constructions_kernel::Point_3;
+using Polygons = std::vector<std::vector<std::size_t>>;
+
+[[noreturn]] void unreadable(const std::filesystem::path& p,
+                             const std::string& why) {
+    throw IoError("cannot read mesh '" + p.string() + "': " + why);
+}
+
+// ------------------------------------------------------------------ PLY
+//
+// CGAL's PLY reader trusts the file's counts: a list length is passed
+// straight to std::vector::resize (a binary face whose uint32 length reads
+// 4·10⁹ asks for 16 GB) and an element's item count bounds a loop. This
+// walk checks every element count and list length against the bytes that
+// are left before CGAL reads the file; it reads nothing into memory.
+
+struct PlyProperty {
+    bool list = false;
+    std::size_t count_size = 0;  //!< bytes of a list length (lists only)
+    bool count_signed = false;
+    std::size_t value_size = 0;  //!< bytes of a value (or list item)
+};
+
+struct PlyElement {
+    std::string name;
+    std::uint64_t count = 0;
+    std::vector<PlyProperty> properties;
+};
+
+//! Bytes of a PLY scalar type name, 0 for an unknown name; `is_signed` is
+//! set for the signed integer types.
+std::size_t ply_type_size(const std::string& t, bool& is_signed) {
+    is_signed = t == "char" || t == "int8" || t == "short" || t == "int16" ||
+                t == "int" || t == "int32";
+    if (t == "char" || t == "uchar" || t == "int8" || t == "uint8") return 1;
+    if (t == "short" || t == "ushort" || t == "int16" || t == "uint16")
+        return 2;
+    if (t == "int" || t == "uint" || t == "int32" || t == "uint32" ||
+        t == "float" || t == "float32")
+        return 4;
+    if (t == "double" || t == "float64") return 8;
+    return 0;
+}
+
+void check_ply(const std::filesystem::path& path, std::uintmax_t file_size) {
+    std::ifstream in(path, std::ios::binary);
+    std::string line;
+    const auto next_line = [&] {
+        if (!std::getline(in, line)) unreadable(path, "PLY header has no end_header");
+        if (!line.empty() && line.back() == '\r') line.pop_back();
+    };
+    next_line();
+    if (line != "ply") unreadable(path, "it does not start with 'ply'");
+    enum class Format { Ascii, Little, Big } format = Format::Ascii;
+    bool have_format = false;
+    std::vector<PlyElement> elements;
+    for (;;) {
+        next_line();
+        std::istringstream words(line);
+        std::string key;
+        words >> key;
+        if (key == "end_header") break;
+        if (key == "format") {
+            std::string f;
+            words >> f;
+            if (f == "ascii") format = Format::Ascii;
+            else if (f == "binary_little_endian") format = Format::Little;
+            else if (f == "binary_big_endian") format = Format::Big;
+            else unreadable(path, "unknown PLY format '" + f + "'");
+            have_format = true;
+        } else if (key == "element") {
+            PlyElement e;
+            std::string count;
+            words >> e.name >> count;
+            const auto [end, ec] = std::from_chars(
+                count.data(), count.data() + count.size(), e.count);
+            if (ec != std::errc{} || end != count.data() + count.size())
+                unreadable(path, "PLY element '" + e.name +
+                                     "' has count '" + count +
+                                     "', not a non-negative integer");
+            // Every item takes at least one byte (ascii: one character).
+            if (e.count > file_size)
+                unreadable(path, "PLY header claims " + count + " " + e.name +
+                                     " elements, more than the " +
+                                     std::to_string(file_size) +
+                                     " bytes of the file can hold");
+            elements.push_back(std::move(e));
+        } else if (key == "property") {
+            if (elements.empty())
+                unreadable(path, "PLY property before any element");
+            PlyProperty prop;
+            std::string type;
+            words >> type;
+            bool value_signed = false;
+            if (type == "list") {
+                std::string count_type, value_type;
+                words >> count_type >> value_type;
+                prop.list = true;
+                prop.count_size = ply_type_size(count_type, prop.count_signed);
+                prop.value_size = ply_type_size(value_type, value_signed);
+                if (count_type == "float" || count_type == "float32" ||
+                    count_type == "double" || count_type == "float64")
+                    prop.count_size = 0;
+                if (prop.count_size == 0 || prop.value_size == 0)
+                    unreadable(path, "bad PLY list property '" + line + "'");
+            } else {
+                prop.value_size = ply_type_size(type, value_signed);
+                if (prop.value_size == 0)
+                    unreadable(path, "unknown PLY property type '" + type + "'");
+            }
+            elements.back().properties.push_back(prop);
+        }
+        // comment, obj_info and other lines carry no counts.
+    }
+    if (!have_format) unreadable(path, "PLY header has no format line");
+
+    const std::uint64_t body_start = std::uint64_t(in.tellg());
+    std::uint64_t left = file_size - std::min<std::uint64_t>(body_start, file_size);
+    const auto truncated = [&](const PlyElement& e) {
+        unreadable(path, "the PLY body ends inside the " + e.name +
+                             " elements (truncated, or counts beyond the "
+                             "file size)");
+    };
+
+    if (format == Format::Ascii) {
+        std::string token;
+        for (const PlyElement& e : elements) {
+            if (e.count * std::max<std::size_t>(e.properties.size(), 1) > left)
+                truncated(e);
+            for (std::uint64_t i = 0; i < e.count; ++i)
+                for (const PlyProperty& prop : e.properties) {
+                    if (!(in >> token)) truncated(e);
+                    if (!prop.list) continue;
+                    std::uint64_t n = 0;
+                    const auto [end, ec] = std::from_chars(
+                        token.data(), token.data() + token.size(), n);
+                    if (ec != std::errc{} || end != token.data() + token.size())
+                        unreadable(path, "PLY " + e.name + " list length '" +
+                                             token +
+                                             "' is not a non-negative integer");
+                    // Each value takes at least two characters ("0 ").
+                    if (n > left / 2) truncated(e);
+                    for (std::uint64_t k = 0; k < n; ++k)
+                        if (!(in >> token)) truncated(e);
+                }
+        }
+        return;
+    }
+
+    for (const PlyElement& e : elements) {
+        std::uint64_t fixed = 0;
+        bool has_list = false;
+        for (const PlyProperty& prop : e.properties) {
+            fixed += prop.list ? prop.count_size : prop.value_size;
+            has_list = has_list || prop.list;
+        }
+        if (fixed != 0 && e.count > left / fixed) truncated(e);
+        if (!has_list) {
+            left -= e.count * fixed;
+            in.seekg(std::streamoff(e.count * fixed), std::ios::cur);
+            continue;
+        }
+        for (std::uint64_t i = 0; i < e.count; ++i)
+            for (const PlyProperty& prop : e.properties) {
+                const std::size_t head = prop.list ? prop.count_size : prop.value_size;
+                if (head > left) truncated(e);
+                std::array<unsigned char, 8> b{};
+                if (!in.read(reinterpret_cast<char*>(b.data()), std::streamsize(head)))
+                    truncated(e);
+                left -= head;
+                if (!prop.list) continue;
+                // The length's bytes, most significant first.
+                if (format == Format::Little)
+                    std::reverse(b.begin(), b.begin() + std::ptrdiff_t(head));
+                std::uint64_t n = 0;
+                for (std::size_t k = 0; k < head; ++k) n = n << 8 | b[k];
+                if (prop.count_signed && (b[0] & 0x80u))
+                    unreadable(path, "PLY " + e.name + " has a negative list length");
+                if (n > left / prop.value_size) truncated(e);
+                left -= n * prop.value_size;
+                in.seekg(std::streamoff(n * prop.value_size), std::ios::cur);
+            }
+    }
+}
+
+// ------------------------------------------------------------------ OFF
+//
+// CGAL's read_OFF resizes its point and face arrays to the header's counts
+// and each face to its stated corner count, and converts an ascii face's
+// numbers (read as doubles) to std::size_t unchecked (undefined behaviour
+// for -1 or 1e300). The same reading is done here through CGAL's own OFF
+// scanner, with those counts checked against the bytes left and the ascii
+// face numbers checked to be non-negative integers in range.
+
+bool read_off(const std::filesystem::path& path, std::uintmax_t file_size,
+              std::vector<Point>& points, Polygons& polygons) {
+    std::ifstream is(path, std::ios::binary);
+    CGAL::File_scanner_OFF scanner(is);
+    if (is.fail()) return false;
+    const std::uint64_t nv = scanner.size_of_vertices();
+    const std::uint64_t nf = scanner.size_of_facets();
+    const std::uint64_t header_end = std::uint64_t(std::max<std::streamoff>(is.tellg(), 0));
+    const std::uint64_t left = file_size - std::min<std::uint64_t>(header_end, file_size);
+    // A vertex takes at least 12 bytes in binary (three floats) and two
+    // characters in ascii; a face at least 4 bytes (its corner count) or
+    // two characters.
+    const std::uint64_t vmin = scanner.binary() ? 12 : 2;
+    const std::uint64_t fmin = scanner.binary() ? 4 : 2;
+    if (nv > left / vmin || nf > (left - nv * vmin) / fmin)
+        unreadable(path, "OFF header claims " + std::to_string(nv) +
+                             " vertices and " + std::to_string(nf) +
+                             " faces, more than the " + std::to_string(left) +
+                             " bytes after it can hold");
+    points.resize(nv);
+    polygons.resize(nf);
+    for (std::size_t i = 0; i < nv; ++i) {
+        double x = 0, y = 0, z = 0, w = 0;
+        scanner.scan_vertex(x, y, z, w);
+        if (w == 0) unreadable(path, "an OFF vertex has homogeneous weight 0");
+        points[i] = Point(x / w, y / w, z / w);
+        if (scanner.has_normals()) {
+            double nx, ny, nz;
+            scanner.scan_normal(nx, ny, nz);
+        }
+        if (scanner.has_vcolors()) {
+            unsigned char r = 0, g = 0, b = 0;
+            scanner.scan_color(r, g, b);
+        }
+        if (scanner.has_textures()) {
+            double u, v;
+            scanner.scan_texture(u, v);
+        }
+        if (!is.good()) return false;
+    }
+    const std::size_t offset = scanner.index_offset();
+    std::string line;
+    std::vector<double> entries;
+    for (std::size_t i = 0; i < nf; ++i) {
+        if (scanner.binary()) {
+            std::size_t no = std::size_t(-1);
+            scanner.scan_facet(no, i);
+            if ((!is.eof() && !is.good()) || no > file_size / 4) return false;
+            polygons[i].resize(no);
+            for (std::size_t j = 0; j < no; ++j) {
+                std::size_t id = 0;
+                scanner.scan_facet_vertex_index(id, j + 1, i);
+                if (!is) return false;
+                polygons[i][j] = id;
+            }
+            continue;
+        }
+        // As CGAL's File_scanner_OFF::scan_facet: one face per line, after
+        // blank and comment lines, every number read as a double.
+        while (is >> std::ws && is.peek() == '#') std::getline(is, line);
+        if (!std::getline(is, line)) return false;
+        line = line.substr(0, line.find('#'));
+        std::istringstream numbers(line);
+        entries.clear();
+        for (double d; numbers >> CGAL::IO::iformat(d);) entries.push_back(d);
+        const auto whole = [](double d, double hi) {
+            return d >= 0 && d < hi && d == std::floor(d);
+        };
+        if (entries.empty() || !whole(entries[0], double(entries.size())))
+            unreadable(path, "OFF face " + std::to_string(i) +
+                                 " does not start with its corner count");
+        const std::size_t no = std::size_t(entries[0]);
+        polygons[i].resize(no);
+        for (std::size_t j = 0; j < no; ++j) {
+            const double v = entries[j + 1];
+            if (!whole(v, double(nv + offset)) || std::size_t(v) < offset)
+                throw InvalidInput("mesh '" + path.string() + "': OFF face " +
+                                   std::to_string(i) +
+                                   " has a vertex index out of range");
+            polygons[i][j] = std::size_t(v) - offset;
+        }
+    }
+    return !is.fail();
+}
+
+}  // namespace
+
 PolygonSoupResult read_polygon_soup(const std::filesystem::path& path) {
-    using Point = CGAL::Exact_predicates_inexact_constructions_kernel::Point_3;
     std::string ext = path.extension().string();
     std::transform(ext.begin(), ext.end(), ext.begin(),
                    [](unsigned char c) { return char(std::tolower(c)); });
@@ -27,22 +315,38 @@ PolygonSoupResult read_polygon_soup(const std::filesystem::path& path) {
         throw UsageError("cannot read mesh '" + path.string() +
                          "': unknown extension (expected .ply .obj .off .stl)");
     std::error_code ec;
-    if (!std::filesystem::is_regular_file(path, ec))
-        throw IoError("cannot read mesh '" + path.string() +
-                      "': no such file");
+    const std::filesystem::file_status st = std::filesystem::status(path, ec);
+    if (!std::filesystem::exists(st))
+        unreadable(path, "no such file");
+    // Checked before opening: a FIFO would block the open.
+    if (!std::filesystem::is_regular_file(st))
+        unreadable(path, "not a regular file");
+    const std::uintmax_t file_size = std::filesystem::file_size(path, ec);
+    if (ec) unreadable(path, ec.message());
 
-    // 1. Parse with CGAL's soup readers (no merging, no repair).
+    // 1. Parse with CGAL's soup readers (no merging, no repair), after the
+    //    checks above on the counts CGAL trusts.
     std::vector<Point> points;
-    std::vector<std::vector<std::size_t>> polygons;
+    Polygons polygons;
     const std::string name = path.string();
     bool ok = false;
-    if (ext == ".ply") ok = CGAL::IO::read_PLY(name, points, polygons);
-    else if (ext == ".obj") ok = CGAL::IO::read_OBJ(name, points, polygons);
-    else if (ext == ".off") ok = CGAL::IO::read_OFF(name, points, polygons);
-    else ok = CGAL::IO::read_STL(name, points, polygons);
+    if (ext == ".ply") {
+        check_ply(path, file_size);
+        ok = CGAL::IO::read_PLY(name, points, polygons);
+    } else if (ext == ".obj") {
+        ok = CGAL::IO::read_OBJ(name, points, polygons);
+    } else if (ext == ".off") {
+        ok = read_off(path, file_size, points, polygons);
+    } else {
+        ok = CGAL::IO::read_STL(name, points, polygons);
+    }
     if (!ok)
-        throw IoError("cannot read mesh '" + path.string() +
-                      "': not a readable " + ext.substr(1) + " file");
+        unreadable(path, "not a readable " + ext.substr(1) + " file (" +
+                             (ext == ".obj"
+                                  ? "a malformed line, or a face index out "
+                                    "of range"
+                                  : "truncated or malformed") +
+                             ")");
     if (points.size() >= std::numeric_limits<std::uint32_t>::max())
         throw InvalidInput("mesh '" + path.string() + "' has too many vertices");
 
@@ -53,10 +357,16 @@ PolygonSoupResult read_polygon_soup(const std::filesystem::path& path) {
     for (const auto& f : polygons) {
         for (std::size_t v : f)
             if (v >= points.size())
-                throw InvalidInput("mesh '" + path.string() +
-                                   "': a face references vertex " +
-                                   std::to_string(v) + " of " +
-                                   std::to_string(points.size()));
+                throw InvalidInput(
+                    "mesh '" + path.string() +
+                    "': a face references vertex " +
+                    // OBJ's negative (relative) indices that reach before
+                    // the first vertex arrive here wrapped around.
+                    (v > std::size_t(std::numeric_limits<std::int64_t>::max())
+                         ? std::string("before the first")
+                         : std::to_string(v)) +
+                    " of " + std::to_string(points.size()) +
+                    " (index out of range)");
         const auto id = [&](std::size_t i) { return std::uint32_t(f[i]); };
         if (f.size() < 3) {
             ++r.stats.dropped_faces;

@@ -179,6 +179,10 @@ NrrdLayout describe_header(const Nrrd& nrrd, const NrrdIoState& nio,
                                ", need a spatial (domain) axis");
     }
 
+    // Teem stores a value the header does not give as NaN, and also parses
+    // an explicit "nan" into NaN; `nio.seen` tells the two apart, so a field
+    // that is present must hold finite values.
+    const auto axis_text = [](unsigned a) { return "axis " + std::to_string(a); };
     if (nrrd.spaceDim > 0) {
         if (nrrd.spaceDim != 3)
             unsupported(p, "space dimension " + std::to_string(nrrd.spaceDim) +
@@ -186,27 +190,49 @@ NrrdLayout describe_header(const Nrrd& nrrd, const NrrdIoState& nio,
         for (unsigned a = 0; a < 3; ++a) {
             const double* dir = nrrd.axis[a].spaceDirection;
             if (!nrrdSpaceVecExists(3, dir))
-                unsupported(
-                    p, "axis " + std::to_string(a) + " has no space direction");
+                unsupported(p, axis_text(a) + " has no space direction");
+            std::ostringstream s;
+            s << "space direction of axis " << a << " is (" << dir[0] << ","
+              << dir[1] << "," << dir[2] << ")";
+            if (!std::isfinite(dir[0]) || !std::isfinite(dir[1]) ||
+                !std::isfinite(dir[2]))
+                throw InvalidInput("NRRD " + quoted(p) + ": " + s.str() +
+                                   ", which is not finite");
+            if (dir[0] == 0.0 && dir[1] == 0.0 && dir[2] == 0.0)
+                throw InvalidInput("NRRD " + quoted(p) + ": " + s.str() +
+                                   ", a zero spacing");
             bool diagonal = dir[a] > 0.0;
             for (unsigned b = 0; b < 3; ++b)
                 if (b != a && dir[b] != 0.0) diagonal = false;
-            if (!diagonal) {
-                std::ostringstream s;
-                s << "space direction of axis " << a << " is (" << dir[0] << ","
-                  << dir[1] << "," << dir[2]
-                  << "); only axis-aligned directions with a positive "
-                     "diagonal (no rotation, shear or flip) are supported";
-                unsupported(p, s.str());
-            }
+            if (!diagonal)
+                unsupported(p, s.str() +
+                                   "; only axis-aligned directions with a "
+                                   "positive diagonal (no rotation, shear or "
+                                   "flip) are supported");
             layout.geometry.spacing_world[a] = dir[a];
+        }
+        for (unsigned a = 0; a < 3; ++a) {
             // A missing "space origin" is NaN in every component.
             const double o = nrrd.spaceOrigin[a];
+            if (nio.seen[nrrdField_space_origin] && !std::isfinite(o)) {
+                std::ostringstream s;
+                s << "NRRD " << quoted(p) << ": space origin component " << a
+                  << " is " << o << ", need a finite number";
+                throw InvalidInput(s.str());
+            }
             layout.geometry.origin_world[a] = std::isnan(o) ? 0.0 : o;
         }
     } else {
         for (unsigned a = 0; a < 3; ++a) {
             const double s = nrrd.axis[a].spacing;
+            if (nio.seen[nrrdField_spacings] && !(std::isfinite(s) && s > 0.0)) {
+                std::ostringstream m;
+                m << "NRRD " << quoted(p) << ": spacing of " << axis_text(a)
+                  << " is " << s
+                  << ", need a finite positive number (zero, negative and "
+                     "nan spacings are refused)";
+                throw InvalidInput(m.str());
+            }
             layout.geometry.spacing_world[a] = std::isnan(s) ? 1.0 : s;
         }
     }
@@ -219,18 +245,81 @@ NrrdLayout describe_header(const Nrrd& nrrd, const NrrdIoState& nio,
     return layout;
 }
 
-//! After a failed header read: the first detached data file the header
-//! names that does not exist, if any. Teem resolves relative names against
-//! the header's directory (`nio.path`).
-std::optional<fs::path> missing_data_file(const NrrdIoState& nio) {
-    if (nio.format != nrrdFormatNRRD || nio.dataFNFormat) return std::nullopt;
-    for (unsigned i = 0; i < nio.dataFNArr->len; ++i) {
-        fs::path f = nio.dataFN[i];
-        if (f.is_relative() && nio.path) f = fs::path(nio.path) / f;
+std::string_view trim(std::string_view s) {
+    const std::size_t b = s.find_first_not_of(" \t\r");
+    if (b == std::string_view::npos) return {};
+    return s.substr(b, s.find_last_not_of(" \t\r") - b + 1);
+}
+
+//! The detached data file a NRRD header names, if any, found before Teem
+//! reads the header: Teem opens the data file even for a header-only read,
+//! and opening a FIFO (or a device) blocks until something writes to it, so
+//! its type must be checked first. Only the "data file" field is looked at;
+//! Teem parses everything else (and this field again). A relative name is
+//! relative to the header's directory, as for Teem.
+//! 	hrow InvalidInput for a list of data files (`LIST`) or a file-name
+//!        pattern (several data files), which isoray does not support, and
+//!        for "-" (standard input).
+//! 	hrow IoError if the named file is missing or not a regular file.
+std::optional<fs::path> checked_data_file(const fs::path& header) {
+    std::ifstream in = open_binary(header);
+    std::string line;
+    std::getline(in, line);  // the magic, checked by the caller
+    // The header ends at the first empty line (attached data follow it) or
+    // at the end of a detached header.
+    while (std::getline(in, line) && !trim(line).empty()) {
+        if (line.starts_with('#')) continue;
+        const std::size_t colon = line.find(": ");
+        if (colon == std::string::npos) continue;  // Teem will complain
+        const std::string id(line, 0, colon);
+        if (id.find(":=") != std::string::npos) continue;  // key/value pair
+        if (airEnumVal(nrrdField, id.c_str()) != nrrdField_data_file) continue;
+        const std::string_view value = trim(std::string_view(line).substr(colon + 2));
+        std::istringstream words{std::string(value)};
+        std::vector<std::string> w;
+        for (std::string t; words >> t;) w.push_back(t);
+        if (!w.empty() && w[0] == "LIST")
+            unsupported(header,
+                        "'data file: LIST' (a list of data files); give one "
+                        "data file");
+        // Teem's pattern form: "data file: NAME%d MIN MAX STEP [SUBDIM]".
+        if (w.size() >= 4 && value.find('%') != std::string_view::npos)
+            unsupported(header, "'data file: " + std::string(value) +
+                                    "' (a pattern naming several data "
+                                    "files); give one data file");
+        if (value == "-")
+            unsupported(header, "'data file: -' (standard input)");
+        fs::path f{std::string(value)};
+        if (f.is_relative()) f = header.parent_path() / f;
         std::error_code ec;
-        if (!fs::exists(f, ec)) return f;
+        const fs::file_status st = fs::status(f, ec);
+        if (!fs::exists(st))
+            throw IoError("cannot open data file " + quoted(f) +
+                          " named by NRRD header " + quoted(header) +
+                          ": no such file");
+        if (!fs::is_regular_file(st))
+            throw IoError("cannot read data file " + quoted(f) +
+                          " named by NRRD header " + quoted(header) +
+                          ": not a regular file");
+        return f;
     }
     return std::nullopt;
+}
+
+//! The fewest encoded bytes that can hold `need` decoded bytes of samples
+//! of `sample_size` bytes each, so that a header claiming far more samples
+//! than its data file can hold fails before Teem allocates them.
+std::uint64_t least_encoded_bytes(const NrrdEncoding* enc, std::uint64_t need,
+                                  std::size_t sample_size) {
+    // deflate compresses at most 1032:1 (zlib's technical notes: a 258-byte
+    // match costs at least 2 bits), so gzip data hold at least need / 1032
+    // bytes.
+    if (enc == nrrdEncodingGzip) return need / 1032;
+    // One digit per sample, and a separator between samples.
+    if (enc == nrrdEncodingAscii) return 2 * (need / sample_size) - 1;
+    // Two hex digits per byte.
+    if (enc == nrrdEncodingHex) return 2 * need;
+    return need;  // raw
 }
 
 struct NrrdContents {
@@ -253,6 +342,8 @@ NrrdContents load_nrrd(const fs::path& p) {
                                "(NRRD000x)");
     }
 
+    const std::optional<fs::path> data_file = checked_data_file(p);
+
     const std::lock_guard lock(teem_mutex());
     const std::string name = p.string();
 
@@ -262,16 +353,36 @@ NrrdContents load_nrrd(const fs::path& p) {
         const NrrdPtr header(nrrdNew());
         const NrrdIoPtr nio(nrrdIoStateNew());
         nio->skipData = 1;
-        if (nrrdLoad(header.get(), name.c_str(), nio.get())) {
-            const std::string why = take_teem_error();
-            if (const auto missing = missing_data_file(*nio))
-                throw IoError("cannot open data file " + quoted(*missing) +
-                              " named by NRRD header " + quoted(p) + ": " +
-                              why);
+        if (nrrdLoad(header.get(), name.c_str(), nio.get()))
             throw InvalidInput("malformed NRRD header " + quoted(p) + ": " +
-                               why);
-        }
+                               take_teem_error());
         layout = describe_header(*header, *nio, p);
+
+        // The samples must fit in the bytes there are (a bound, not the
+        // exact size: Teem checks that once it reads them).
+        const fs::path& data = data_file ? *data_file : p;
+        std::error_code ec;
+        std::uint64_t have = fs::file_size(data, ec);
+        if (ec)
+            throw IoError("cannot read " + quoted(data) + ": " + ec.message());
+        if (data_file && nio->byteSkip > 0)
+            have -= std::min<std::uint64_t>(have, std::uint64_t(nio->byteSkip));
+        const std::size_t size = dtype_size(layout.dtype);
+        const std::uint64_t need =
+            checked_sample_count(layout.geometry) * size;
+        const std::uint64_t least =
+            least_encoded_bytes(nio->encoding, need, size);
+        if (have < least) {
+            std::ostringstream s;
+            s << "NRRD " << quoted(p) << ": sizes "
+              << format_dims(layout.geometry.dims) << " of "
+              << dtype_name(layout.dtype) << " need " << need
+              << " bytes of samples, which take at least " << least
+              << " bytes in " << nio->encoding->name << " encoding, but "
+              << (data_file ? "the data file " + quoted(data) : "the file")
+              << " holds only " << have << " (truncated)";
+            throw InvalidInput(s.str());
+        }
     }
 
     // 2. The samples, now that their size is known to be sane. The layout
@@ -416,6 +527,24 @@ Volume read_nrrd(const std::filesystem::path& path) {
 }
 
 LoadedVolume read_volume(std::string_view spec, const ReadParams& params) {
+    // Checked before any input is opened: a bad value here is the caller's
+    // (the command line's), not the data's.
+    for (int a = 0; a < 3; ++a) {
+        if (params.spacing_world &&
+            !(std::isfinite((*params.spacing_world)[a]) &&
+              (*params.spacing_world)[a] > 0.0)) {
+            std::ostringstream s;
+            s << "--spacing must be three finite positive numbers, got "
+              << params.spacing_world->transpose();
+            throw UsageError(s.str());
+        }
+        if (params.origin_world && !std::isfinite((*params.origin_world)[a])) {
+            std::ostringstream s;
+            s << "--origin must be three finite numbers, got "
+              << params.origin_world->transpose();
+            throw UsageError(s.str());
+        }
+    }
     LoadedVolume loaded;
     if (is_generator_spec(spec))
         loaded = read_generated(spec, params);

@@ -45,10 +45,19 @@ Volume read_raw(const std::filesystem::path& path, const RawParams& params);
 //! * the encoding must be raw, gzip, ascii or hex (not bzip2 or Teem's own
 //!   zrl);
 //! * sizes must pass `checked_sample_count`;
-//! * spacing comes from `space directions`, which must be axis-aligned with
-//!   a positive diagonal (rotated, sheared or flipped axes are rejected),
-//!   or else from `spacings` (default 1);
-//! * the origin comes from `space origin` (default 0).
+//! * spacing comes from `space directions`, which must be finite,
+//!   non-zero and axis-aligned with a positive diagonal (rotated, sheared
+//!   or flipped axes are rejected), or else from `spacings` (default 1;
+//!   given values must be finite and > 0: nan, zero and negative spacings
+//!   are refused, not read as "unknown" or as a flip);
+//! * the origin comes from `space origin` (default 0; given, it must be
+//!   finite);
+//! * at most one detached data file, a regular file (checked before it is
+//!   opened, so a FIFO cannot block the read); `data file: LIST`, file-name
+//!   patterns and "-" (standard input) are refused as unsupported;
+//! * the data file (or the attached file) must hold enough bytes for the
+//!   sizes in the header's encoding (for gzip, at 1032:1, deflate's best
+//!   ratio), so huge sizes over a tiny file fail before any allocation.
 //!
 //! Only then are the samples read and copied into a `Volume` of the same
 //! type. Teem's global error state is guarded by a mutex, so concurrent
@@ -57,7 +66,7 @@ Volume read_raw(const std::filesystem::path& path, const RawParams& params);
 //!       each such failure leaks about 56 KB inside Teem, out of the
 //!       caller's reach.
 //! \throw IoError if the header file or a detached data file it names is
-//!        missing or unreadable.
+//!        missing, not a regular file (a directory, a FIFO) or unreadable.
 //! \throw InvalidInput for a file that is not NRRD, a malformed header, an
 //!        unsupported dimension, type, encoding or orientation, absurd
 //!        sizes, or data that are truncated or cannot be decoded.
@@ -96,7 +105,9 @@ struct LoadedVolume {
 //!   `params.dtype`; spacing defaults to 1 and origin to 0.
 //!
 //! In every case the samples are then checked to be finite.
-//! \throw UsageError if a raw file lacks dims or dtype, if dims or dtype
+//! \throw UsageError if `params.spacing_world` is not finite and > 0 or
+//!        `params.origin_world` is not finite (checked before any input is
+//!        opened), if a raw file lacks dims or dtype, if dims or dtype
 //!        disagree with a NRRD header, or if a field of `params` is given
 //!        that does not apply to the kind of input.
 //! \throw InvalidInput for bad geometry or data (see `read_raw`,

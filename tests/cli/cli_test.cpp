@@ -1,6 +1,7 @@
 // The isoray CLI contract: other tools drive it by exit status, one-line
 // errors and the `extract_seconds:` line, so those are tested end to end.
 
+#include <sys/stat.h>
 #include <sys/wait.h>
 
 #include <gtest/gtest.h>
@@ -12,6 +13,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <utility>
 
 #include "engine/write_mesh.h"
 
@@ -157,6 +159,92 @@ TEST_F(Cli, BadDataIsExitOneWithOneLineAndNoOutput) {
         EXPECT_EQ(std::count(r.out.begin(), r.out.end(), '\n'), 1) << r.out;
     }
     EXPECT_EQ(files(), 1u);  // bad.nhdr only
+}
+
+TEST_F(Cli, BadNrrdGeometryOrDataFileIsExitOneNamingItAndWritesNothing) {
+    struct Case {
+        std::string header;
+        std::string says;
+    };
+    const std::string f = "NRRD0004\ntype: uint8\ndimension: 3\nsizes: 2 2 2\n";
+    const std::string attached = f + "encoding: raw\n";
+    const std::string data(8, '\x01');
+    ASSERT_EQ(::mkfifo(path("fifo.raw").c_str(), 0600), 0);
+    std::filesystem::create_directory(path("dir.raw"));
+    int n = 0;
+    for (const Case& c : {
+             Case{attached + "spacings: nan 1 1\n\n" + data, "spacing of axis 0 is nan"},
+             Case{attached + "spacings: 1 0 1\n\n" + data, "axis 1 spacing (0) invalid"},
+             Case{attached + "spacings: 1 1 -1\n\n" + data, "spacing of axis 2 is -1"},
+             Case{attached + "space dimension: 3\n"
+                             "space directions: (1,0,0) (0,1,0) (0,0,inf)\n\n" + data,
+                  "space directions"},
+             Case{attached + "space dimension: 3\n"
+                             "space directions: (1,0,0) (0,1,0) (0,0,1)\n"
+                             "space origin: (0,0,nan)\n\n" + data,
+                  "space origin"},
+             Case{"NRRD0004\ntype: uint8\ndimension: 3\nsizes: 4000 4000 4000\n"
+                  "encoding: raw\n\n" + data,
+                  "holds only"},
+             Case{f + "encoding: raw\ndata file: fifo.raw\n", "not a regular file"},
+             Case{f + "encoding: raw\ndata file: dir.raw\n", "not a regular file"},
+             Case{f + "encoding: raw\ndata file: none.raw\n", "no such file"},
+             Case{f + "encoding: raw\ndata file: LIST\nfifo.raw\n", "LIST"},
+             // gzip's magic, then bytes that are no deflate stream.
+             Case{f + "encoding: gzip\n\n\x1f\x8b\x08" + std::string(40, '\xff'),
+                  "NRRD"},
+         }) {
+        SCOPED_TRACE(c.header);
+        const std::string name = "h" + std::to_string(n++) + ".nrrd";
+        std::ofstream(dir_ / name, std::ios::binary) << c.header;
+        const CliRun r =
+            run("mesh --in " + path(name) + " --iso 0.5 --out " + path("o.ply"));
+        EXPECT_EQ(r.status, 1) << r.out;
+        EXPECT_NE(r.out.find(c.says), std::string::npos) << r.out;
+        EXPECT_FALSE(fs::exists(dir_ / "o.ply"));
+    }
+    // The inputs only: no output, no temporary file left behind.
+    EXPECT_EQ(files(), std::size_t(n) + 2);
+}
+
+TEST_F(Cli, SpacingOrOriginFlagsNotFiniteOrNotPositiveAreExitTwo) {
+    write_bytes("v.raw", 8, 1);
+    const std::string in =
+        "mesh --in " + path("v.raw") + " --dims 2 2 2 --dtype uint8 --iso 0.5 --out " +
+        path("o.ply");
+    for (const std::string& flag :
+         {std::string("--spacing nan 1 1"), std::string("--spacing 1 0 1"),
+          std::string("--spacing 1 1 -2"), std::string("--spacing inf 1 1"),
+          std::string("--origin 0 nan 0"), std::string("--origin -inf 0 0")}) {
+        SCOPED_TRACE(flag);
+        const CliRun r = run(in + " " + flag);
+        EXPECT_EQ(r.status, 2) << r.out;
+        EXPECT_NE(r.out.find(flag.substr(0, flag.find(' '))), std::string::npos)
+            << r.out;
+    }
+    EXPECT_EQ(files(), 1u);  // only the input
+}
+
+TEST_F(Cli, ScoreOfAMeshWithImpossibleCountsOrIndicesIsExitOne) {
+    const std::string ply_head =
+        "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\n"
+        "property float y\nproperty float z\n";
+    std::ofstream(dir_ / "huge.ply")
+        << ply_head
+        << "element face 1000000000000\nproperty list uchar int vertex_indices\n"
+           "end_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n";
+    std::ofstream(dir_ / "bad.obj") << "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 4\n";
+    std::ofstream(dir_ / "bad.off") << "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 -1\n";
+    for (const auto& [name, says] :
+         {std::pair<std::string, std::string>{"huge.ply", "1000000000000"},
+          {"bad.obj", "out of range"},
+          {"bad.off", "out of range"}}) {
+        SCOPED_TRACE(name);
+        const CliRun r = run("score " + path(name) + " --json " + path("s.json"));
+        EXPECT_EQ(r.status, 1) << r.out;
+        EXPECT_NE(r.out.find(says), std::string::npos) << r.out;
+    }
+    EXPECT_FALSE(fs::exists(dir_ / "s.json"));
 }
 
 TEST_F(Cli, NanSampleIsNamed) {

@@ -163,5 +163,44 @@ TEST(GenerateVolume, BadSpecsAreRejectedWithReason) {
     EXPECT_THROW(generator_field("gen:random:8", {0, 0, 0}), InvalidInput);
 }
 
+
+TEST(ParseGeneratorSpec, GivesNameSamplesAndKeysWithDefaults) {
+    const GeneratorSpec s = parse_generator_spec("gen:torus:40:r=0.125");
+    EXPECT_EQ(s.name, "torus");
+    EXPECT_EQ(s.n, 40);
+    EXPECT_EQ(s.keys.at("r"), 0.125);
+    EXPECT_EQ(s.keys.at("R"), 0.6);
+    EXPECT_EQ(parse_generator_spec("gen:sphere").n, kDefaultGeneratedSamples);
+}
+
+TEST(ParseGeneratorSpec, HugeOrNonIntegerSampleCountsAreRejectedBeforeAnyAllocation) {
+    // Each of these would ask for terabytes of float32 samples if the count
+    // reached the allocation.
+    for (const char* spec : {"gen:sphere:100000", "gen:sphere:1e300",
+                             "gen:sphere:inf", "gen:sphere:nan",
+                             "gen:sphere:-64", "gen:sphere:0x40"}) {
+        SCOPED_TRACE(spec);
+        try {
+            generate_volume(spec);
+            ADD_FAILURE() << "accepted";
+        } catch (const InvalidInput& e) {
+            EXPECT_NE(std::string(e.what()).find("samples per axis"),
+                      std::string::npos)
+                << e.what();
+        }
+    }
+}
+
+// The random generator's keys used to be checked after the N³ volume was
+// allocated (4 GiB at N = 1024); now the parser refuses them first.
+TEST(ParseGeneratorSpec, BadRandomKeysAreRejectedByTheParser) {
+    for (const char* spec :
+         {"gen:random:1024:seed=-1", "gen:random:1024:seed=0.5",
+          "gen:random:1024:levels=-2", "gen:random:1024:levels=2000000"}) {
+        SCOPED_TRACE(spec);
+        EXPECT_THROW(parse_generator_spec(spec), InvalidInput);
+    }
+}
+
 }  // namespace
 }  // namespace isoray

@@ -1,5 +1,6 @@
 #include "engine/read_volume.h"
 
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -9,6 +10,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <initializer_list>
 #include <limits>
 #include <memory>
@@ -213,6 +215,8 @@ std::string attached_nrrd(std::string_view fields, std::string_view data) {
     return "NRRD0004\n" + std::string(fields) + "\n" + std::string(data);
 }
 
+const std::string kEightBytesForHuge = "12345678";
+
 using SampleTypes =
     ::testing::Types<std::uint8_t, std::int8_t, std::uint16_t, std::int16_t,
                      std::uint32_t, std::int32_t, float, double>;
@@ -387,7 +391,92 @@ TEST_F(ReadNrrd, MissingDetachedDataFileIsIoErrorNamingIt) {
                "NRRD0004\ntype: uint8\ndimension: 3\nsizes: 2 2 2\n"
                "encoding: raw\ndata file: lonely.raw\n");
     expect_error<IoError>([&] { read_nrrd(p); },
-                          {"lonely.raw", p.string(), "couldn't open"});
+                          {"lonely.raw", p.string(), "no such file"});
+}
+
+TEST_F(ReadNrrd, DetachedDataFileThatIsADirectoryIsIoError) {
+    const fs::path p = file("dir.nhdr");
+    fs::create_directory(file("dir.raw"));
+    write_file(p,
+               "NRRD0004\ntype: uint8\ndimension: 3\nsizes: 2 2 2\n"
+               "encoding: raw\ndata file: dir.raw\n");
+    expect_error<IoError>([&] { read_nrrd(p); },
+                          {"dir.raw", p.string(), "not a regular file"});
+}
+
+// Opening a FIFO blocks until a writer appears; the type is checked first,
+// so this returns (a regression would hang the test until ctest's timeout).
+TEST_F(ReadNrrd, DetachedDataFileThatIsAFifoIsIoErrorWithoutBlocking) {
+    const fs::path p = file("fifo.nhdr");
+    ASSERT_EQ(::mkfifo(file("fifo.raw").c_str(), 0600), 0);
+    write_file(p,
+               "NRRD0004\ntype: uint8\ndimension: 3\nsizes: 2 2 2\n"
+               "encoding: raw\ndata file: fifo.raw\n");
+    expect_error<IoError>([&] { read_nrrd(p); },
+                          {"fifo.raw", "not a regular file"});
+}
+
+TEST_F(ReadNrrd, HeaderThatIsAFifoIsIoErrorWithoutBlocking) {
+    ASSERT_EQ(::mkfifo(file("pipe.nrrd").c_str(), 0600), 0);
+    expect_error<IoError>([&] { read_nrrd(file("pipe.nrrd")); },
+                          {"pipe.nrrd", "not a regular file"});
+}
+
+TEST_F(ReadNrrd, SeveralDataFilesOrStandardInputAreUnsupported) {
+    write_file(file("a.raw"), "1234");
+    write_file(file("b.raw"), "5678");
+    struct Case {
+        std::string field;
+        std::string says;
+    };
+    for (const Case& c : {Case{"data file: LIST\na.raw\nb.raw\n", "LIST"},
+                          Case{"data file: LIST 2\na.raw\nb.raw\n", "LIST"},
+                          Case{"data file: %c.raw 97 98 1 2\n", "pattern"},
+                          Case{"data file: -\n", "standard input"}}) {
+        SCOPED_TRACE(c.field);
+        const fs::path p = file("multi.nhdr");
+        write_file(p, "NRRD0004\ntype: uint8\ndimension: 3\nsizes: 2 2 2\n"
+                      "encoding: raw\n" + c.field);
+        expect_error<InvalidInput>([&] { read_nrrd(p); },
+                                   {p.string(), "unsupported", c.says});
+    }
+}
+
+// Sizes within kMaxSamples but far beyond the data: refused from the header
+// and the data file's size, before Teem allocates 64 GB (under ASan, or
+// with little memory, the allocation itself would fail or abort).
+TEST_F(ReadNrrd, HugeSizesOverATinyDataFileFailBeforeAllocating) {
+    const std::string fields =
+        "type: uint8\ndimension: 3\nsizes: 4000 4000 4000\n";
+    const fs::path attached = file("huge.nrrd");
+    write_file(attached, attached_nrrd(fields + "encoding: raw\n", kEightBytesForHuge));
+    expect_error<InvalidInput>([&] { read_nrrd(attached); },
+                               {attached.string(), "holds only", "truncated"});
+
+    const fs::path detached = file("huge.nhdr");
+    write_file(file("huge.raw.gz"), std::string(100, 'x'));
+    write_file(detached, "NRRD0004\n" + fields +
+                             "encoding: gzip\ndata file: huge.raw.gz\n");
+    expect_error<InvalidInput>(
+        [&] { read_nrrd(detached); },
+        {detached.string(), "gzip encoding", "huge.raw.gz", "holds only 100"});
+}
+
+TEST_F(ReadNrrd, CorruptGzipDataAreInvalidInput) {
+    const Volume v = make_volume<float>(test_geometry());
+    const fs::path p = file("corrupt.nhdr");
+    save_with_teem(p, v, {.encoding = nrrdEncodingGzip});
+    const fs::path data = file("corrupt.raw.gz");
+    std::string bytes;
+    {
+        std::ifstream in(data, std::ios::binary);
+        bytes.assign(std::istreambuf_iterator<char>(in), {});
+    }
+    ASSERT_GT(bytes.size(), 40u);
+    // Past the 10-byte gzip header: the deflate stream itself.
+    for (std::size_t i = 12; i < bytes.size() - 8; i += 3) bytes[i] = char(~bytes[i]);
+    write_file(data, bytes);
+    expect_error<InvalidInput>([&] { read_nrrd(p); }, {p.string()});
 }
 
 TEST_F(ReadNrrd, TruncatedDetachedDataFileIsInvalidInput) {
@@ -397,7 +486,7 @@ TEST_F(ReadNrrd, TruncatedDetachedDataFileIsInvalidInput) {
                "encoding: raw\ndata file: short.raw\n");
     write_file(file("short.raw"), "1234567");
     expect_error<InvalidInput>([&] { read_nrrd(p); },
-                               {p.string(), "truncated", "got only 7"});
+                               {p.string(), "truncated", "holds only 7"});
 }
 
 TEST_F(ReadNrrd, TruncatedGzipDataFileIsInvalidInput) {
@@ -529,6 +618,47 @@ INSTANTIATE_TEST_SUITE_P(
         BadNrrd{"ZeroSpacing",
                 attached_nrrd(kFields + "spacings: 0 1 1\n", kEightBytes),
                 "spacing"},
+        BadNrrd{"NanSpacing",
+                attached_nrrd(kFields + "spacings: nan 1 1\n", kEightBytes),
+                "spacing of axis 0 is nan"},
+        BadNrrd{"InfiniteSpacing",
+                attached_nrrd(kFields + "spacings: 1 inf 1\n", kEightBytes),
+                "axis 1 spacing (inf) invalid"},
+        BadNrrd{"NegativeSpacing",
+                attached_nrrd(kFields + "spacings: 1 1 -2\n", kEightBytes),
+                "spacing of axis 2 is -2"},
+        BadNrrd{"InfiniteSpaceDirection",
+                attached_nrrd(kFields +
+                                  "space dimension: 3\n"
+                                  "space directions: (inf,0,0) (0,1,0) (0,0,1)\n",
+                              kEightBytes),
+                "space directions"},
+        BadNrrd{"ZeroSpaceDirection",
+                attached_nrrd(kFields +
+                                  "space dimension: 3\n"
+                                  "space directions: (1,0,0) (0,0,0) (0,0,1)\n",
+                              kEightBytes),
+                "space direction of axis 1 is (0,0,0), a zero spacing"},
+        BadNrrd{"NanSpaceOrigin",
+                attached_nrrd(kFields +
+                                  "space dimension: 3\n"
+                                  "space directions: (1,0,0) (0,1,0) (0,0,1)\n"
+                                  "space origin: (nan,nan,nan)\n",
+                              kEightBytes),
+                "space origin component 0 is nan"},
+        BadNrrd{"InfiniteSpaceOrigin",
+                attached_nrrd(kFields +
+                                  "space dimension: 3\n"
+                                  "space directions: (1,0,0) (0,1,0) (0,0,1)\n"
+                                  "space origin: (0,-inf,0)\n",
+                              kEightBytes),
+                "space origin"},
+        BadNrrd{"SizesOverflowingIntProduct",
+                attached_nrrd(
+                    "type: uint8\ndimension: 3\n"
+                    "sizes: 65536 65536 65536\nencoding: raw\n",
+                    kEightBytes),
+                "exceed the limit"},
         BadNrrd{"ZeroSize",
                 attached_nrrd(
                     "type: uint8\ndimension: 3\nsizes: 0 2 2\nencoding: raw\n",
@@ -802,15 +932,37 @@ TEST_F(ReadVolume, BigEndianFlagWithNrrdIsUsageError) {
         {"--big-endian"});
 }
 
-TEST_F(ReadVolume, BadSpacingFlagForNrrdIsInvalidInput) {
+// The overrides are the caller's values (the CLI's --spacing/--origin), so
+// bad ones are usage errors, whatever the input.
+TEST_F(ReadVolume, BadSpacingOrOriginParamsAreUsageErrors) {
     const fs::path p = file("spacing.nrrd");
     save_with_teem(p, make_volume<std::int8_t>(test_geometry()), {});
-    expect_error<InvalidInput>(
-        [&] {
-            read_volume(p.string(),
-                        {.spacing_world = Eigen::Vector3d(1.0, 0.0, 1.0)});
-        },
-        {"spacing must be finite and positive"});
+    const fs::path raw = file("v.raw");
+    write_file(raw, std::string(8, '\0'));
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    const double inf = std::numeric_limits<double>::infinity();
+    for (const Eigen::Vector3d& sp :
+         {Eigen::Vector3d(1.0, 0.0, 1.0), Eigen::Vector3d(nan, 1, 1),
+          Eigen::Vector3d(1, inf, 1), Eigen::Vector3d(1, 1, -1)}) {
+        SCOPED_TRACE(sp.transpose());
+        expect_error<UsageError>(
+            [&] { read_volume(p.string(), {.spacing_world = sp}); },
+            {"--spacing must be three finite positive numbers"});
+        expect_error<UsageError>(
+            [&] {
+                read_volume(raw.string(), {.dims = Eigen::Vector3i(2, 2, 2),
+                                           .dtype = DType::UInt8,
+                                           .spacing_world = sp});
+            },
+            {"--spacing"});
+    }
+    for (const Eigen::Vector3d& o :
+         {Eigen::Vector3d(nan, 0, 0), Eigen::Vector3d(0, 0, -inf)}) {
+        SCOPED_TRACE(o.transpose());
+        expect_error<UsageError>(
+            [&] { read_volume(p.string(), {.origin_world = o}); },
+            {"--origin must be three finite numbers"});
+    }
 }
 
 TEST_F(ReadVolume, MissingNrrdFileIsIoError) {

@@ -1,0 +1,223 @@
+#include "engine/read_polygon_soup.h"
+
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cstdint>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <initializer_list>
+#include <string>
+#include <string_view>
+#include <utility>
+
+#include "engine/exceptions.h"
+
+namespace isoray {
+namespace {
+
+namespace fs = std::filesystem;
+
+class ReadPolygonSoup : public ::testing::Test {
+protected:
+    void SetUp() override {
+        const auto* info =
+            ::testing::UnitTest::GetInstance()->current_test_info();
+        dir_ = fs::temp_directory_path() /
+               ("isoray_soup_" + std::to_string(::getpid()) + "_" +
+                info->name());
+        fs::remove_all(dir_);
+        fs::create_directories(dir_);
+    }
+    void TearDown() override {
+        std::error_code ec;
+        fs::remove_all(dir_, ec);
+    }
+    fs::path write(std::string_view name, std::string_view bytes) const {
+        const fs::path p = dir_ / name;
+        std::ofstream out(p, std::ios::binary);
+        out.write(bytes.data(), std::streamsize(bytes.size()));
+        return p;
+    }
+    fs::path dir_;
+};
+
+//! Expects `read_polygon_soup(p)` to throw `E` with every one of `parts` in
+//! its message.
+template <class E>
+void expect_error(const fs::path& p,
+                  std::initializer_list<std::string_view> parts) {
+    try {
+        read_polygon_soup(p);
+        ADD_FAILURE() << p << " was accepted";
+    } catch (const E& e) {
+        const std::string what = e.what();
+        for (std::string_view part : parts)
+            EXPECT_NE(what.find(part), std::string::npos)
+                << "message \"" << what << "\" lacks \"" << part << "\"";
+    } catch (const std::exception& e) {
+        ADD_FAILURE() << "wrong exception type, message: " << e.what();
+    }
+}
+
+template <class T>
+void put(std::string& s, T v) {
+    char b[sizeof(T)];
+    std::memcpy(b, &v, sizeof(T));
+    s.append(b, sizeof(T));  // little endian host: the test runs on x86-64
+}
+
+const std::string kTetPoints = "0 0 0\n1 0 0\n0 1 0\n0 0 1\n";
+
+std::string ascii_ply(std::string_view faces_decl, std::string_view faces) {
+    return "ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\n"
+           "property float y\nproperty float z\n" +
+           std::string(faces_decl) + "end_header\n" + kTetPoints +
+           std::string(faces);
+}
+
+const std::string kFaceDecl =
+    "element face 4\nproperty list uchar int vertex_indices\n";
+const std::string kTetFaces = "3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n";
+
+//! A binary little-endian PLY of the tetrahedron; `count` replaces the
+//! length of the first face's index list.
+std::string binary_ply(std::uint32_t first_count = 3) {
+    std::string s =
+        "ply\nformat binary_little_endian 1.0\nelement vertex 4\n"
+        "property float x\nproperty float y\nproperty float z\n"
+        "element face 4\nproperty list uint int vertex_indices\nend_header\n";
+    const float pts[4][3] = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
+    for (const auto& p : pts)
+        for (float c : p) put(s, c);
+    const int faces[4][3] = {{0, 2, 1}, {0, 1, 3}, {0, 3, 2}, {1, 2, 3}};
+    for (int f = 0; f < 4; ++f) {
+        put(s, f == 0 ? first_count : std::uint32_t{3});
+        for (int v : faces[f]) put(s, std::int32_t(v));
+    }
+    return s;
+}
+
+//! A binary STL of `n` triangles whose header claims `claimed`.
+std::string binary_stl(std::uint32_t claimed, int n) {
+    std::string s(80, ' ');
+    put(s, claimed);
+    for (int t = 0; t < n; ++t) {
+        for (int k = 0; k < 12; ++k) put(s, float(k % 3 == t % 3));
+        s.append(2, '\0');
+    }
+    return s;
+}
+
+TEST_F(ReadPolygonSoup, ValidTetrahedronReadsInEveryFormat) {
+    const std::string obj = "v " + std::string("0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\n") +
+                            "f 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n";
+    const std::string off = "OFF\n4 4 6\n" + kTetPoints + kTetFaces;
+    for (const fs::path& p :
+         {write("a.ply", ascii_ply(kFaceDecl, kTetFaces)),
+          write("b.ply", binary_ply()), write("t.obj", obj),
+          write("t.off", off)}) {
+        SCOPED_TRACE(p.filename().string());
+        const PolygonSoupResult r = read_polygon_soup(p);
+        EXPECT_EQ(r.mesh.points_world.size(), 4u);
+        EXPECT_EQ(r.mesh.triangles.size(), 4u);
+    }
+    const PolygonSoupResult stl =
+        read_polygon_soup(write("t.stl", binary_stl(2, 2)));
+    EXPECT_EQ(stl.mesh.triangles.size(), 2u);
+}
+
+// Each count below would make CGAL's readers allocate (or loop over) far
+// more than the file could hold; the reader must refuse it at once.
+TEST_F(ReadPolygonSoup, CountsFarBeyondTheFileSizeFailFast) {
+    const auto start = std::chrono::steady_clock::now();
+    expect_error<IoError>(
+        write("huge.ply",
+              ascii_ply("element face 1000000000000\n"
+                        "property list uchar int vertex_indices\n",
+                        kTetFaces)),
+        {"huge.ply", "1000000000000", "face"});
+    expect_error<IoError>(
+        write("noprops.ply",
+              "ply\nformat binary_little_endian 1.0\nelement junk 100000000000\n"
+              "end_header\n"),
+        {"junk"});
+    expect_error<IoError>(write("bigface.ply", binary_ply(0xFFFFFFFFu)),
+                          {"bigface.ply", "face", "truncated"});
+    expect_error<IoError>(
+        write("bigface_ascii.ply",
+              ascii_ply(kFaceDecl, "3000000000 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n")),
+        {"face", "truncated"});
+    expect_error<IoError>(
+        write("huge.off", "OFF\n1000000000 1000000000 0\n" + kTetPoints),
+        {"huge.off", "1000000000 vertices"});
+    expect_error<IoError>(
+        write("bigface.off", "OFF\n4 1 0\n" + kTetPoints + "1000000000 0 1 2\n"),
+        {"bigface.off", "corner count"});
+    expect_error<IoError>(write("huge.stl", binary_stl(0xFFFFFFFFu, 1)),
+                          {"huge.stl"});
+    EXPECT_LT(std::chrono::steady_clock::now() - start, std::chrono::seconds(5));
+}
+
+TEST_F(ReadPolygonSoup, TruncatedBodiesAreIoErrors) {
+    const std::string ply = binary_ply();
+    expect_error<IoError>(write("cut.ply", ply.substr(0, ply.size() - 7)),
+                          {"cut.ply", "truncated"});
+    const std::string stl = binary_stl(3, 3);
+    expect_error<IoError>(write("cut.stl", stl.substr(0, stl.size() - 30)),
+                          {"cut.stl"});
+    expect_error<IoError>(
+        write("cut.off", "OFF\n4 4 6\n" + kTetPoints + "3 0 2 1\n"),
+        {"cut.off"});
+    expect_error<IoError>(
+        write("cut_ascii.ply", ascii_ply(kFaceDecl, "3 0 2 1\n3 0 1")),
+        {"cut_ascii.ply", "truncated"});
+}
+
+TEST_F(ReadPolygonSoup, IndicesOutOfRangeOrNegativeAreInvalidInput) {
+    struct Case {
+        std::string name;
+        std::string bytes;
+    };
+    for (const Case& c : {
+             Case{"high.ply", ascii_ply(kFaceDecl, "3 0 2 9\n3 0 1 3\n3 0 3 2\n3 1 2 3\n")},
+             Case{"negative.ply", ascii_ply(kFaceDecl, "3 0 -1 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n")},
+             // OBJ indices start at 1; CGAL reads 0 as "relative 0", one
+             // past the last vertex.
+             Case{"zero.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 0 1 2\n"},
+             Case{"high.off", "OFF\n4 1 0\n" + kTetPoints + "3 0 1 4\n"},
+             Case{"negative.off", "OFF\n4 1 0\n" + kTetPoints + "3 0 -1 2\n"},
+             Case{"fraction.off", "OFF\n4 1 0\n" + kTetPoints + "3 0 1.5 2\n"},
+         }) {
+        SCOPED_TRACE(c.name);
+        expect_error<InvalidInput>(write(c.name, c.bytes),
+                                   {c.name, "out of range"});
+    }
+}
+
+// CGAL's OBJ reader itself refuses indices past the end of the vertex list
+// and relative ones reaching before the first vertex; the message
+// says that this is one of the possible causes.
+TEST_F(ReadPolygonSoup, ObjIndicesOutOfRangeAreIoErrorsSayingSo) {
+    for (const auto& [name, bytes] :
+         {std::pair<std::string, std::string>{"high.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 7\n"},
+          {"negative.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf -1 -2 -9\n"}}) {
+        SCOPED_TRACE(name);
+        expect_error<IoError>(write(name, bytes), {name, "out of range"});
+    }
+}
+
+TEST_F(ReadPolygonSoup, DirectoryFifoAndMissingFileAreIoErrors) {
+    fs::create_directory(dir_ / "d.ply");
+    expect_error<IoError>(dir_ / "d.ply", {"d.ply", "not a regular file"});
+    ASSERT_EQ(::mkfifo((dir_ / "f.off").c_str(), 0600), 0);
+    expect_error<IoError>(dir_ / "f.off", {"f.off", "not a regular file"});
+    expect_error<IoError>(dir_ / "none.stl", {"none.stl", "no such file"});
+}
+
+}  // namespace
+}  // namespace isoray
