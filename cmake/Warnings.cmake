@@ -1,5 +1,6 @@
 # INTERFACE target carrying the project's warning flags (and the sanitizer
-# flags when ISORAY_SANITIZE is on). Every isoray target links it privately.
+# flags when ISORAY_SANITIZE or ISORAY_SANITIZE_THREAD is on). Every isoray
+# target links it privately.
 add_library(isoray_warnings INTERFACE)
 target_compile_options(isoray_warnings INTERFACE -Wall -Wextra -Wpedantic
   $<$<BOOL:${ISORAY_WERROR}>:-Werror>)
@@ -9,3 +10,17 @@ if(ISORAY_SANITIZE)
   target_link_options(isoray_warnings INTERFACE -fsanitize=address,undefined)
 endif()
 install(TARGETS isoray_warnings EXPORT isorayTargets)
+
+# ThreadSanitizer only sees the synchronisation of code built with it: link a
+# oneTBB built with -fsanitize=thread too (scripts/tsan.sh builds one), or
+# TBB's own handoffs between workers show up as races.
+option(ISORAY_SANITIZE_THREAD "Build with ThreadSanitizer" OFF)
+if(ISORAY_SANITIZE AND ISORAY_SANITIZE_THREAD)
+  message(FATAL_ERROR "ISORAY_SANITIZE and ISORAY_SANITIZE_THREAD cannot be "
+    "combined: AddressSanitizer and ThreadSanitizer exclude each other")
+endif()
+if(ISORAY_SANITIZE_THREAD)
+  target_compile_options(isoray_warnings INTERFACE
+    -fsanitize=thread -fno-omit-frame-pointer)
+  target_link_options(isoray_warnings INTERFACE -fsanitize=thread)
+endif()

@@ -1,12 +1,18 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
+# GoogleTest's main, run in an arena of ISORAY_TEST_THREADS threads when set
+# (support/test_main.cpp).
+add_library(isoray_test_main STATIC support/test_main.cpp)
+target_link_libraries(isoray_test_main PUBLIC GTest::gtest
+  PRIVATE isoray::octree isoray_warnings)
+
 # One executable per test source, named after it; `LABEL` is unit or slow.
 function(isoray_add_test source label)
   get_filename_component(name ${source} NAME_WE)
   add_executable(${name} ${source})
   target_link_libraries(${name} PRIVATE isoray::engine isoray_test_support
-    GTest::gtest_main isoray_warnings)
+    isoray_test_main isoray_warnings)
   gtest_discover_tests(${name} PROPERTIES LABELS ${label}
     DISCOVERY_TIMEOUT 60)
 endfunction()
@@ -25,7 +31,7 @@ function(isoray_add_octree_test source label)
   get_filename_component(name ${source} NAME_WE)
   add_executable(${name} ${source})
   target_link_libraries(${name} PRIVATE isoray::octree isoray_test_support
-    GTest::gtest_main isoray_warnings)
+    isoray_test_main isoray_warnings)
   gtest_discover_tests(${name} PROPERTIES LABELS ${label}
     DISCOVERY_TIMEOUT 60)
 endfunction()
