@@ -15,11 +15,15 @@ option(ISORAY_BUILD_EXAMPLES "Build the isoray CLI and examples" ${PROJECT_IS_TO
 option(ISORAY_WERROR "Treat warnings as errors" OFF)
 option(ISORAY_SANITIZE "Build with AddressSanitizer + UBSan" OFF)
 option(ISORAY_WITH_TBB "Parallel stages through oneTBB" ON)
+option(ISORAY_BUILD_FUZZ "Build the libFuzzer targets (clang; tests/fuzz)" OFF)
 
 include(GNUInstallDirs)
 include(cmake/Warnings.cmake)
 include(cmake/Codegen.cmake)
 include(cmake/Dependencies.cmake)
+if(ISORAY_BUILD_FUZZ)
+  include(cmake/Fuzz.cmake)  # flags for every target: before the libraries
+endif()
 
 add_subdirectory(octree)
 add_subdirectory(engine)
@@ -32,6 +36,9 @@ if(ISORAY_BUILD_TESTS)
 endif()
 if(ISORAY_BUILD_BENCH)
   add_subdirectory(bench)
+endif()
+if(ISORAY_BUILD_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()
 
 # Install + export so that `find_package(isoray)` gives isoray::engine.
