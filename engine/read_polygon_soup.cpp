@@ -246,6 +246,16 @@ bool read_off(const std::filesystem::path& path, std::uintmax_t file_size,
         scanner.scan_vertex(x, y, z, w);
         if (w == 0) unreadable(path, "an OFF vertex has homogeneous weight 0");
         points[i] = Point(x / w, y / w, z / w);
+        // An ascii vertex line is read whole by scan_vertex; CGAL's
+        // scan_normal, scan_color and scan_texture then index that line's
+        // numbers without checking how many there are (a COFF vertex line
+        // with fewer than three numbers made scan_color read past them), so
+        // they are called for binary files only, where they read the stream.
+        // The soup keeps positions only.
+        if (!scanner.binary()) {
+            if (!is.good()) return false;
+            continue;
+        }
         if (scanner.has_normals()) {
             double nx, ny, nz;
             scanner.scan_normal(nx, ny, nz);

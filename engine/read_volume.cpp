@@ -333,13 +333,26 @@ NrrdContents load_nrrd(const fs::path& p) {
         // Teem falls back to other formats (PNM, PNG, VTK, plain text) when
         // the NRRD magic is absent, and its plain-text reader loads the
         // whole file even when asked for the header only.
+        // A first line that starts "NRRD" but is no NRRD magic Teem knows
+        // sends it down that fallback too, which leaks its line buffers, so
+        // the whole magic is checked here.
         std::ifstream in = open_binary(p);
-        char magic[4] = {};
+        char magic[8] = {};
         in.read(magic, sizeof magic);
-        if (in.gcount() != 4 || std::string_view(magic, 4) != "NRRD")
+        const std::string_view m(magic, std::size_t(in.gcount()));
+        if (!m.starts_with("NRRD"))
             throw InvalidInput("malformed NRRD " + quoted(p) +
                                ": it does not start with the NRRD magic "
                                "(NRRD000x)");
+        if (m.size() != 8 || !m.starts_with("NRRD000") || m[7] < '1' ||
+            m[7] > '5') {
+            std::string shown;
+            for (char c : m)
+                shown += std::isprint(static_cast<unsigned char>(c)) ? c : '?';
+            throw InvalidInput("malformed NRRD " + quoted(p) + ": magic '" +
+                               shown +
+                               "' is not NRRD0001 to NRRD0005");
+        }
     }
 
     const std::optional<fs::path> data_file = checked_data_file(p);

@@ -211,6 +211,22 @@ TEST_F(ReadPolygonSoup, ObjIndicesOutOfRangeAreIoErrorsSayingSo) {
     }
 }
 
+// Found by fuzz_read_polygon_soup: a COFF vertex line with fewer numbers
+// than a position made CGAL's scan_color read past them (heap overflow
+// under ASan). Such a line is now an error, and colours are never read.
+TEST_F(ReadPolygonSoup, ColouredOffVertexLineWithoutAPositionIsIoError) {
+    expect_error<IoError>(
+        write("short.off", "COFF\n4 2 0\n0 05\n1 0 0 255 0 0 255\n"
+                           "0 1 0 9 9 9 255\n0 0 1 9 9 9 255\n"
+                           "3 0 2 1\n3 0 1 3\n"),
+        {"short.off", "off"});
+    const PolygonSoupResult r = read_polygon_soup(
+        write("ok.off", "COFF\n3 1 0\n0 0 0 255 0 0 255\n1 0 0 0 255 0 255\n"
+                        "0 1 0 0 0 255 255\n3 0 1 2 9 9 9\n"));
+    EXPECT_EQ(r.mesh.points_world.size(), 3u);
+    EXPECT_EQ(r.mesh.triangles.size(), 1u);
+}
+
 TEST_F(ReadPolygonSoup, DirectoryFifoAndMissingFileAreIoErrors) {
     fs::create_directory(dir_ / "d.ply");
     expect_error<IoError>(dir_ / "d.ply", {"d.ply", "not a regular file"});

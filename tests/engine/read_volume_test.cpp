@@ -531,6 +531,12 @@ INSTANTIATE_TEST_SUITE_P(
         BadNrrd{"EmptyFile", "", "NRRD magic"},
         BadNrrd{"UnknownMagicVersion",
                 "NRRD0009\n" + kFields + "\n" + kEightBytes, "NRRD0009"},
+        // Found by fuzz_read_nrrd: Teem fell back to its other formats and
+        // leaked (LeakSanitizer in the sanitizer build).
+        BadNrrd{"MagicThatIsNoNrrdVersion",
+                "NRRD00St16invalid_argum0004nanJtyping: raw\nspacings2 0.5 1 2\n\n",
+                "magic 'NRRD00St' is not NRRD0001 to NRRD0005"},
+        BadNrrd{"MagicCutShort", "NRRD00", "magic 'NRRD00'"},
         BadNrrd{"MissingSizes",
                 attached_nrrd("type: uint8\ndimension: 3\nencoding: raw\n", ""),
                 "required field: sizes"},
