@@ -18,6 +18,7 @@
 #include <sstream>
 #include <string>
 #include <system_error>
+#include <utility>
 #include <vector>
 
 #include "engine/exceptions.h"
@@ -219,26 +220,152 @@ void check_ply(const std::filesystem::path& path, std::uintmax_t file_size) {
 // for -1 or 1e300). The same reading is done here through CGAL's own OFF
 // scanner, with those counts checked against the bytes left and the ascii
 // face numbers checked to be non-negative integers in range.
+//
+// CGAL's header scanner itself computes in int from the counts: twice the
+// edge count, and 2.1 times (vertices + faces + 10) converted to int, both
+// undefined behaviour for large or negative counts (a binary count is any
+// int32, and a negative vertex count becomes a huge std::size_t). So the
+// header is first scanned here the same way, with wide integers, and its
+// counts are checked before CGAL's scanner sees them.
 
-bool read_off(const std::filesystem::path& path, std::uintmax_t file_size,
-              std::vector<Point>& points, Polygons& polygons) {
-    std::ifstream is(path, std::ios::binary);
-    CGAL::File_scanner_OFF scanner(is);
-    if (is.fail()) return false;
-    const std::uint64_t nv = scanner.size_of_vertices();
-    const std::uint64_t nf = scanner.size_of_facets();
-    const std::uint64_t header_end = std::uint64_t(std::max<std::streamoff>(is.tellg(), 0));
-    const std::uint64_t left = file_size - std::min<std::uint64_t>(header_end, file_size);
+struct OffHeader {
+    bool binary = false;
+    std::int64_t vertices = 0;
+    std::int64_t faces = 0;
+    std::int64_t edges = 0;
+    std::uint64_t end = 0;  //!< offset of the first byte after the counts
+};
+
+//! Most vertices plus faces CGAL's header arithmetic holds in an int (it
+//! computes 2.1 · (vertices + faces + 10)).
+constexpr std::int64_t kMaxOffElements = 1'000'000'000;
+
+//! Scans an OFF header as CGAL's operator>>(istream&, File_header_OFF&)
+//! does, but reads the counts into 64-bit integers.
+//! \throw IoError if CGAL would refuse the header too, or if a count is
+//!        negative, beyond int range, or more than the file can hold.
+OffHeader check_off_header(const std::filesystem::path& path,
+                           std::uintmax_t file_size) {
+    std::ifstream in(path, std::ios::binary);
+    const auto malformed = [&](const std::string& why) {
+        unreadable(path, "malformed OFF header (" + why + ")");
+    };
+    const auto skip_line = [&] {
+        for (char c; in.get(c) && c != '\n';) {
+        }
+    };
+    const auto is_digit = [](char c) { return c >= '0' && c <= '9'; };
+    const auto is_alnum = [](char c) {
+        return std::isalnum(static_cast<unsigned char>(c)) != 0;
+    };
+    // Comment lines before the keyword.
+    char c = 0;
+    while ((in >> c) && c == '#') skip_line();
+    if (!in) malformed("no OFF keyword");
+    // The keyword: the prefixes ST, C, N, 4 and n, then OFF or SKEL; CGAL
+    // reads at most 41 characters of it.
+    constexpr int kMaxKeyword = 41;
+    std::string keyword(1, c);
+    while (int(keyword.size()) < kMaxKeyword && in.get(c) && is_alnum(c))
+        keyword += c;
+    std::string_view k = keyword;
+    if (k.starts_with("ST")) k.remove_prefix(2);
+    if (k.starts_with('C')) k.remove_prefix(1);
+    if (k.starts_with('N')) k.remove_prefix(1);
+    if (k.starts_with('4')) k.remove_prefix(1);
+    const bool n_dimensional = k.starts_with('n');
+    if (n_dimensional) k.remove_prefix(1);
+    if (k != "OFF" && k != "SKEL")
+        malformed("keyword '" + keyword + "' is neither OFF nor SKEL");
+    const bool off = k == "OFF";
+
+    OffHeader h;
+    // Then the first count (text) or the word BINARY, after comments.
+    while ((in >> c) && c == '#') skip_line();
+    if (!in) malformed("no counts");
+    std::vector<std::int64_t> counts;
+    const std::size_t wanted = (n_dimensional ? 1u : 0u) + (off ? 3u : 2u);
+    if (is_digit(c)) {
+        in.putback(c);
+        for (std::size_t i = 0; i < wanted; ++i) {
+            std::int64_t n = 0;
+            if (!(in >> n)) malformed("a count is not an integer");
+            counts.push_back(n);
+        }
+    } else {
+        std::string word(1, c);
+        while (int(word.size()) < kMaxKeyword && in.get(c) && is_alnum(c))
+            word += c;
+        if (word != "BINARY")
+            malformed("'" + word + "' where the counts or BINARY belong");
+        if (c != '\n') skip_line();
+        h.binary = true;
+        for (std::size_t i = 0; i < wanted; ++i) {
+            std::array<unsigned char, 4> b{};
+            if (!in.read(reinterpret_cast<char*>(b.data()), 4))
+                malformed("binary counts cut short");
+            // Big-endian int32.
+            const std::uint32_t u = std::uint32_t(b[0]) << 24 |
+                                    std::uint32_t(b[1]) << 16 |
+                                    std::uint32_t(b[2]) << 8 | b[3];
+            counts.push_back(std::int64_t(std::int32_t(u)));
+        }
+    }
+    // nOFF and nSKEL give the dimension first; SKEL has no edge count.
+    std::size_t i = n_dimensional ? 1 : 0;
+    h.vertices = counts[i++];
+    h.faces = counts[i++];
+    h.edges = off ? counts[i] : 0;
+    const std::int64_t int_max = std::numeric_limits<int>::max();
+    for (const auto& [what, n] : {std::pair{"vertex", h.vertices},
+                                  std::pair{"face", h.faces},
+                                  std::pair{"edge", h.edges}}) {
+        if (n < 0)
+            unreadable(path, std::string("OFF header has a negative ") +
+                                 what + " count (" + std::to_string(n) + ")");
+        if (n > int_max)
+            unreadable(path, std::string("OFF header's ") + what +
+                                 " count " + std::to_string(n) +
+                                 " is beyond int range");
+    }
+    // CGAL doubles the edge count in an int; the count is not otherwise
+    // used, but a file that states it must state one that fits.
+    if (h.edges > int_max / 2 || h.vertices + h.faces > kMaxOffElements)
+        unreadable(path, "OFF header claims " + std::to_string(h.vertices) +
+                             " vertices, " + std::to_string(h.faces) +
+                             " faces and " + std::to_string(h.edges) +
+                             " edges, beyond what the reader supports");
+    const std::streamoff end = in.tellg();
+    h.end = end < 0 ? file_size : std::uint64_t(end);
+    const std::uint64_t left = file_size - std::min<std::uint64_t>(h.end, file_size);
     // A vertex takes at least 12 bytes in binary (three floats) and two
     // characters in ascii; a face at least 4 bytes (its corner count) or
     // two characters.
-    const std::uint64_t vmin = scanner.binary() ? 12 : 2;
-    const std::uint64_t fmin = scanner.binary() ? 4 : 2;
+    const std::uint64_t vmin = h.binary ? 12 : 2;
+    const std::uint64_t fmin = h.binary ? 4 : 2;
+    const auto nv = std::uint64_t(h.vertices);
+    const auto nf = std::uint64_t(h.faces);
     if (nv > left / vmin || nf > (left - nv * vmin) / fmin)
         unreadable(path, "OFF header claims " + std::to_string(nv) +
                              " vertices and " + std::to_string(nf) +
                              " faces, more than the " + std::to_string(left) +
                              " bytes after it can hold");
+    return h;
+}
+
+bool read_off(const std::filesystem::path& path, std::uintmax_t file_size,
+              std::vector<Point>& points, Polygons& polygons) {
+    const OffHeader header = check_off_header(path, file_size);
+    std::ifstream is(path, std::ios::binary);
+    CGAL::File_scanner_OFF scanner(is);
+    if (is.fail()) return false;
+    const std::uint64_t nv = scanner.size_of_vertices();
+    const std::uint64_t nf = scanner.size_of_facets();
+    // The counts checked above must be the ones CGAL read.
+    if (scanner.binary() != header.binary ||
+        nv != std::uint64_t(header.vertices) ||
+        nf != std::uint64_t(header.faces))
+        unreadable(path, "malformed OFF header (its counts read two ways)");
     points.resize(nv);
     polygons.resize(nf);
     for (std::size_t i = 0; i < nv; ++i) {
@@ -285,6 +412,11 @@ bool read_off(const std::filesystem::path& path, std::uintmax_t file_size,
                 if (!is) return false;
                 polygons[i][j] = id;
             }
+            // A binary face ends with its number of colour components (0
+            // to 4) and those components; CGAL's read_OFF does not skip
+            // them, so every face after the first would be misread.
+            scanner.skip_to_next_facet(i);
+            if (!is) return false;
             continue;
         }
         // As CGAL's File_scanner_OFF::scan_facet: one face per line, after

@@ -1,6 +1,7 @@
 #include "engine/read_volume.h"
 
 #include <algorithm>
+#include <array>
 #include <bit>
 #include <cctype>
 #include <cerrno>
@@ -251,28 +252,143 @@ std::string_view trim(std::string_view s) {
     return s.substr(b, s.find_last_not_of(" \t\r") - b + 1);
 }
 
+//! Printable text for a message: other bytes become '?', and a long line is
+//! cut, so a binary line stays readable on one terminal line.
+std::string shown_text(std::string_view s) {
+    constexpr std::size_t kMax = 60;
+    std::string out;
+    for (char c : s.substr(0, kMax))
+        out += std::isprint(static_cast<unsigned char>(c)) ? c : '?';
+    if (s.size() > kMax) out += "...";
+    return out;
+}
+
+//! The NRRD header as Teem's line reader (airOneLine) splits it: a line ends
+//! at "\n", "\r" or "\r\n". Lines run from the magic to the empty line that
+//! ends an attached header, or to the end of a detached one.
+struct NrrdHeaderText {
+    std::vector<std::string> lines;  //!< the magic line first
+    //! Where the data of an attached header start: just past the empty
+    //! line, or the end of the file if there is none.
+    std::uint64_t data_offset = 0;
+};
+
+//! Reads one line as airOneLine does; false at the end of the file with
+//! nothing read. `offset` advances past the line and its terminator.
+bool read_teem_line(std::istream& in, std::string& line,
+                    std::uint64_t& offset) {
+    line.clear();
+    bool any = false;
+    for (int c; (c = in.get()) != std::char_traits<char>::eof();) {
+        any = true;
+        ++offset;
+        if (c == '\n') return true;
+        if (c == '\r') {
+            if (in.peek() == '\n') {
+                in.get();
+                ++offset;
+            }
+            return true;
+        }
+        line += char(c);
+    }
+    return any;
+}
+
+//! Reads and checks the header text before Teem sees it.
+//!
+//! The magic line must be exactly NRRD0001 to NRRD0005: Teem compares the
+//! whole line, and on any other first line it tries its other formats (PNM,
+//! VTK, plain text), whose readers leak their buffers on a malformed file
+//! and load the whole file even for a header-only read.
+//!
+//! Every later line must be one Teem's NRRD reader can take: a comment
+//! ('#' first), "field: value" with a field Teem knows, or "key:=value".
+//! Teem refuses any other line itself, but refusing it here keeps every
+//! malformed header off its error paths, and the message names the line.
+//! A last line without a terminator is checked too: Teem reads it or not
+//! depending on its buffer size.
+//! \throw InvalidInput naming the first line that is none of these.
+NrrdHeaderText checked_header_text(const fs::path& p) {
+    std::ifstream in = open_binary(p);
+    NrrdHeaderText h;
+    std::string line;
+    std::uint64_t offset = 0;
+    {
+        char magic[8] = {};
+        in.read(magic, sizeof magic);
+        const std::string_view m(magic, std::size_t(in.gcount()));
+        if (!m.starts_with("NRRD"))
+            throw InvalidInput("malformed NRRD " + quoted(p) +
+                               ": it does not start with the NRRD magic "
+                               "(NRRD000x)");
+        if (m.size() != 8 || !m.starts_with("NRRD000") || m[7] < '1' ||
+            m[7] > '5')
+            throw InvalidInput("malformed NRRD " + quoted(p) + ": magic '" +
+                               shown_text(m) +
+                               "' is not NRRD0001 to NRRD0005");
+        in.seekg(0);
+    }
+    read_teem_line(in, line, offset);
+    if (line.size() != 8)
+        throw InvalidInput("malformed NRRD " + quoted(p) +
+                           ": the magic line '" + shown_text(line) +
+                           "' holds more than the magic " + line.substr(0, 8));
+    h.lines.push_back(line);
+    while (read_teem_line(in, line, offset)) {
+        if (line.empty()) {
+            h.data_offset = offset;
+            return h;
+        }
+        const std::string where = "malformed NRRD header " + quoted(p) +
+                                  ": line " +
+                                  std::to_string(h.lines.size() + 1) + " '" +
+                                  shown_text(line) + "'";
+        if (line.find('\0') != std::string::npos)
+            throw InvalidInput(where + " holds a NUL byte");
+        h.lines.push_back(line);
+        if (line.starts_with('#')) continue;
+        // As Teem: a known field name before ": ", else a ":=" anywhere.
+        const std::size_t colon = line.find(": ");
+        const int field =
+            colon == std::string::npos
+                ? nrrdField_unknown
+                : airEnumVal(nrrdField, line.substr(0, colon).c_str());
+        // After "data file: LIST" every line names a data file; such a
+        // header is refused as unsupported (checked_data_file).
+        if (field == nrrdField_data_file) {
+            const std::string_view v = trim(std::string_view(line).substr(colon + 2));
+            if (v.substr(0, v.find_first_of(" \t")) == "LIST") return h;
+        }
+        if (field != nrrdField_unknown) continue;
+        if (line.find(":=") != std::string::npos) continue;
+        throw InvalidInput(
+            where +
+            " is neither a comment ('#'), a 'field: value' line with a "
+            "NRRD field name nor a 'key:=value' line");
+    }
+    h.data_offset = offset;
+    return h;
+}
+
 //! The detached data file a NRRD header names, if any, found before Teem
 //! reads the header: Teem opens the data file even for a header-only read,
 //! and opening a FIFO (or a device) blocks until something writes to it, so
 //! its type must be checked first. Only the "data file" field is looked at;
 //! Teem parses everything else (and this field again). A relative name is
 //! relative to the header's directory, as for Teem.
-//! 	hrow InvalidInput for a list of data files (`LIST`) or a file-name
+//! \throw InvalidInput for a list of data files (`LIST`) or a file-name
 //!        pattern (several data files), which isoray does not support, and
 //!        for "-" (standard input).
-//! 	hrow IoError if the named file is missing or not a regular file.
-std::optional<fs::path> checked_data_file(const fs::path& header) {
-    std::ifstream in = open_binary(header);
-    std::string line;
-    std::getline(in, line);  // the magic, checked by the caller
-    // The header ends at the first empty line (attached data follow it) or
-    // at the end of a detached header.
-    while (std::getline(in, line) && !trim(line).empty()) {
+//! \throw IoError if the named file is missing or not a regular file.
+std::optional<fs::path> checked_data_file(const fs::path& header,
+                                          const NrrdHeaderText& text) {
+    for (std::size_t i = 1; i < text.lines.size(); ++i) {
+        const std::string& line = text.lines[i];
         if (line.starts_with('#')) continue;
         const std::size_t colon = line.find(": ");
-        if (colon == std::string::npos) continue;  // Teem will complain
+        if (colon == std::string::npos) continue;  // a key/value pair
         const std::string id(line, 0, colon);
-        if (id.find(":=") != std::string::npos) continue;  // key/value pair
         if (airEnumVal(nrrdField, id.c_str()) != nrrdField_data_file) continue;
         const std::string_view value = trim(std::string_view(line).substr(colon + 2));
         std::istringstream words{std::string(value)};
@@ -322,6 +438,28 @@ std::uint64_t least_encoded_bytes(const NrrdEncoding* enc, std::uint64_t need,
     return need;  // raw
 }
 
+//! Teem's gzip reader, like zlib's, passes data without the gzip magic
+//! through as they are, so data declared gzip that are not would be read as
+//! raw bytes; they must start with the magic 1f 8b. They begin at `offset`
+//! of `data` (past an attached header), after `line_skip` lines.
+//! \throw InvalidInput if they do not.
+void check_gzip_magic(const fs::path& header, const fs::path& data,
+                      std::uint64_t offset, unsigned line_skip) {
+    std::ifstream in = open_binary(data);
+    in.seekg(std::streamoff(offset));
+    std::string line;
+    std::uint64_t ignored = 0;
+    for (unsigned i = 0; i < line_skip && read_teem_line(in, line, ignored); ++i) {
+    }
+    std::array<unsigned char, 2> magic{};
+    in.read(reinterpret_cast<char*>(magic.data()), magic.size());
+    if (in.gcount() == 2 && magic[0] == 0x1f && magic[1] == 0x8b) return;
+    throw InvalidInput("NRRD " + quoted(header) + ": the data" +
+                       (data == header ? std::string() : " in " + quoted(data)) +
+                       " are declared gzip but do not start with the gzip "
+                       "magic bytes 1f 8b");
+}
+
 struct NrrdContents {
     Volume volume;
     std::vector<std::string> comments;  //!< header comments, without "# "
@@ -329,33 +467,8 @@ struct NrrdContents {
 
 NrrdContents load_nrrd(const fs::path& p) {
     require_regular_file(p);
-    {
-        // Teem falls back to other formats (PNM, PNG, VTK, plain text) when
-        // the NRRD magic is absent, and its plain-text reader loads the
-        // whole file even when asked for the header only.
-        // A first line that starts "NRRD" but is no NRRD magic Teem knows
-        // sends it down that fallback too, which leaks its line buffers, so
-        // the whole magic is checked here.
-        std::ifstream in = open_binary(p);
-        char magic[8] = {};
-        in.read(magic, sizeof magic);
-        const std::string_view m(magic, std::size_t(in.gcount()));
-        if (!m.starts_with("NRRD"))
-            throw InvalidInput("malformed NRRD " + quoted(p) +
-                               ": it does not start with the NRRD magic "
-                               "(NRRD000x)");
-        if (m.size() != 8 || !m.starts_with("NRRD000") || m[7] < '1' ||
-            m[7] > '5') {
-            std::string shown;
-            for (char c : m)
-                shown += std::isprint(static_cast<unsigned char>(c)) ? c : '?';
-            throw InvalidInput("malformed NRRD " + quoted(p) + ": magic '" +
-                               shown +
-                               "' is not NRRD0001 to NRRD0005");
-        }
-    }
-
-    const std::optional<fs::path> data_file = checked_data_file(p);
+    const NrrdHeaderText text = checked_header_text(p);
+    const std::optional<fs::path> data_file = checked_data_file(p, text);
 
     const std::lock_guard lock(teem_mutex());
     const std::string name = p.string();
@@ -378,13 +491,18 @@ NrrdContents load_nrrd(const fs::path& p) {
         std::uint64_t have = fs::file_size(data, ec);
         if (ec)
             throw IoError("cannot read " + quoted(data) + ": " + ec.message());
-        if (data_file && nio->byteSkip > 0)
-            have -= std::min<std::uint64_t>(have, std::uint64_t(nio->byteSkip));
         const std::size_t size = dtype_size(layout.dtype);
         const std::uint64_t need =
             checked_sample_count(layout.geometry) * size;
-        const std::uint64_t least =
-            least_encoded_bytes(nio->encoding, need, size);
+        std::uint64_t least = least_encoded_bytes(nio->encoding, need, size);
+        // Teem skips byteSkip bytes of the file before raw, ascii or hex
+        // data, but of the decompressed stream for gzip.
+        const std::uint64_t skip =
+            nio->byteSkip > 0 ? std::uint64_t(nio->byteSkip) : 0;
+        if (nio->encoding == nrrdEncodingGzip)
+            least = least_encoded_bytes(nio->encoding, need + skip, size);
+        else if (data_file)
+            have -= std::min(have, skip);
         if (have < least) {
             std::ostringstream s;
             s << "NRRD " << quoted(p) << ": sizes "
@@ -396,6 +514,9 @@ NrrdContents load_nrrd(const fs::path& p) {
               << " holds only " << have << " (truncated)";
             throw InvalidInput(s.str());
         }
+        if (nio->encoding == nrrdEncodingGzip)
+            check_gzip_magic(p, data, data_file ? 0 : text.data_offset,
+                             nio->lineSkip);
     }
 
     // 2. The samples, now that their size is known to be sane. The layout

@@ -41,6 +41,10 @@ Volume read_raw(const std::filesystem::path& path, const RawParams& params);
 //! byte order (Teem converts to native).
 //!
 //! The header is read and validated first, without the data:
+//! * the first line must be exactly the magic NRRD0001 to NRRD0005, and
+//!   every header line after it a comment ('#'), a "field: value" line with
+//!   a NRRD field name or a "key:=value" line (the message names the first
+//!   line that is not);
 //! * `dimension` must be 3 and `type` one of the eight `DType`s;
 //! * the encoding must be raw, gzip, ascii or hex (not bzip2 or Teem's own
 //!   zrl);
@@ -57,7 +61,9 @@ Volume read_raw(const std::filesystem::path& path, const RawParams& params);
 //!   patterns and "-" (standard input) are refused as unsupported;
 //! * the data file (or the attached file) must hold enough bytes for the
 //!   sizes in the header's encoding (for gzip, at 1032:1, deflate's best
-//!   ratio), so huge sizes over a tiny file fail before any allocation.
+//!   ratio), so huge sizes over a tiny file fail before any allocation;
+//! * gzip data must start with the gzip magic bytes 1f 8b (Teem would read
+//!   data without them as raw bytes).
 //!
 //! Only then are the samples read and copied into a `Volume` of the same
 //! type. Teem's global error state is guarded by a mutex, so concurrent

@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <chrono>
 #include <cstdint>
 #include <cstring>
@@ -21,6 +22,7 @@ namespace isoray {
 namespace {
 
 namespace fs = std::filesystem;
+using namespace std::string_literals;
 
 class ReadPolygonSoup : public ::testing::Test {
 protected:
@@ -225,6 +227,92 @@ TEST_F(ReadPolygonSoup, ColouredOffVertexLineWithoutAPositionIsIoError) {
                         "0 1 0 0 0 255 255\n3 0 1 2 9 9 9\n"));
     EXPECT_EQ(r.mesh.points_world.size(), 3u);
     EXPECT_EQ(r.mesh.triangles.size(), 1u);
+}
+
+//! A big-endian int32, as binary OFF stores its integers.
+void put_be(std::string& s, std::uint32_t v) {
+    for (int shift = 24; shift >= 0; shift -= 8) s += char((v >> shift) & 0xffu);
+}
+
+//! "OFF BINARY" with the given counts, then `body`.
+std::string binary_off(std::int32_t nv, std::int32_t nf, std::int32_t ne,
+                       std::string_view body = {}) {
+    std::string s = "OFF BINARY\n";
+    for (std::int32_t n : {nv, nf, ne}) put_be(s, std::uint32_t(n));
+    return s + std::string(body);
+}
+
+//! The binary OFF body of the tetrahedron's points and its first `faces`
+//! faces, each followed by a colour count of 0.
+std::string binary_tet_body(int faces) {
+    std::string s;
+    const float pts[4][3] = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
+    for (const auto& p : pts)
+        for (float c : p) {
+            std::uint32_t u = 0;
+            std::memcpy(&u, &c, sizeof u);
+            put_be(s, u);
+        }
+    const int tris[4][3] = {{0, 2, 1}, {0, 1, 3}, {0, 3, 2}, {1, 2, 3}};
+    for (int f = 0; f < faces; ++f) {
+        put_be(s, 3);
+        for (int v : tris[f]) put_be(s, std::uint32_t(v));
+        put_be(s, 0);  // colour components
+    }
+    return s;
+}
+
+// Every binary face ends with its colour count; a reader that does not
+// skip it takes the count for the next face's corner count.
+TEST_F(ReadPolygonSoup, BinaryOffReadsEveryFacePastItsColourCount) {
+    const PolygonSoupResult r = read_polygon_soup(
+        write("tet.off", binary_off(4, 4, 6, binary_tet_body(4))));
+    ASSERT_EQ(r.mesh.points_world.size(), 4u);
+    ASSERT_EQ(r.mesh.triangles.size(), 4u);
+    EXPECT_EQ(r.mesh.triangles[1], (std::array<std::uint32_t, 3>{0, 1, 3}));
+    EXPECT_EQ(r.mesh.triangles[3], (std::array<std::uint32_t, 3>{1, 2, 3}));
+}
+
+// Found by fuzz_read_polygon_soup: CGAL's OFF header scanner doubles the
+// edge count in an int and converts 2.1 · (vertices + faces + 10) to int,
+// undefined behaviour (UBSan: signed overflow) for large or negative counts.
+// Such headers are refused before CGAL scans them, with a message naming
+// the count.
+TEST_F(ReadPolygonSoup, OffCountsBeyondIntArithmeticOrTheFileAreIoErrors) {
+    struct Case {
+        std::string name;
+        std::string bytes;
+        std::string says;
+    };
+    const std::string tet = binary_tet_body(1);
+    for (const Case& c : {
+             // The finding: every count 0x72727272 ("rrrr").
+             Case{"finding.off", binary_off(0x72727272, 0x72727272, 0x72727272),
+                  "beyond what the reader supports"},
+             Case{"edges.off", binary_off(4, 1, (1 << 30) + 1, tet),
+                  "1073741825 edges, beyond what the reader supports"},
+             Case{"negative_vertices.off", binary_off(-1, 1, 0, tet),
+                  "negative vertex count (-1)"},
+             Case{"negative_faces.off", binary_off(4, -3, 0, tet),
+                  "negative face count (-3)"},
+             Case{"negative_edges.off", binary_off(4, 1, -2000000000, tet),
+                  "negative edge count"},
+             Case{"beyond_file.off", binary_off(1000, 1, 0, tet),
+                  "bytes after it can hold"},
+             Case{"text_edges.off", "OFF\n4 1 2000000000\n" + kTetPoints + "3 0 1 2\n",
+                  "2000000000 edges"},
+             Case{"text_vertices.off", "OFF\n3000000000 1 0\n" + kTetPoints,
+                  "vertex count 3000000000 is beyond int range"},
+             Case{"text_sum.off", "OFF\n600000000 600000000 0\n" + kTetPoints,
+                  "beyond what the reader supports"},
+             Case{"ndim_negative.off", "nOFF\n3\n-5 1 0\n" + kTetPoints,
+                  "negative vertex count (-5)"},
+             Case{"cut_counts.off", "OFF BINARY\n\0\0\0\4\0\0"s,
+                  "binary counts cut short"},
+         }) {
+        SCOPED_TRACE(c.name);
+        expect_error<IoError>(write(c.name, c.bytes), {c.name, c.says});
+    }
 }
 
 TEST_F(ReadPolygonSoup, DirectoryFifoAndMissingFileAreIoErrors) {

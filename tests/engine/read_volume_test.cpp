@@ -33,6 +33,7 @@ namespace isoray {
 namespace {
 
 namespace fs = std::filesystem;
+using namespace std::string_literals;
 
 // ------------------------------------------------------------ helpers
 
@@ -479,6 +480,55 @@ TEST_F(ReadNrrd, CorruptGzipDataAreInvalidInput) {
     expect_error<InvalidInput>([&] { read_nrrd(p); }, {p.string()});
 }
 
+// The header lines checked before Teem reads them: comments, key/value
+// pairs and "\r\n" or "\r" line ends are all NRRD, and must still be read.
+TEST_F(ReadNrrd, CommentsKeyValuePairsAndAnyLineEndsAreRead) {
+    for (const std::string eol : {"\n", "\r\n", "\r"}) {
+        SCOPED_TRACE(eol == "\n" ? "LF" : eol == "\r\n" ? "CRLF" : "CR");
+        const fs::path p = file("ok.nrrd");
+        write_file(p, "NRRD0004" + eol + "# a comment" + eol + "type: uint8" +
+                          eol + "dimension: 3" + eol + "sizes: 2 2 2" + eol +
+                          "made by:=hand: with a colon" + eol +
+                          "encoding: raw" + eol + eol + kEightBytesForHuge);
+        Volume v = read_nrrd(p);
+        EXPECT_EQ(v.geometry().dims, Eigen::Vector3i(2, 2, 2));
+        EXPECT_EQ(v.samples<std::uint8_t>()[7], std::uint8_t('8'));
+    }
+}
+
+// Teem's gzip reader passes data without the gzip magic through as raw
+// bytes, so eight raw bytes declared gzip were read as the samples.
+TEST_F(ReadNrrd, GzipDataWithoutTheGzipMagicAreInvalidInput) {
+    const std::string fields =
+        "type: uint8\ndimension: 3\nsizes: 2 2 2\nencoding: gzip\n";
+    const fs::path attached = file("plain.nrrd");
+    write_file(attached, attached_nrrd(fields, kEightBytesForHuge));
+    expect_error<InvalidInput>([&] { read_nrrd(attached); },
+                               {attached.string(), "gzip magic bytes 1f 8b"});
+
+    const fs::path detached = file("plain.nhdr");
+    write_file(file("plain.raw.gz"), kEightBytesForHuge);
+    write_file(detached, "NRRD0004\n" + fields + "data file: plain.raw.gz\n");
+    expect_error<InvalidInput>(
+        [&] { read_nrrd(detached); },
+        {detached.string(), "plain.raw.gz", "gzip magic bytes 1f 8b"});
+
+    // The magic is looked for where Teem starts the gzip stream: past
+    // "line skip" lines of the data file.
+    const Volume v = make_volume<std::uint16_t>(test_geometry());
+    const fs::path teem = file("skip.nhdr");
+    save_with_teem(teem, v, {.encoding = nrrdEncodingGzip});
+    std::string header, data;
+    {
+        std::ifstream h(teem, std::ios::binary), d(file("skip.raw.gz"), std::ios::binary);
+        header.assign(std::istreambuf_iterator<char>(h), {});
+        data.assign(std::istreambuf_iterator<char>(d), {});
+    }
+    write_file(file("skip.raw.gz"), "a text line first\n" + data);
+    write_file(teem, header + "line skip: 1\n");
+    expect_same_volume(read_nrrd(teem), v);
+}
+
 TEST_F(ReadNrrd, TruncatedDetachedDataFileIsInvalidInput) {
     const fs::path p = file("short.nhdr");
     write_file(p,
@@ -537,6 +587,26 @@ INSTANTIATE_TEST_SUITE_P(
                 "NRRD00St16invalid_argum0004nanJtyping: raw\nspacings2 0.5 1 2\n\n",
                 "magic 'NRRD00St' is not NRRD0001 to NRRD0005"},
         BadNrrd{"MagicCutShort", "NRRD00", "magic 'NRRD00'"},
+        // Found by fuzz_read_nrrd: Teem compares the whole first line with
+        // its magics, so a valid magic followed by more bytes on its line
+        // sent it to its other formats, whose plain-text reader took the
+        // "nan" for a number and leaked its buffers on the rest.
+        BadNrrd{"MagicLineWithMoreThanTheMagic",
+                "NRRD0004none\xffnsoi\xff\xff\xff\xff\xff\xff\xff\xff\xff"
+                "nan\xff\xff\xff\xff" "000 2\nencoding: ra\n\n",
+                "the magic line 'NRRD0004none?nsoi?????????nan????000 2' "
+                "holds more than the magic NRRD0004"},
+        BadNrrd{"MagicLineWithATrailingSpace", "NRRD0004 \n" + kFields + "\n" + kEightBytes,
+                "holds more than the magic NRRD0004"},
+        BadNrrd{"HeaderLineWithUnknownFieldName",
+                attached_nrrd(kFields + "colour: red\n", kEightBytes),
+                "line 6 'colour: red' is neither a comment"},
+        BadNrrd{"HeaderLineWithANulByte",
+                attached_nrrd("type: uint8\ndim"s + '\0' + "ension: 3\n", kEightBytes),
+                "line 3 'dim?ension: 3' holds a NUL byte"},
+        BadNrrd{"HeaderLineOfBlanks",
+                attached_nrrd(kFields + "  \n", kEightBytes),
+                "line 6 '  ' is neither"},
         BadNrrd{"MissingSizes",
                 attached_nrrd("type: uint8\ndimension: 3\nencoding: raw\n", ""),
                 "required field: sizes"},
