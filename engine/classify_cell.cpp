@@ -20,6 +20,10 @@ constexpr std::array<std::array<int, 2>, 12> kEdgeFaces = build_edge_faces();
 
 bool is_positive(double t) { return t >= 0.0; }
 
+// Body saddle values below this times max|T| are taken as exactly iso
+// (relative; rounding of the evaluation is ~1e-16 of max|T|).
+constexpr double kSaddleTieBand = 1e-12;
+
 // Union–find over the 8 corners; tiny, so plain arrays.
 struct CornerSets {
     std::array<std::int8_t, 8> parent{0, 1, 2, 3, 4, 5, 6, 7};
@@ -138,6 +142,13 @@ bool link_through_interior(const CellValues& t, const TrilinearMonomials& m,
         s.position = points[i];
         s.is_inside = is_strictly_inside(points[i]);
         s.value = trilinear(t, points[i]);
+        // A saddle value within rounding of iso is iso, and iso counts as
+        // positive (iso − 0⁺). On tie data (values multiples of a quantum)
+        // its exact value is then 0, as a root of polynomials in the corner
+        // values, while the evaluation at the rounded critical point is off
+        // by a few ulps of max|T| (second order in the position error, the
+        // gradient being 0 there); a nonzero exact value is far beyond that.
+        if (std::abs(s.value) <= kSaddleTieBand * value_scale(t)) s.value = 0.0;
         const Eigen::Matrix3d h = trilinear_hessian(m, points[i]);
         const double det = 2.0 * h(0, 1) * h(1, 2) * h(0, 2);
         s.has_positive_lobes = det > 0.0;

@@ -20,6 +20,7 @@
 #include "engine/detail/deferred.h"
 #include "engine/detail/huge_pages.h"
 #include "engine/detail/sample_sign.h"
+#include "engine/detail/tie_depth.h"
 #include "engine/exceptions.h"
 #include "engine/plan_cell_vertices.h"
 #include "engine/solve_cubic.h"
@@ -366,8 +367,49 @@ constexpr double kWeldDepth = 1e-6;
 // above double rounding at any grid coordinate (cell indices < 2^20 leave
 // ~1e-10 of relative precision), far below any feature worth keeping.
 constexpr double kMinSeparation = 1e-9;
-// Perturbation of the isovalue for ties, relative to the cell's max|T|.
+// Perturbation of the isovalue for ties, relative to the cell's max|T|: the
+// first and the largest tried (see Mesher::place).
 constexpr double kTieOffset = 1e-8;
+constexpr double kTieOffsetMax = 1e-3;
+// Float32 steps that no three vertices of a tie cell may come closer to
+// one line than (a rounded corner moves less than one step).
+constexpr double kTieLineSteps = 4;
+
+// Distance of a corner of triangle (a, b, c) to the line through the other
+// two, taken at the longest side (twice the area over it), in the points'
+// units.
+double triangle_height(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                       const Eigen::Vector3d& c) {
+    const Eigen::Vector3d ab = b - a, ac = c - a, bc = c - b;
+    const double longest = std::max({ab.norm(), ac.norm(), bc.norm()});
+    return longest > 0 ? ab.cross(ac).norm() / longest : 0.0;
+}
+
+// Triples of a cell's vertices of one component that lie on one line
+// (height below kMinSeparation, cell units): at a tie the exact surface can
+// hold straight segments, and a fan or pillow over vertices on one would be
+// flat. (Vertices of different components share no face.)
+using VertexTriple = std::array<std::int8_t, 3>;
+constexpr int kMaxLineTriples = 8;
+int collinear_triples(const std::array<Eigen::Vector3d, kMaxCellVertices>& p,
+                      const CellVertexPlan& plan,
+                      std::array<VertexTriple, kMaxLineTriples>& out) {
+    const int n = plan.vertex_count;
+    const auto component = [&](int v) {
+        return plan.vertices[std::size_t(v)].component;
+    };
+    int found = 0;
+    for (int a = 0; a < n; ++a)
+        for (int b = a + 1; b < n; ++b)
+            for (int c = b + 1; c < n; ++c)
+                if (component(a) == component(b) && component(b) == component(c) &&
+                    triangle_height(p[std::size_t(a)], p[std::size_t(b)],
+                                    p[std::size_t(c)]) < kMinSeparation &&
+                    found < kMaxLineTriples)
+                    out[std::size_t(found++)] = {std::int8_t(a), std::int8_t(b),
+                                                 std::int8_t(c)};
+    return found;
+}
 
 // Candidate points of component `comp`: for each of its cut edges, the
 // edge shrunk toward the cell centre by each fraction h of `shrink` is a
@@ -440,7 +482,7 @@ struct Stats {
     std::size_t tunnel_cells = 0, split_components = 0, inner_triangles = 0,
                 fill_polygons = 0, attachment_fallbacks = 0,
                 placement_fallbacks = 0, inconsistent_loops = 0,
-                tie_vertices = 0;
+                tie_vertices = 0, shallow_tie_vertices = 0;
     Stats& operator+=(const Stats& o) {
         tunnel_cells += o.tunnel_cells;
         split_components += o.split_components;
@@ -450,6 +492,7 @@ struct Stats {
         placement_fallbacks += o.placement_fallbacks;
         inconsistent_loops += o.inconsistent_loops;
         tie_vertices += o.tie_vertices;
+        shallow_tie_vertices += o.shallow_tie_vertices;
         return *this;
     }
 };
@@ -473,6 +516,10 @@ public:
         grid_.ncx = d.x() + extra;
         grid_.ncy = d.y() + extra;
         grid_.ncz = d.z() + extra;
+        tie_depth_ = detail::float32_tie_depth(
+            v, Eigen::Vector3d::Constant(double(grid_.lo)),
+            Eigen::Vector3d(double(grid_.lo + grid_.ncx), double(grid_.lo + grid_.ncy),
+                            double(grid_.lo + grid_.ncz)));
     }
 
     DualContourResult run() {
@@ -1259,30 +1306,46 @@ private:
                     only_ties = false;
             zero_volume[std::size_t(c)] = only_ties;
         }
+        // Pending: vertices to place on the perturbed surface. Without a
+        // sample at iso, those the exact surface could not give a point
+        // inside the cell; in a cell with one, also every vertex nearer its
+        // cell's boundary than tie_depth_ (float32 rounding would put it on
+        // the boundary), and all of them if three lie on one line.
+        const double shallow = has_tie ? tie_depth_ : kTieDepth;
+        const int n = w.plan.vertex_count;
         std::array<bool, kMaxCellVertices> pending{};
-        for (int v = 0; v < w.plan.vertex_count; ++v)
+        for (int v = 0; v < n; ++v)
             pending[std::size_t(v)] =
-                depth_inside(pos[std::size_t(v)]) < kTieDepth ||
+                depth_inside(pos[std::size_t(v)]) < shallow ||
                 failed[std::size_t(v)];
+        std::array<VertexTriple, kMaxLineTriples> line{};
+        const int lines = has_tie && n >= 3 ? collinear_triples(pos, w.plan, line) : 0;
+        if (lines > 0) std::fill_n(pending.begin(), n, true);
         const auto needs_tie = [&](int v) { return pending[std::size_t(v)]; };
         bool any = false;
-        for (int v = 0; v < w.plan.vertex_count; ++v) {
+        for (int v = 0; v < n; ++v) {
             is_tie[std::size_t(v)] =
                 zero_volume[std::size_t(w.plan.vertices[std::size_t(v)].component)];
             any |= needs_tie(v);
         }
         const auto failures = [&] {
-            return std::size_t(std::count(
-                failed.begin(), failed.begin() + w.plan.vertex_count, true));
+            return std::size_t(std::count(failed.begin(), failed.begin() + n, true));
         };
         if (!any) {
             st.attachment_fallbacks += failures();
             return;
         }
-        // Escalate ε until the perturbed piece is wide enough to be found
-        // in double precision (a piece 1e-8 thin can defeat the root
-        // isolation's rounding); the topology must stay the same.
-        for (double rel : {kTieOffset, 10 * kTieOffset, 100 * kTieOffset}) {
+        // Escalate ε, by factors of 10 from kTieOffset up to kTieOffsetMax,
+        // while the perturbed cell keeps the tie topology, until every
+        // pending vertex lies at least tie_depth_ inside its cell (and the
+        // triples that were on one line are kTieLineSteps float32 steps off
+        // it): then no float32 rounding of the written file can make two
+        // vertices coincide or a face around them collapse. A pending vertex takes its placement at the largest ε
+        // tried that found one, so the smallest ε meeting the goal.
+        std::array<bool, kMaxCellVertices> placed{};
+        bool met = false;
+        for (double rel = kTieOffset; rel <= kTieOffsetMax * 1.0000001 && !met;
+             rel *= 10) {
             CellWork p = w;
             const double eps = rel * value_scale(w.values);
             for (double& x : p.corners.value) x += eps;
@@ -1297,21 +1360,31 @@ private:
             std::array<bool, kMaxCellVertices> q_failed{};
             Stats ignored;
             place_exact(p, q, q_failed, out.points, ignored);
-            bool remaining = false;
-            for (int v = 0; v < w.plan.vertex_count; ++v) {
+            met = true;
+            for (int v = 0; v < n; ++v) {
                 if (!needs_tie(v)) continue;
-                if (!q_failed[std::size_t(v)] &&
-                    depth_inside(q[std::size_t(v)]) > 0.0) {
-                    pos[std::size_t(v)] = q[std::size_t(v)];
-                    failed[std::size_t(v)] = false;
-                    pending[std::size_t(v)] = false;
-                    is_tie[std::size_t(v)] = true;
-                    ++st.tie_vertices;
-                } else {
-                    remaining = true;
+                const std::size_t u = std::size_t(v);
+                if (!q_failed[u] && depth_inside(q[u]) > 0.0) {
+                    placed[u] = true;
+                    pos[u] = q[u];
+                    failed[u] = false;
+                    is_tie[u] = true;
                 }
+                met &= placed[u] && depth_inside(pos[u]) >= tie_depth_;
             }
-            if (!remaining) break;
+            // The triples that were on one line must leave it by
+            // kTieLineSteps float32 steps.
+            for (int t = 0; t < lines; ++t) {
+                const VertexTriple& l = line[std::size_t(t)];
+                met &= triangle_height(pos[std::size_t(l[0])], pos[std::size_t(l[1])],
+                                       pos[std::size_t(l[2])]) >=
+                       tie_depth_ * (kTieLineSteps / detail::kTieFloatSteps);
+            }
+        }
+        for (int v = 0; v < n; ++v) {
+            if (!placed[std::size_t(v)]) continue;
+            ++st.tie_vertices;
+            st.shallow_tie_vertices += !met;
         }
         st.attachment_fallbacks += failures();
     }
@@ -1682,7 +1755,7 @@ private:
         // Chunk q is cells [q·grain, (q+1)·grain); each cell is classified
         // again (cheaper than keeping every placed vertex from the planning
         // pass: that buffer was the largest allocation after the volume).
-        const Stats s = parallel_reduce(
+        Stats s = parallel_reduce(
             params_.policy, chunks_.size(), 1, Stats{},
             [&](std::size_t b, std::size_t e) {
                 Stats st;
@@ -1780,7 +1853,14 @@ private:
                               params_.isovalue;
             Eigen::Vector3d p{double(i), double(j), double(k)};
             const double tb = v0 / (v0 - v1);
-            p[axis] += tb;
+            // At a sample equal to iso (tb = 0 or 1) the perturbed field's
+            // crossing lies just off the sample, toward the negative end:
+            // kept tie_depth_ off it, so that the crossings on the box
+            // edges around that sample do not all land on it (counted as
+            // tie vertices: |f − iso| ≤ tie_depth_·|v0 − v1| there).
+            const double t = std::clamp(tb, tie_depth_, 1.0 - tie_depth_);
+            s.tie_vertices += t != tb;
+            p[axis] += t;
             mesh.points_world[cell_vertices_ + b] = view_.to_world(p);
             suspect_[cell_vertices_ + b] = tb == 0.0 || tb == 1.0;
         }
@@ -1791,11 +1871,8 @@ private:
     void finish(DualContourResult& out, const Stats& s) {
         IndexedMesh& mesh = out.mesh;
         auto& st = out.stats;
-        st.zero_volume_components =
-            remove_zero_volume_components(mesh, st.dropped_faces);
-        std::size_t dropped_by_weld = 0;
-        st.welded_vertices = weld_coincident(mesh, dropped_by_weld);
-        st.dropped_faces += dropped_by_weld;
+        st.zero_volume_components = count_tie_only_components(mesh);
+        st.welded_vertices = weld_coincident(mesh, st.dropped_faces);
         if (params_.faces == FaceKind::Triangles) {
             auto quads = std::exchange(mesh.quads, {});
             append_split_quads(mesh.points_world, quads, mesh.triangles,
@@ -1809,6 +1886,7 @@ private:
         st.placement_fallbacks = s.placement_fallbacks;
         st.inconsistent_loops = s.inconsistent_loops;
         st.tie_vertices = s.tie_vertices;
+        st.shallow_tie_vertices = s.shallow_tie_vertices;
         st.vertices = mesh.points_world.size();
         st.boundary_vertices = boundary_keys_.size();
         st.triangles = mesh.triangles.size();
@@ -1817,6 +1895,7 @@ private:
 
     VolumeView view_;
     DualContourParams params_;
+    double tie_depth_ = 0;  // cell units
     Sampler<T> sampler_;
     detail::SampleSign<T> sign_;
     CellGrid grid_;
@@ -1879,12 +1958,12 @@ private:
     }
 
     // A connected piece of the mesh all of whose vertices sit on the
-    // tie-perturbed surface bounds no volume of {f ≥ iso} (its positive side
-    // is made of samples equal to iso only, e.g. one sample at iso among
-    // lower ones, where {f = iso} is a single point): it is removed.
-    std::size_t remove_zero_volume_components(IndexedMesh& mesh,
-                                              std::size_t& dropped) {
-        dropped = 0;
+    // tie-perturbed surface has a positive side made only of samples equal
+    // to iso (e.g. one sample at iso among lower ones). Under the tie
+    // convention iso − 0⁺ it is a real closed piece of the perturbed surface
+    // {f = iso − ε}, a small sphere around those samples, and is kept; it
+    // is only counted.
+    std::size_t count_tie_only_components(const IndexedMesh& mesh) {
         if (std::find(suspect_.begin(), suspect_.end(), kTieVertex) ==
             suspect_.end())
             return 0;
@@ -1905,21 +1984,11 @@ private:
         std::vector<std::uint8_t> has_exact(parent.size(), 0);
         for (std::size_t i = 0; i < parent.size(); ++i)
             if (suspect_[i] != kTieVertex) has_exact[find(std::uint32_t(i))] = 1;
-        std::size_t removed = 0;
+        std::size_t count = 0;
         for (std::size_t i = 0; i < parent.size(); ++i)
-            removed += find(std::uint32_t(i)) == i && !has_exact[i] &&
-                       suspect_[i] == kTieVertex;
-        if (removed == 0) return 0;
-        std::vector<std::array<std::uint32_t, 3>> tris;
-        std::vector<std::array<std::uint32_t, 4>> quads;
-        for (const auto& t : mesh.triangles)
-            if (has_exact[find(t[0])]) tris.push_back(t);
-            else ++dropped;
-        for (const auto& q : mesh.quads)
-            if (has_exact[find(q[0])]) quads.push_back(q);
-            else ++dropped;
-        compact(mesh, tris, quads, &suspect_);
-        return removed;
+            count += find(std::uint32_t(i)) == i && !has_exact[i] &&
+                     suspect_[i] == kTieVertex;
+        return count;
     }
 
     // Ties (samples equal to iso) and near-ties can leave a component whose

@@ -90,17 +90,26 @@ struct DualContourStats {
     std::size_t attachment_fallbacks = 0;
     std::size_t placement_fallbacks = 0;  //!< place_points fallbacks
     std::size_t inconsistent_loops = 0;   //!< must stay 0 (tested)
-    //! Vertices placed on the perturbed surface f = iso − ε (ε = 1e-8·max|T|
-    //! of the cell, raised to at most 1e-6 where needed) because the exact
-    //! surface piece in their cell has no interior point (ties).
+    //! Vertices placed on the perturbed surface f = iso − ε because the exact
+    //! surface piece in their cell has no interior point (ties): ε starts at
+    //! 1e-8·max|T| of the cell and grows tenfold, to at most 1e-3·max|T|,
+    //! while the cell keeps its tie topology, until the vertex lies far
+    //! enough inside its cell (64 float32 steps of the largest world
+    //! coordinate) that rounding the written file to float32 cannot make it
+    //! meet a neighbour's.
     std::size_t tie_vertices = 0;
+    //! Tie vertices that stay closer to their cell's boundary than float32
+    //! rounding of the written coordinates can resolve (no ε up to the
+    //! largest kept the cell's topology); must stay 0 (tested).
+    std::size_t shallow_tie_vertices = 0;
     //! Vertices welded onto an equal one: ties (samples equal to iso) whose
     //! surface piece in a cell has no interior point (see dual_contour.cpp).
     std::size_t welded_vertices = 0;
-    //! Pieces of the mesh bounding no volume of {f ≥ iso} (their positive
-    //! side is only samples equal to iso), removed.
+    //! Pieces of the mesh whose positive side holds only samples equal to
+    //! iso (e.g. one sample at iso among lower ones). Kept: under the tie
+    //! convention iso − 0⁺ each is a small closed surface around them.
     std::size_t zero_volume_components = 0;
-    std::size_t dropped_faces = 0;  //!< faces removed by the two rules above
+    std::size_t dropped_faces = 0;  //!< faces collapsed by the weld above
     //! Wall time of the passes of the file comment (steady clock), seconds:
     //! for benchmarks' per-stage counters and the CLI's stats, never for
     //! tests.

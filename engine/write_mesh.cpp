@@ -1,11 +1,18 @@
 #include "engine/write_mesh.h"
 
+#include <CGAL/IO/OBJ.h>
+#include <CGAL/IO/OFF.h>
+#include <CGAL/IO/PLY.h>
+#include <CGAL/Simple_cartesian.h>
 #include <OpenMesh/Core/IO/IOManager.hh>
 #include <OpenMesh/Core/IO/MeshIO.hh>
 #include <OpenMesh/Core/IO/exporter/BaseExporter.hh>
 #include <algorithm>
 #include <cctype>
+#include <fstream>
+#include <limits>
 #include <string>
+#include <vector>
 
 #include "engine/atomic_file.h"
 #include "engine/exceptions.h"
@@ -156,16 +163,64 @@ MeshFormat mesh_format_for(const std::filesystem::path& path) {
                      "' (expected .ply, .obj, .off or .stl)");
 }
 
+namespace {
+
+// PLY in both precisions, and OBJ and OFF with doubles, through CGAL's
+// polygon-soup writers: the point type sets PLY's property type (`double`
+// or `float` x, y, z) and text gets every digit of it. OpenMesh's writers
+// take float32 points for all three formats.
+template <class Point>
+bool write_soup(const IndexedMesh& mesh, const std::filesystem::path& path,
+                MeshFormat format, bool binary) {
+    std::vector<Point> points;
+    points.reserve(mesh.points_world.size());
+    for (const Eigen::Vector3d& p : mesh.points_world)
+        points.emplace_back(p.x(), p.y(), p.z());
+    std::vector<std::vector<std::uint32_t>> faces;
+    faces.reserve(mesh.triangles.size() + mesh.quads.size());
+    for (const auto& t : mesh.triangles) faces.emplace_back(t.begin(), t.end());
+    for (const auto& q : mesh.quads) faces.emplace_back(q.begin(), q.end());
+    binary = binary && format == MeshFormat::Ply;  // OBJ and OFF: text
+    std::ofstream out(path, binary ? std::ios::binary : std::ios::out);
+    if (binary) CGAL::IO::set_mode(out, CGAL::IO::BINARY);
+    using Coordinate = typename CGAL::Kernel_traits<Point>::Kernel::FT;
+    const auto np = CGAL::parameters::stream_precision(
+        std::numeric_limits<Coordinate>::max_digits10);
+    const bool written =
+        format == MeshFormat::Ply   ? CGAL::IO::write_PLY(out, points, faces, np)
+        : format == MeshFormat::Obj ? CGAL::IO::write_OBJ(out, points, faces, np)
+                                    : CGAL::IO::write_OFF(out, points, faces, np);
+    return written && out.flush().good();
+}
+
+}  // namespace
+
 void write_mesh(const IndexedMesh& mesh, const std::filesystem::path& path,
                 const WriteMeshParams& params) {
     const MeshFormat format = mesh_format_for(path);
-    // STL holds triangles only.
+    const bool doubles = params.precision == CoordinatePrecision::Double &&
+                         format != MeshFormat::Stl;
+    using DoublePoint = CGAL::Simple_cartesian<double>::Point_3;
+    using FloatPoint = CGAL::Simple_cartesian<float>::Point_3;
+    if (format == MeshFormat::Ply || doubles) {
+        write_file_atomically(path, [&](const std::filesystem::path& tmp) {
+            return doubles ? write_soup<DoublePoint>(mesh, tmp, format, params.binary)
+                           : write_soup<FloatPoint>(mesh, tmp, format, params.binary);
+        });
+        return;
+    }
+    // OpenMesh: float32 OBJ and OFF, and STL (float32 by its format; it
+    // holds triangles only, so quads are split). OFF is text: OpenMesh's
+    // binary OFF is little endian where Geomview's format is big endian,
+    // and CGAL's reader (isoray score's) takes the latter.
     IndexedMeshExporter exporter(mesh, format == MeshFormat::Stl);
     omio::Options options;
-    if (params.binary && format != MeshFormat::Obj)
+    if (params.binary && format == MeshFormat::Stl)
         options += omio::Options::Binary;
+    // Text with every digit of a float32 (its round trip is exact).
+    const std::streamsize digits = std::numeric_limits<float>::max_digits10;
     write_file_atomically(path, [&](const std::filesystem::path& tmp) {
-        return omio::IOManager().write(tmp.string(), exporter, options);
+        return omio::IOManager().write(tmp.string(), exporter, options, digits);
     });
 }
 

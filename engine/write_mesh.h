@@ -1,12 +1,12 @@
 #pragma once
 //! \file
-//! \brief Mesh files through OpenMesh IO, format chosen by extension:
-//! `.ply` (binary or ASCII), `.obj` (ASCII), `.off` (binary or ASCII) and
-//! `.stl` (binary or ASCII; each quad is written as two triangles, since STL
-//! holds triangles only). OpenMesh's writers read the IndexedMesh directly
-//! through an exporter, with no half-edge copy; the bytes are those of
-//! writing `to_openmesh(mesh)` for any mesh that conversion does not split
-//! (see ToOpenMeshStats). Output is written atomically (see atomic_file.h).
+//! \brief Mesh files, format chosen by extension: `.ply` (binary or ASCII),
+//! `.obj` (ASCII), `.off` (ASCII) and `.stl` (binary or ASCII;
+//! each quad is written as two triangles, since STL holds triangles only).
+//! Double-precision files and every PLY go through CGAL's polygon-soup
+//! writers, float32 OBJ, OFF and STL through OpenMesh IO (its writers take
+//! float32 points), which reads the IndexedMesh through an exporter with no
+//! half-edge copy. Output is written atomically (see atomic_file.h).
 
 #include <filesystem>
 
@@ -17,8 +17,17 @@ namespace isoray {
 
 enum class MeshFormat { Ply, Obj, Off, Stl };
 
+//! Precision of the written coordinates. Double keeps every vertex exactly
+//! as computed (on the trilinear surface to the mesher's bound); float
+//! rounds to float32 (~6e-8 relative), which the tie placement survives
+//! (see DualContourStats::tie_vertices).
+enum class CoordinatePrecision { Double, Float };
+
 struct WriteMeshParams {
-    bool binary = true;  //!< ignored for OBJ, which is text only
+    bool binary = true;  //!< PLY and STL; OBJ and OFF are text
+    //! PLY: `property double` or `float`; text: 17 or 9 significant digits
+    //! (exact round trip); STL is float32 by its format.
+    CoordinatePrecision precision = CoordinatePrecision::Double;
 };
 
 //! \throw UsageError for an extension other than .ply .obj .off .stl

@@ -10,6 +10,7 @@
 
 #include "engine/baselines/marching_cubes_table.h"
 #include "engine/detail/huge_pages.h"
+#include "engine/detail/tie_depth.h"
 #include "engine/cube.h"
 
 namespace isoray {
@@ -118,7 +119,10 @@ public:
           ny_(std::size_t(volume.dims().y())),
           nz_(std::size_t(volume.dims().z())),
           policy_(params.policy),
-          table_(marching_cubes_table()) {}
+          table_(marching_cubes_table()),
+          tie_fraction_(detail::float32_tie_depth(
+              volume, Eigen::Vector3d::Zero(),
+              (volume.dims() - Eigen::Vector3i::Ones()).cast<double>())) {}
 
     MarchingCubesResult run() {
         MarchingCubesResult result;
@@ -164,9 +168,14 @@ private:
     bool cut(const T& a, const T& b) const {
         return positive(a) != positive(b);
     }
-    // Vertex parameter from a towards b; b ≠ a whenever the edge is cut.
+    // Vertex parameter from a towards b; b ≠ a whenever the edge is cut. A
+    // sample equal to iso is positive (iso − 0⁺): the crossing of the
+    // perturbed field lies just off it, kept tie_fraction_ away so that the
+    // crossings on the edges around that sample stay apart, in double and
+    // after float32 rounding, instead of all landing on the sample.
     double crossing(const T& a, const T& b) const {
-        return (iso_ - double(a)) / (double(b) - double(a));
+        const double t = (iso_ - double(a)) / (double(b) - double(a));
+        return std::clamp(t, tie_fraction_, 1.0 - tie_fraction_);
     }
 
     const T* row_samples(std::size_t j, std::size_t k) const {
@@ -325,6 +334,7 @@ private:
     std::size_t nx_, ny_, nz_;
     ExecutionPolicy policy_;
     const std::array<McCase, 256>& table_;
+    const double tie_fraction_;  // of an edge (see crossing())
 };
 
 }  // namespace

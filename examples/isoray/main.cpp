@@ -102,6 +102,7 @@ struct MeshOptions {
     int threads = 0;
     std::string stats_json;
     bool ascii = false;
+    bool single = false;
 };
 
 std::string format_vec(const auto& v) {
@@ -239,7 +240,10 @@ int run_mesh(const MeshOptions& o) {
 
     progress.stage("writing " + o.out);
     const auto t_write = Clock::now();
-    isoray::write_mesh(mesh, o.out, {.binary = !o.ascii});
+    isoray::write_mesh(mesh, o.out,
+                       {.binary = !o.ascii,
+                        .precision = o.single ? isoray::CoordinatePrecision::Float
+                                              : isoray::CoordinatePrecision::Double});
     const double write_seconds = seconds_since(t_write);
     progress.done();
 
@@ -401,6 +405,9 @@ int main(int argc, char** argv) {
     mesh_cmd->add_option("--stats-json", mesh.stats_json,
                          "write timings and counts as JSON");
     mesh_cmd->add_flag("--ascii", mesh.ascii, "text PLY/OFF/STL");
+    mesh_cmd->add_flag("--float", mesh.single,
+                       "single-precision coordinates (default double; STL is "
+                       "always float32)");
 
     InputOptions info;
     CLI::App* info_cmd = app.add_subcommand("info", "describe a volume");

@@ -68,11 +68,20 @@ std::size_t cut_edge_count(const VolumeView& v, double iso) {
 
 // Every vertex lies on a cut grid edge, where the field interpolated
 // linearly along the edge equals iso; distinct vertices lie on distinct
-// edges, and every cut edge has one. A vertex exactly on a sample (t = 0 or
-// 1) must sit on a sample whose value is iso.
+// edges, and every cut edge has one. A crossing within the tie fraction of
+// a sample (a sample equal to iso, or nearly) is moved to that fraction, so
+// no vertex sits on a sample.
 void expect_vertices_on_cut_edges(const VolumeView& v, double iso,
                                   const IndexedMesh& mesh) {
     const Eigen::Vector3i d = v.dims();
+    // The mesher's tie fraction: 64 float32 steps of the largest world
+    // coordinate, in units of the finest spacing, at most 0.02.
+    const Eigen::Vector3d far =
+        v.to_world((d - Eigen::Vector3i::Ones()).cast<double>());
+    const double h = v.geometry.spacing_world.cwiseAbs().minCoeff();
+    const double largest = std::max(
+        {v.geometry.origin_world.cwiseAbs().maxCoeff(), far.cwiseAbs().maxCoeff(), h});
+    const double tie_fraction = std::min(0.02, 64 * 0x1p-24 * largest / h);
     std::set<std::tuple<int, int, int, int>> edges;
     std::size_t on_samples = 0;
     for (const Eigen::Vector3d& p : mesh.points_world) {
@@ -94,7 +103,7 @@ void expect_vertices_on_cut_edges(const VolumeView& v, double iso,
         ASSERT_TRUE((lo.array() >= 0).all() && (lo.array() < d.array()).all())
             << p.transpose();
         if (n_fractional == 0) {
-            EXPECT_EQ(v.value(lo.x(), lo.y(), lo.z()), iso) << p.transpose();
+            ADD_FAILURE() << "vertex on a sample: " << p.transpose();
             ++on_samples;
             continue;
         }
@@ -105,9 +114,17 @@ void expect_vertices_on_cut_edges(const VolumeView& v, double iso,
         const double b = v.value(hi.x(), hi.y(), hi.z());
         EXPECT_NE(a >= iso, b >= iso) << "edge not cut at " << p.transpose();
         const double t = q[axis] - lo[axis];
-        const double f = a + t * (b - a);
-        EXPECT_NEAR(f, iso, 1e-12 * (std::abs(a) + std::abs(b) + std::abs(iso)))
-            << p.transpose();
+        const double exact = (iso - a) / (b - a);
+        if (exact >= tie_fraction && exact <= 1 - tie_fraction) {
+            const double f = a + t * (b - a);
+            EXPECT_NEAR(f, iso, 1e-12 * (std::abs(a) + std::abs(b) + std::abs(iso)))
+                << p.transpose();
+        } else {
+            // A crossing at (or within tie_fraction of) a sample is kept
+            // tie_fraction off it.
+            EXPECT_NEAR(t, std::clamp(exact, tie_fraction, 1 - tie_fraction), 1e-9)
+                << p.transpose();
+        }
         EXPECT_TRUE(edges.insert({lo.x(), lo.y(), lo.z(), axis}).second)
             << "two vertices on one edge at " << p.transpose();
     }
@@ -364,10 +381,13 @@ TEST(MarchingCubes, BrainsmallMatchesTheFlyingEdgesReferenceFigures) {
     };
     const LoadedVolume v =
         read_volume(std::string(ISORAY_SHARED_DATA_DIR) + "/brainsmall.nhdr");
-    // iso 30.5 is the skin; iso 30 equals 3,008 samples exactly.
+    // iso 30.5 is the skin; iso 30 equals 3,008 samples exactly. Flying
+    // Edges puts the crossings next to those samples on them, 9,552
+    // zero-area triangles at iso 30; isoray keeps them off (tie convention),
+    // so its count is 0 where the other figures match.
     for (const Reference& ref :
          {Reference{30.5, 209814, 104932, 421, 78, -14, 0},
-          Reference{30.0, 206142, 103020, 382, 78, -90, 9552}}) {
+          Reference{30.0, 206142, 103020, 382, 78, -90, 0}}) {
         SCOPED_TRACE("iso " + std::to_string(ref.iso));
         const MarchingCubesResult r =
             marching_cubes(v.volume.view(), {.isovalue = ref.iso});

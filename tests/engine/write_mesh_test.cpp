@@ -15,6 +15,7 @@
 #include "engine/dual_contour.h"
 #include "engine/exceptions.h"
 #include "engine/generate_volume.h"
+#include "engine/read_polygon_soup.h"
 #include "engine/to_openmesh.h"
 
 namespace isoray {
@@ -169,18 +170,21 @@ TEST_F(WriteMesh, EveryFormatRoundTripsThroughOpenMesh) {
     EXPECT_EQ(files_in_dir(), 7u);  // no temporary files left behind
 }
 
-TEST_F(WriteMesh, BytesEqualTheHalfedgeCopyExportForEveryFormat) {
+// The format OpenMesh writes as its own half-edge export does: binary STL
+// (PLY goes through CGAL, text has more digits, OFF is text).
+TEST_F(WriteMesh, BinaryStlBytesEqualTheHalfedgeCopyExport) {
     for (const NamedMesh& m : test_meshes()) {
         // Byte identity holds where to_openmesh copies faces as they are.
         ASSERT_EQ(to_openmesh(m.mesh).stats.faces_split_off, 0u) << m.name;
         ASSERT_FALSE(m.mesh.triangles.empty() && m.mesh.quads.empty());
-        for (const FileCase c : kFileCases) {
+        for (const FileCase c : {FileCase{".stl", true}}) {
             const std::string stem =
                 std::string(m.name) + (c.binary ? "_bin" : "_txt") + c.ext;
             SCOPED_TRACE(stem);
             const fs::path now = dir_ / ("new_" + stem);
             const fs::path before = dir_ / ("old_" + stem);
-            write_mesh(m.mesh, now, {.binary = c.binary});
+            write_mesh(m.mesh, now,
+                       {.binary = c.binary, .precision = CoordinatePrecision::Float});
             write_through_halfedge_copy(m.mesh, before, c.binary);
             const std::string a = file_bytes(now), b = file_bytes(before);
             EXPECT_GT(a.size(), 0u);
@@ -189,27 +193,24 @@ TEST_F(WriteMesh, BytesEqualTheHalfedgeCopyExportForEveryFormat) {
     }
 }
 
-TEST_F(WriteMesh, ReadBackKeepsCountsPositionsAndFaces) {
+TEST_F(WriteMesh, FloatFilesReadBackWithCountsPositionsAndFaces) {
     for (const NamedMesh& m : test_meshes()) {
         const IndexedMesh& in = m.mesh;
         for (const FileCase c : kFileCases) {
             const fs::path p = dir_ / (std::string(m.name) +
                                        (c.binary ? "_bin" : "_txt") + c.ext);
             SCOPED_TRACE(p.filename().string());
-            write_mesh(in, p, {.binary = c.binary});
+            write_mesh(in, p,
+                       {.binary = c.binary, .precision = CoordinatePrecision::Float});
             const IsoMesh back = read_mesh(p);
             const IndexedMesh out = from_openmesh(back);
             const bool stl = std::string(c.ext) == ".stl";
-            // Binary files hold float32; text ones 6 significant digits.
+            // Float files hold float32, text ones with 9 significant digits
+            // (max_digits10): both read back as the float32 rounding.
             auto expect_near = [&](const Eigen::Vector3d& got,
                                    const Eigen::Vector3d& want) {
-                for (int a = 0; a < 3; ++a) {
-                    if (c.binary)
-                        EXPECT_EQ(got[a], double(float(want[a])));
-                    else
-                        EXPECT_NEAR(got[a], want[a],
-                                    1e-5 * std::max(1.0, std::abs(want[a])));
-                }
+                for (int a = 0; a < 3; ++a)
+                    EXPECT_EQ(float(got[a]), float(want[a]));
             };
             EXPECT_EQ(back.n_vertices(), in.points_world.size());
             if (stl) {
@@ -238,6 +239,25 @@ TEST_F(WriteMesh, ReadBackKeepsCountsPositionsAndFaces) {
     }
 }
 
+// Default precision: every coordinate is read back as the double written,
+// by a reader that shares no code with the writer (CGAL's soup readers).
+TEST_F(WriteMesh, DefaultFilesReadBackBitForBitInDouble) {
+    for (const NamedMesh& m : test_meshes()) {
+        for (const FileCase c : kFileCases) {
+            if (std::string(c.ext) == ".stl") continue;  // float32 by format
+            const fs::path p = dir_ / (std::string(m.name) +
+                                       (c.binary ? "_bin" : "_txt") + c.ext);
+            SCOPED_TRACE(p.filename().string());
+            write_mesh(m.mesh, p, {.binary = c.binary});
+            const IndexedMesh back = read_polygon_soup(p).mesh;
+            EXPECT_EQ(back.points_world, m.mesh.points_world);
+            EXPECT_EQ(back.triangles, m.mesh.triangles);
+            EXPECT_EQ(back.quads, m.mesh.quads);
+            if (HasFailure()) return;
+        }
+    }
+}
+
 TEST_F(WriteMesh, NonManifoldFacesKeepTheirVertexIndices) {
     // Three triangles on edge (0,1): a half-edge copy would add the third on
     // three new vertices; the file keeps the mesh as indexed.
@@ -245,10 +265,23 @@ TEST_F(WriteMesh, NonManifoldFacesKeepTheirVertexIndices) {
     fin.points_world = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}};
     fin.triangles = {{0, 1, 2}, {1, 0, 3}, {0, 1, 4}};
     ASSERT_EQ(to_openmesh(fin).stats.faces_split_off, 1u);
-    write_mesh(fin, dir_ / "fin.off", {.binary = false});
-    EXPECT_EQ(file_bytes(dir_ / "fin.off"),
-              "OFF\n5 3 0\n0 0 0\n1 0 0\n0 1 0\n0 -1 0\n0 0 1\n"
-              "3 0 1 2 \n3 1 0 3 \n3 0 1 4 \n");
+    for (const char* name : {"fin.off", "fin.ply", "fin.obj"})
+        for (CoordinatePrecision precision :
+             {CoordinatePrecision::Double, CoordinatePrecision::Float}) {
+            SCOPED_TRACE(name);
+            write_mesh(fin, dir_ / name, {.precision = precision});
+            const IndexedMesh back = read_polygon_soup(dir_ / name).mesh;
+            EXPECT_EQ(back.points_world, fin.points_world);
+            EXPECT_EQ(back.triangles, fin.triangles);
+        }
+}
+
+TEST_F(WriteMesh, OffIsTextInBothPrecisions) {
+    for (CoordinatePrecision precision :
+         {CoordinatePrecision::Double, CoordinatePrecision::Float}) {
+        write_mesh(cube_mesh(), dir_ / "c.off", {.binary = true, .precision = precision});
+        EXPECT_EQ(file_bytes(dir_ / "c.off").substr(0, 4), "OFF\n");
+    }
 }
 
 TEST_F(WriteMesh, BinaryAndAsciiPlyDiffer) {

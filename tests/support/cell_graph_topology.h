@@ -13,11 +13,10 @@
 // Components: union-find over (cell, component), joined across every face
 // segment shared by two cells.
 //
-// Zero-volume components: where samples equal iso exactly, a component can
-// have a positive side made only of samples at iso (an isolated sample at iso
-// among lower ones: {f ≥ iso} is that point). Such a component bounds no
-// volume; the mesher collapses it. `without_zero_volume` leaves out every
-// global component none of whose cell pieces has a positive corner > iso.
+// Ties follow the classifier's convention (a sample equal to iso is
+// positive, iso − 0⁺): a component whose positive side holds only samples
+// at iso (one sample at iso among lower ones) is a small closed surface
+// around them, and is counted like any other.
 
 #include <map>
 #include <numeric>
@@ -31,11 +30,9 @@ namespace isoray::test {
 struct CellGraphTopology {
     long euler = 0;
     long components = 0;
-    long zero_volume_components = 0;  // left out of the two counts above
 };
 
-inline CellGraphTopology cell_graph_topology(const VolumeView& v, double iso,
-                                             bool without_zero_volume = true) {
+inline CellGraphTopology cell_graph_topology(const VolumeView& v, double iso) {
     const int nx = v.dims().x(), ny = v.dims().y(), nz = v.dims().z();
     const int cx = nx - 1, cy = ny - 1, cz = nz - 1;
     std::vector<CellTopology> cells(std::size_t(cx) * cy * cz);
@@ -60,7 +57,6 @@ inline CellGraphTopology cell_graph_topology(const VolumeView& v, double iso,
         first[q + 1] = first[q] + cells[q].component_count;
     std::vector<std::size_t> parent(first.back());
     std::vector<long> node_euler(first.back(), 0);
-    std::vector<std::uint8_t> has_volume(first.back(), 0);
     std::iota(parent.begin(), parent.end(), std::size_t{0});
     auto find = [&](std::size_t x) {
         while (parent[x] != x) x = parent[x] = parent[parent[x]];
@@ -74,15 +70,6 @@ inline CellGraphTopology cell_graph_topology(const VolumeView& v, double iso,
                 for (int c = 0; c < t.component_count; ++c) {
                     node_euler[base + std::size_t(c)] +=
                         2 - t.components[std::size_t(c)].loop_count;
-                    // Does this piece's positive side hold a corner > iso?
-                    const int pr = t.components[std::size_t(c)].positive_region;
-                    for (int q = 0; q < 8; ++q)
-                        if (t.corner_region[std::size_t(q)] == pr &&
-                            v.value(i + cube::kCornerOffset[std::size_t(q)][0],
-                                    j + cube::kCornerOffset[std::size_t(q)][1],
-                                    k + cube::kCornerOffset[std::size_t(q)][2]) >
-                                iso)
-                            has_volume[base + std::size_t(c)] = 1;
                 }
                 for (int l = 0; l < t.loop_count; ++l) {
                     const CellLoop& loop = t.loops[std::size_t(l)];
@@ -142,17 +129,10 @@ inline CellGraphTopology cell_graph_topology(const VolumeView& v, double iso,
                 }
             }
     std::vector<long> set_euler(parent.size(), 0);
-    std::vector<std::uint8_t> set_volume(parent.size(), 0);
-    for (std::size_t x = 0; x < parent.size(); ++x) {
+    for (std::size_t x = 0; x < parent.size(); ++x)
         set_euler[find(x)] += node_euler[x];
-        set_volume[find(x)] |= has_volume[x];
-    }
     for (std::size_t x = 0; x < parent.size(); ++x) {
         if (find(x) != x) continue;
-        if (without_zero_volume && !set_volume[x]) {
-            ++out.zero_volume_components;
-            continue;
-        }
         out.euler += set_euler[x];
         ++out.components;
     }
