@@ -20,7 +20,11 @@ if(ISORAY_SANITIZE AND ISORAY_SANITIZE_THREAD)
     "combined: AddressSanitizer and ThreadSanitizer exclude each other")
 endif()
 if(ISORAY_SANITIZE_THREAD)
+  # GCC 12 with TSan at -O2 flags subscripts past a 4-element array inside
+  # std::sort's inlined insertion sort over it, where the Release and ASan
+  # builds of the same code (the latter checking every access) do not.
   target_compile_options(isoray_warnings INTERFACE
-    -fsanitize=thread -fno-omit-frame-pointer)
+    -fsanitize=thread -fno-omit-frame-pointer
+    $<$<CXX_COMPILER_ID:GNU>:-Wno-array-bounds>)
   target_link_options(isoray_warnings INTERFACE -fsanitize=thread)
 endif()
