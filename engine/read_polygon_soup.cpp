@@ -14,9 +14,11 @@
 #include <cstdint>
 #include <cstring>
 #include <fstream>
+#include <initializer_list>
 #include <limits>
 #include <sstream>
 #include <string>
+#include <string_view>
 #include <system_error>
 #include <utility>
 #include <vector>
@@ -48,6 +50,8 @@ struct PlyProperty {
     std::size_t count_size = 0;  //!< bytes of a list length (lists only)
     bool count_signed = false;
     std::size_t value_size = 0;  //!< bytes of a value (or list item)
+    std::string type;            //!< a scalar's type name (empty for lists)
+    std::string name;
 };
 
 struct PlyElement {
@@ -123,7 +127,7 @@ void check_ply(const std::filesystem::path& path, std::uintmax_t file_size) {
             bool value_signed = false;
             if (type == "list") {
                 std::string count_type, value_type;
-                words >> count_type >> value_type;
+                words >> count_type >> value_type >> prop.name;
                 prop.list = true;
                 prop.count_size = ply_type_size(count_type, prop.count_signed);
                 prop.value_size = ply_type_size(value_type, value_signed);
@@ -133,6 +137,8 @@ void check_ply(const std::filesystem::path& path, std::uintmax_t file_size) {
                 if (prop.count_size == 0 || prop.value_size == 0)
                     unreadable(path, "bad PLY list property '" + line + "'");
             } else {
+                words >> prop.name;
+                prop.type = type;
                 prop.value_size = ply_type_size(type, value_signed);
                 if (prop.value_size == 0)
                     unreadable(path, "unknown PLY property type '" + type + "'");
@@ -142,6 +148,34 @@ void check_ply(const std::filesystem::path& path, std::uintmax_t file_size) {
         // comment, obj_info and other lines carry no counts.
     }
     if (!have_format) unreadable(path, "PLY header has no format line");
+
+    // CGAL reads a vertex's x, y and z as float or double, and a
+    // halfedge's source and target as uint, through a dynamic_cast it does
+    // not check (a null dereference for any other type); it takes the first
+    // property of each name.
+    const auto require_type = [&](const PlyElement& e, const std::string& tag,
+                                  std::initializer_list<std::string_view> types,
+                                  std::string_view need) {
+        for (const PlyProperty& prop : e.properties) {
+            if (prop.name != tag) continue;
+            if (prop.list ||
+                std::find(types.begin(), types.end(), prop.type) == types.end())
+                unreadable(path, "PLY " + e.name + " property '" + tag +
+                                     "' is " +
+                                     (prop.list ? "a list" : "of type " + prop.type) +
+                                     ", need " + std::string(need));
+            return;
+        }
+    };
+    for (const PlyElement& e : elements) {
+        if (e.name == "vertex" || e.name == "vertices")
+            for (const char* tag : {"x", "y", "z"})
+                require_type(e, tag, {"float", "float32", "double", "float64"},
+                             "float or double");
+        if (e.name == "halfedge")
+            for (const char* tag : {"source", "target"})
+                require_type(e, tag, {"uint", "uint32"}, "uint");
+    }
 
     const std::uint64_t body_start = std::uint64_t(in.tellg());
     std::uint64_t left = file_size - std::min<std::uint64_t>(body_start, file_size);

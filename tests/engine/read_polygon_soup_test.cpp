@@ -315,6 +315,44 @@ TEST_F(ReadPolygonSoup, OffCountsBeyondIntArithmeticOrTheFileAreIoErrors) {
     }
 }
 
+// Found by fuzz_read_polygon_soup: CGAL reads a vertex's x, y and z as
+// float or double and a halfedge's source and target as uint through an
+// unchecked dynamic_cast, so "property int32 y" dereferenced a null pointer
+// (UBSan: member call on null pointer).
+TEST_F(ReadPolygonSoup, PlyCoordinateOrHalfedgeIndexOfAnotherTypeIsIoError) {
+    const std::string faces = kFaceDecl + "end_header\n" + kTetPoints + kTetFaces;
+    const std::string head = "ply\nformat ascii 1.0\nelement vertex 4\n";
+    struct Case {
+        std::string name;
+        std::string bytes;
+        std::string says;
+    };
+    for (const Case& c : {
+             Case{"int_y.ply",
+                  head + "property float x\nproperty int32 y\nproperty float z\n" + faces,
+                  "vertex property 'y' is of type int32, need float or double"},
+             Case{"list_x.ply",
+                  head + "property list uchar float x\nproperty float y\n"
+                         "property float z\n" + faces,
+                  "vertex property 'x' is a list"},
+             Case{"float_source.ply",
+                  head + "property float x\nproperty float y\nproperty float z\n" +
+                      kFaceDecl + "element halfedge 1\nproperty float source\n"
+                      "property uint target\nend_header\n" + kTetPoints + kTetFaces +
+                      "0 1\n",
+                  "halfedge property 'source' is of type float, need uint"},
+         }) {
+        SCOPED_TRACE(c.name);
+        expect_error<IoError>(write(c.name, c.bytes), {c.name, c.says});
+    }
+    // Double coordinates are read like float ones.
+    const PolygonSoupResult r = read_polygon_soup(write(
+        "double.ply", head + "property double x\nproperty double y\n"
+                             "property float64 z\n" + faces));
+    EXPECT_EQ(r.mesh.points_world.size(), 4u);
+    EXPECT_EQ(r.mesh.triangles.size(), 4u);
+}
+
 TEST_F(ReadPolygonSoup, DirectoryFifoAndMissingFileAreIoErrors) {
     fs::create_directory(dir_ / "d.ply");
     expect_error<IoError>(dir_ / "d.ply", {"d.ply", "not a regular file"});
