@@ -97,6 +97,7 @@ heavy_tests=(
   RefineOctree.EqualsABuildWithTheSplitLeavesForced
   AdaptiveContour.AnalyticFieldsKeepUniformTopologyAtEveryTolerance
   AdaptiveContour.TwoSidedDistanceStaysWithinTolerance
+  Ties.WrittenMeshesHoldNoDegenerateFace
 )
 suites=$(for b in "${serial_binaries[@]}"; do
   "$build/tests/$b" --gtest_list_tests | sed -n 's/^\([A-Za-z0-9_]*\)\.$/\1/p'
