@@ -375,6 +375,23 @@ constexpr double kTieOffsetMax = 1e-3;
 // one line than (a rounded corner moves less than one step).
 constexpr double kTieLineSteps = 4;
 
+// Whether a corner lies below iso by less than the largest tie
+// perturbation (relative values, kTieOffsetMax·max|T|).
+bool near_tie_below(const CellValues& t) {
+    const double band = kTieOffsetMax * value_scale(t);
+    return std::any_of(t.begin(), t.end(),
+                       [&](double x) { return x < 0.0 && x > -band; });
+}
+// Whether a corner is within kNearTie·max|T| of iso without equalling it:
+// the surface then passes closer to that corner than is worth resolving
+// exactly (a vertex there is treated as a tie vertex when shallow).
+constexpr double kNearTie = 1e-9;
+bool near_tie(const CellValues& t) {
+    const double band = kNearTie * value_scale(t);
+    return std::any_of(t.begin(), t.end(),
+                       [&](double x) { return x != 0.0 && std::abs(x) < band; });
+}
+
 // Distance of a corner of triangle (a, b, c) to the line through the other
 // two, taken at the longest side (twice the area over it), in the points'
 // units.
@@ -458,6 +475,30 @@ void move_inside(const CellValues& t, const TrilinearMonomials& m,
             const int order = e * int(kShrink.size()) + h;
             if (d > best || (d == best && best_order >= 0 && order < best_order))
                 best = d, p = y, best_order = order;
+        }
+    }
+}
+
+// A tie piece can be a sliver along a cell edge or face, thinner than
+// move_inside's shrinks reach. Moves p, a point of component `comp` closer
+// than `depth` (cell units) to the cell's boundary, to the deepest root on
+// the cut edges `edges` shrunk by 256, 64, 16 or 4 times `depth` (a root
+// there lies at least half that from the faces along its edge), stopping at
+// the first shrink that reaches `depth`.
+void deepen_in_sliver(const CellValues& t, const TrilinearMonomials& m,
+                      const CellTopology& topo, int comp, std::uint16_t edges,
+                      double depth, Eigen::Vector3d& p) {
+    double best = depth_inside(p);
+    for (double k : {256.0, 64.0, 16.0, 4.0}) {
+        if (best >= depth) return;
+        const double shrink = k * depth;
+        if (shrink > 0.5) continue;
+        for (int e = 0; e < 12; ++e) {
+            if (!((edges >> e) & 1)) continue;
+            Eigen::Vector3d y;
+            if (!root_on_shrunk_edge(t, m, topo, comp, e, shrink, y)) continue;
+            const double d = depth_inside(y);
+            if (d > best) best = d, p = y;
         }
     }
 }
@@ -1307,11 +1348,13 @@ private:
             zero_volume[std::size_t(c)] = only_ties;
         }
         // Pending: vertices to place on the perturbed surface. Without a
-        // sample at iso, those the exact surface could not give a point
-        // inside the cell; in a cell with one, also every vertex nearer its
-        // cell's boundary than tie_depth_ (float32 rounding would put it on
-        // the boundary), and all of them if three lie on one line.
-        const double shallow = has_tie ? tie_depth_ : kTieDepth;
+        // sample at or near iso, those the exact surface could not give a
+        // point inside the cell; in a cell with one, also every vertex
+        // nearer its cell's boundary than tie_depth_ (float32 rounding would
+        // put it on the boundary), and all of them if three of one component
+        // lie on one line.
+        const bool tie_like = has_tie || near_tie(w.values);
+        const double shallow = tie_like ? tie_depth_ : kTieDepth;
         const int n = w.plan.vertex_count;
         std::array<bool, kMaxCellVertices> pending{};
         for (int v = 0; v < n; ++v)
@@ -1319,7 +1362,7 @@ private:
                 depth_inside(pos[std::size_t(v)]) < shallow ||
                 failed[std::size_t(v)];
         std::array<VertexTriple, kMaxLineTriples> line{};
-        const int lines = has_tie && n >= 3 ? collinear_triples(pos, w.plan, line) : 0;
+        const int lines = tie_like && n >= 3 ? collinear_triples(pos, w.plan, line) : 0;
         if (lines > 0) std::fill_n(pending.begin(), n, true);
         const auto needs_tie = [&](int v) { return pending[std::size_t(v)]; };
         bool any = false;
@@ -1342,13 +1385,20 @@ private:
         // it): then no float32 rounding of the written file can make two
         // vertices coincide or a face around them collapse. A pending vertex takes its placement at the largest ε
         // tried that found one, so the smallest ε meeting the goal.
+        //
+        // The perturbation lowers the isovalue (iso − ε), which keeps a
+        // sample at iso positive. A cell with no sample at iso but one just
+        // below it (a near-tie, closer than ε) would change topology at the
+        // first step; there ε raises it instead (iso + ε), away from that
+        // sample, and nothing else in the cell changes sign.
         std::array<bool, kMaxCellVertices> placed{};
         bool met = false;
+        const bool raised = !has_tie && near_tie_below(w.values);
         for (double rel = kTieOffset; rel <= kTieOffsetMax * 1.0000001 && !met;
              rel *= 10) {
             CellWork p = w;
             const double eps = rel * value_scale(w.values);
-            for (double& x : p.corners.value) x += eps;
+            for (double& x : p.corners.value) x += raised ? -eps : eps;
             p.values = relative_values(p.corners);
             classify_cell(p.corners, p.topo);
             if (p.topo.component_count != w.topo.component_count ||
@@ -1365,6 +1415,18 @@ private:
                 if (!needs_tie(v)) continue;
                 const std::size_t u = std::size_t(v);
                 if (!q_failed[u] && depth_inside(q[u]) > 0.0) {
+                    // A component point may move to any of its cut edges,
+                    // an attachment only along its own.
+                    const CellVertexSlot& slot = w.plan.vertices[u];
+                    const std::uint16_t edges =
+                        slot.role == CellVertexRole::Component
+                            ? p.topo.components[std::size_t(slot.component)].edge_mask
+                        : slot.role == CellVertexRole::Attachment
+                            ? std::uint16_t(1u << slot.edge)
+                            : std::uint16_t(0);
+                    if (depth_inside(q[u]) < tie_depth_ && edges != 0)
+                        deepen_in_sliver(p.values, trilinear_monomials(p.values), p.topo,
+                                         slot.component, edges, tie_depth_, q[u]);
                     placed[u] = true;
                     pos[u] = q[u];
                     failed[u] = false;

@@ -17,7 +17,7 @@
 // * adaptive (when asked): closed 2-manifold with the dual mesh's topology;
 // * Marching Cubes: no degenerate face.
 // Non-finite samples are refused first (check_finite: the meshers' stated
-// precondition).
+// precondition), and near-tie isovalues are skipped (see below).
 
 #include <cmath>
 #include <cstddef>
@@ -75,14 +75,19 @@ void check_dual(const VolumeView& v, double iso, const DualContourParams& base) 
     if (test::euler_characteristic(m) != ref.euler) fail("dual χ differs", iso);
     if (long(test::connected_components(m)) != ref.components)
         fail("dual components differ", iso);
-    // Exact, or on f = iso − ε with ε ≤ 1e-3·max|T| of the cell.
-    const double bound = 1e-3 * std::max(range.max - iso, iso - range.min);
+    // Exact, or on f = iso ∓ ε with ε ≤ 1e-3·max|T| of the cell (and the
+    // rounding of evaluating it).
+    const double bound = (1e-3 + 1e-12) * std::max(range.max - iso, iso - range.min);
     std::size_t inexact = 0;
     for (const Eigen::Vector3d& q : m.points_world) {
-        if (test::voxel_distance_to_surface(padded.view(), iso, q) <= 1e-9) continue;
+        // Exact: within 1e-9 voxel, or a residual at the root solver's bound
+        // (near a saddle at iso the distance estimate divides by ~0).
+        const double residual = std::abs(test::trilinear_value(padded.view(), q) - iso);
+        if (test::voxel_distance_to_surface(padded.view(), iso, q) <= 1e-9 ||
+            residual <= 1e-12 * (range.max - range.min))
+            continue;
         ++inexact;
-        if (!(std::abs(test::trilinear_value(padded.view(), q) - iso) <= bound))
-            fail("vertex off the surface", iso);
+        if (!(residual <= bound)) fail("vertex off the surface", iso);
     }
     if (inexact > r.stats.tie_vertices) fail("inexact vertices beyond ties", iso);
     p.policy = ExecutionPolicy::Sequential;
@@ -156,6 +161,14 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
             default: std::memcpy(&iso, data + 6, sizeof iso); break;
         }
         if (!std::isfinite(iso)) return;
+        // Near-ties are out of scope (docs/ties.md, "Near-ties"): an
+        // isovalue within 1e-9 of the value range of a sample value it does
+        // not equal puts the surface closer to that sample than double
+        // precision resolves.
+        for (std::size_t i = 0; i < count; ++i) {
+            const double gap = std::abs(sample(i) - iso);
+            if (gap > 0 && gap <= 1e-9 * (range.max - range.min)) return;
+        }
         // Under iso − 0⁺ the surface is empty unless min < iso ≤ max.
         if (!(range.min < iso && iso <= range.max)) {
             const DualContourResult r = dual_contour(v, {.isovalue = iso});

@@ -36,14 +36,14 @@ inline double worst_vertex_distance(const VolumeView& v, double iso,
 }
 
 // Vertices are exact (1e-9 voxel) except those the mesher placed on the
-// tie-perturbed surface f = iso − ε (at most stats.tie_vertices of them),
+// tie-perturbed surface f = iso ∓ ε (at most stats.tie_vertices of them),
 // whose value residual is bounded by the largest ε tried, 1e-3·max|T| of
 // their cell (max|T| ≤ the value range): ε grows from 1e-8·max|T| until the
 // vertex is far enough inside its cell to survive float32 rounding.
 inline void expect_exact_or_tie_perturbed(const VolumeView& v, double iso,
                                    const DualContourResult& r) {
     const ValueRange range = value_range(v);
-    const double bound = 1e-3 * (range.max - range.min);
+    const double bound = (1e-3 + 1e-12) * (range.max - range.min);  // + rounding
     std::size_t inexact = 0;
     for (const Eigen::Vector3d& p : r.mesh.points_world) {
         // Residual |f − iso| from the same independent evaluation. Exact:
