@@ -6,10 +6,13 @@
 # timeout, leaving the input that caused it in build-fuzz/fuzz-work/<target>/.
 #
 #   scripts/fuzz.sh [SECONDS_PER_TARGET]    (default $ISORAY_FUZZ_SECONDS or 60)
+#   ISORAY_FUZZ_SEED (default 1) seeds libFuzzer's mutations;
+#   ISORAY_FUZZ_TARGETS (a pattern, default fuzz_*) picks the targets.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
 seconds="${1:-${ISORAY_FUZZ_SECONDS:-60}}"
+seed="${ISORAY_FUZZ_SEED:-1}"
 build="${ISORAY_FUZZ_BUILD_DIR:-build-fuzz}"
 
 if [[ ! -f "$build/CMakeCache.txt" ]]; then
@@ -24,7 +27,7 @@ export ASAN_OPTIONS="${ASAN_OPTIONS:-detect_leaks=1}"
 export UBSAN_OPTIONS="${UBSAN_OPTIONS:-print_stacktrace=1}"
 
 shopt -s nullglob
-targets=("$build"/tests/fuzz/fuzz_*)
+targets=("$build"/tests/fuzz/${ISORAY_FUZZ_TARGETS:-fuzz_*})
 if ((${#targets[@]} == 0)); then
   echo "fuzz: no fuzz_* executables in $build/tests/fuzz" >&2
   exit 1
@@ -41,7 +44,9 @@ for exe in "${targets[@]}"; do
     cp -R "tests/fuzz/corpus/$name/." "$work/corpus/"
   fi
   status=0
-  "$exe" -max_total_time="$seconds" -rss_limit_mb=2048 -timeout=10 \
+  # A fixed seed: a run is the same input sequence every time, cut at the
+  # time limit, so CI replays a prefix of what was run before landing.
+  "$exe" -seed="$seed" -max_total_time="$seconds" -rss_limit_mb=2048 -timeout=10 \
     -print_final_stats=1 -artifact_prefix="$work/" "$work/corpus" \
     >"$work/log" 2>&1 || status=$?
   runs="$(grep -o 'stat::number_of_executed_units: [0-9]*' "$work/log" |

@@ -1,0 +1,39 @@
+#pragma once
+// Degeneracy of a mesh file as written: read back by CGAL's readers (not
+// the writer), in the coordinates the file holds.
+
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+
+#include <cstddef>
+#include <filesystem>
+
+#include "engine/read_polygon_soup.h"
+#include "tests/support/mesh_checks.h"
+
+namespace isoray::test {
+
+//! Faces with a repeated position within one face, or with three
+//! consecutive corners collinear by an exact orientation predicate (a quad
+//! counts if either triangle of a split would be flat).
+inline std::size_t degenerate_faces_as_read(const std::filesystem::path& file) {
+    using K = CGAL::Exact_predicates_inexact_constructions_kernel;
+    const IndexedMesh m = read_polygon_soup(file).mesh;
+    std::size_t bad = 0;
+    const auto point = [&](std::uint32_t v) {
+        const Eigen::Vector3d& p = m.points_world[v];
+        return K::Point_3(p.x(), p.y(), p.z());
+    };
+    for (const auto& f : faces_of(m)) {
+        bool degenerate = false;
+        for (std::size_t a = 0; a < f.size(); ++a)
+            for (std::size_t b = a + 1; b < f.size(); ++b)
+                degenerate |= m.points_world[f[a]] == m.points_world[f[b]];
+        for (std::size_t a = 0; a < f.size() && !degenerate; ++a)
+            degenerate |= CGAL::collinear(point(f[a]), point(f[(a + 1) % f.size()]),
+                                          point(f[(a + 2) % f.size()]));
+        bad += degenerate;
+    }
+    return bad;
+}
+
+}  // namespace isoray::test
