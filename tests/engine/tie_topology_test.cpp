@@ -175,6 +175,99 @@ TEST(Ties, SaddleAtASampleEqualToIsoFollowsThePerturbation) {
     }
 }
 
+// Open surfaces end on the box; where a box sample equals iso, the
+// crossings on the box edges around it must stay apart (a fuzzer found them
+// welded into one vertex, making two edges non-manifold, on the 5³ field
+// of values 0..3 below at iso 3).
+TEST(Ties, OpenSurfacesThroughTieSamplesOnTheBoxStayManifold) {
+    std::vector<TieField> fields;
+    {
+        VolumeGeometry g;
+        g.dims = Eigen::Vector3i(5, 5, 5);
+        TieField f{"fuzzer finding", Volume(g, DType::Float32), 3.0, 1.0};
+        const float values[] = {
+            1, 0, 1, 2, 2, 0, 1, 1, 1, 2, 3, 2, 1, 0, 3, 3, 2, 3, 2, 2, 3, 2, 2, 3, 1,
+            1, 0, 1, 1, 3, 1, 3, 3, 3, 3, 3, 2, 1, 0, 1, 2, 2, 3, 3, 0, 1, 3, 3, 1, 0,
+            0, 1, 0, 3, 1, 1, 1, 2, 3, 1, 1, 3, 3, 1, 2, 1, 2, 3, 0, 1, 2, 3, 0, 3, 3,
+            1, 3, 3, 1, 3, 3, 1, 2, 3, 0, 2, 2, 3, 0, 1, 2, 3, 2, 0, 2, 1, 2, 2, 0, 2,
+            3, 3, 2, 0, 0, 2, 3, 2, 1, 2, 3, 3, 2, 2, 0, 2, 0, 3, 3, 1, 2, 2, 2, 0, 1};
+        std::copy(std::begin(values), std::end(values), f.volume.samples<float>().begin());
+        fields.push_back(std::move(f));
+    }
+    for (int seed = 1; seed <= 40; ++seed) {
+        const int levels = seed % 2 ? 4 : 8;
+        fields.push_back(generated("gen:random:" + std::to_string(4 + seed % 8) +
+                                       ":seed=" + std::to_string(seed) +
+                                       ":levels=" + std::to_string(levels),
+                                   0.5, 1.0 / levels));
+    }
+    for (const TieField& f : fields) {
+        SCOPED_TRACE(f.name);
+        for (FaceKind faces : {FaceKind::Triangles, FaceKind::Quads}) {
+            const DualContourResult r =
+                dual_contour(f.volume.view(), {.isovalue = f.iso, .faces = faces});
+            EXPECT_TRUE(test::is_two_manifold(r.mesh)) << test::describe(r.mesh);
+            EXPECT_EQ(test::degenerate_face_count(r.mesh), 0u);
+            EXPECT_EQ(test::coincident_vertex_count(r.mesh), 0u);
+            const AdaptiveContourResult a = adaptive_contour(
+                f.volume.view(), {.isovalue = f.iso, .tolerance = 1, .faces = faces});
+            EXPECT_TRUE(test::is_two_manifold(a.mesh)) << test::describe(a.mesh);
+            EXPECT_EQ(test::degenerate_face_count(a.mesh), 0u);
+        }
+        if (HasFailure()) return;
+    }
+}
+
+// Found by the mesh fuzzer: on this 7×4×6 field at iso 7, samples at iso
+// on a cell edge make the perturbed piece a sliver along that edge, whose
+// point at the largest ε was still closer to the cell's face than float32
+// resolves (a shallow tie vertex); the sliver's own shrunk edges hold
+// deeper points.
+TEST(Ties, SliverPiecesAlongATieEdgeGetDeepVertices) {
+    VolumeGeometry g;
+    g.dims = Eigen::Vector3i(7, 4, 6);
+    TieField f{"fuzzer finding", Volume(g, DType::Float32), 7.0, 1.0};
+    const float values[] = {
+        1, 7, 7, 8, 6, 0, 0, 5, 2, 0, 3, 1, 5, 5, 3, 2, 3, 1, 0, 0, 0, 0, 0, 2, 7, 0, 0, 6,
+        6, 0, 7, 3, 1, 2, 1, 0, 0, 0, 0, 1, 3, 2, 0, 2, 2, 7, 7, 1, 4, 1, 4, 1, 2, 4, 3, 8,
+        8, 0, 7, 6, 3, 5, 4, 8, 3, 6, 7, 0, 8, 7, 0, 1, 8, 8, 2, 6, 8, 0, 0, 0, 6, 3, 2, 0,
+        3, 6, 1, 1, 8, 8, 0, 7, 6, 3, 5, 4, 8, 3, 6, 7, 0, 8, 7, 0, 1, 8, 8, 2, 6, 8, 3, 2,
+        0, 3, 0, 3, 4, 1, 6, 3, 6, 5, 7, 8, 8, 4, 0, 3, 5, 2, 0, 8, 7, 7, 5, 7, 0, 8, 7, 5,
+        2, 6, 2, 8, 2, 1, 0, 3, 4, 8, 4, 4, 8, 3, 0, 0, 0, 0, 0, 6, 5, 4, 1, 8, 7, 1, 4, 2};
+    std::copy(std::begin(values), std::end(values), f.volume.samples<float>().begin());
+    for (PlacementMode mode : {PlacementMode::Projected, PlacementMode::Diagonal}) {
+        const DualContourResult r = dual_contour(
+            f.volume.view(), {.isovalue = f.iso, .placement = mode, .close_boundary = true});
+        EXPECT_EQ(r.stats.shallow_tie_vertices, 0u);
+        EXPECT_TRUE(test::is_closed(r.mesh));
+        EXPECT_TRUE(test::is_two_manifold(r.mesh));
+    }
+}
+
+// Near-ties: an isovalue a hair above integer samples (iso 1e-100 on
+// values 0..2: the zeros lie 1e-100 below it) or below them (1 − 1e-13).
+// The vertices next to those samples cannot sit on the exact surface apart
+// from each other in double; they are placed on f = iso ± ε (the mesh
+// fuzzer found them all at the samples, welded, non-manifold).
+TEST(Ties, NearTieIsovaluesGiveClosedManifoldsWithTheirTopology) {
+    for (std::uint32_t seed = 1; seed <= 6; ++seed)
+        for (double iso : {1e-100, 1 - 1e-13}) {
+            TieField f = integer_field(6 + int(seed), 2, 0, seed);
+            f.iso = iso;
+            SCOPED_TRACE(f.name + " iso " + std::to_string(iso));
+            const DualContourResult r = dual_contour(f.volume.view(), {.isovalue = iso});
+            // No sample equals iso, so the field's own classification is
+            // the reference.
+            const test::CellGraphTopology ref = test::cell_graph_topology(f.volume.view(), iso);
+            EXPECT_TRUE(test::is_closed(r.mesh)) << test::describe(r.mesh);
+            EXPECT_TRUE(test::is_two_manifold(r.mesh)) << test::describe(r.mesh);
+            EXPECT_EQ(test::degenerate_face_count(r.mesh), 0u);
+            EXPECT_EQ(test::euler_characteristic(r.mesh), ref.euler);
+            EXPECT_EQ(long(test::connected_components(r.mesh)), ref.components);
+            if (HasFailure()) return;
+        }
+}
+
 // Every format, binary and text, double (default) and float precision: no
 // face of a tie mesh collapses in the file as written.
 TEST(Ties, WrittenMeshesHoldNoDegenerateFace) {
