@@ -1362,7 +1362,9 @@ private:
                 depth_inside(pos[std::size_t(v)]) < shallow ||
                 failed[std::size_t(v)];
         std::array<VertexTriple, kMaxLineTriples> line{};
-        const int lines = tie_like && n >= 3 ? collinear_triples(pos, w.plan, line) : 0;
+        // Straight segments in the surface also appear where iso is at (or
+        // within rounding of) a saddle value, with no sample at iso.
+        const int lines = n >= 3 ? collinear_triples(pos, w.plan, line) : 0;
         if (lines > 0) std::fill_n(pending.begin(), n, true);
         const auto needs_tie = [&](int v) { return pending[std::size_t(v)]; };
         bool any = false;
@@ -1393,12 +1395,20 @@ private:
         // sample, and nothing else in the cell changes sign.
         std::array<bool, kMaxCellVertices> placed{};
         bool met = false;
+        // Without a sample at iso, if the first direction places nothing
+        // (an isovalue just above a saddle value changes topology at once),
+        // the other is tried.
         const bool raised = !has_tie && near_tie_below(w.values);
-        for (double rel = kTieOffset; rel <= kTieOffsetMax * 1.0000001 && !met;
-             rel *= 10) {
+        for (int pass = 0; pass < (has_tie ? 1 : 2) && !met; ++pass) {
+          if (pass == 1 && std::any_of(placed.begin(), placed.begin() + n,
+                                       [](bool x) { return x; }))
+              break;
+          const double sign = (raised != (pass == 1)) ? -1.0 : 1.0;
+          for (double rel = kTieOffset; rel <= kTieOffsetMax * 1.0000001 && !met;
+               rel *= 10) {
             CellWork p = w;
             const double eps = rel * value_scale(w.values);
-            for (double& x : p.corners.value) x += raised ? -eps : eps;
+            for (double& x : p.corners.value) x += sign * eps;
             p.values = relative_values(p.corners);
             classify_cell(p.corners, p.topo);
             if (p.topo.component_count != w.topo.component_count ||
@@ -1442,6 +1452,7 @@ private:
                                        pos[std::size_t(l[2])]) >=
                        tie_depth_ * (kTieLineSteps / detail::kTieFloatSteps);
             }
+        }
         }
         for (int v = 0; v < n; ++v) {
             if (!placed[std::size_t(v)]) continue;

@@ -16,6 +16,7 @@
 #include <utility>
 
 #include "engine/write_mesh.h"
+#include "tests/support/written_mesh_checks.h"
 
 namespace {
 
@@ -91,6 +92,29 @@ TEST_F(Cli, MeshWritesFileSummaryAndStatsJson) {
     EXPECT_EQ(j["threads"], 2);
     EXPECT_GE(j["seconds"]["extract"].get<double>(), 0.0);
     EXPECT_EQ(files(), 2u);
+}
+
+// Coordinates are double precision unless --float; either way the file of
+// a tie field (samples equal to iso) holds no degenerate face as read back.
+TEST_F(Cli, MeshFilesAreDoubleUnlessFloatAndNeverDegenerate) {
+    const std::string in = "mesh --in gen:random:12:seed=5:border=1:levels=4 --iso 0.5";
+    for (const char* flags : {"", " --float", " --ascii", " --float --ascii"})
+        for (const char* ext : {".ply", ".obj", ".off", ".stl"}) {
+            SCOPED_TRACE(std::string(ext) + flags);
+            const std::string out = path(std::string("t") + ext);
+            const CliRun r = run(in + " --out " + out + flags);
+            ASSERT_EQ(r.status, 0) << r.out;
+            EXPECT_EQ(isoray::test::degenerate_faces_as_read(out), 0u);
+            if (std::string(ext) != ".ply") continue;
+            std::ifstream f(out, std::ios::binary);
+            std::string header;
+            for (std::string line; std::getline(f, line) && line != "end_header";)
+                header += line + "\n";
+            const bool single = std::string(flags).find("--float") != std::string::npos;
+            EXPECT_NE(header.find(single ? "property float x" : "property double x"),
+                      std::string::npos)
+                << header;
+        }
 }
 
 TEST_F(Cli, SameInputGivesSameFileForAnyThreadCount) {
