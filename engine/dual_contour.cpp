@@ -1475,7 +1475,11 @@ private:
         st.placement_fallbacks += std::size_t(pts.stats.projected_fallbacks +
                                               pts.stats.p6_fallbacks);
         const TrilinearMonomials m = trilinear_monomials(w.values);
-        std::array<Eigen::Vector3d, kMaxComponents> anchor{};
+        // Eigen vectors are not zeroed by {}: a component without a point
+        // (possible on a perturbed tie cell) must read a defined stand-in
+        // and be flagged failed, not take whatever the stack held.
+        std::array<Eigen::Vector3d, kMaxComponents> anchor;
+        anchor.fill(Eigen::Vector3d::Constant(0.5));
         std::array<bool, kMaxComponents> has_anchor{};
         for (int p = 0; p < pts.count; ++p) {
             const CellPoint& cp = pts.points[std::size_t(p)];
@@ -1493,6 +1497,10 @@ private:
             switch (s.role) {
                 case CellVertexRole::Component:
                     pos[std::size_t(v)] = anchor[std::size_t(comp)];
+                    if (!has_anchor[std::size_t(comp)]) {
+                        failed[std::size_t(v)] = true;
+                        break;
+                    }
                     move_inside(w.values, m, w.topo, comp, pos[std::size_t(v)]);
                     break;
                 case CellVertexRole::Front:

@@ -404,7 +404,7 @@ int main(int argc, char** argv) {
     mesh_cmd->add_option("--threads", mesh.threads, "worker threads (0 = all)");
     mesh_cmd->add_option("--stats-json", mesh.stats_json,
                          "write timings and counts as JSON");
-    mesh_cmd->add_flag("--ascii", mesh.ascii, "text PLY/OFF/STL");
+    mesh_cmd->add_flag("--ascii", mesh.ascii, "text PLY/STL (OBJ and OFF are text)");
     mesh_cmd->add_flag("--float", mesh.single,
                        "single-precision coordinates (default double; STL is "
                        "always float32)");
