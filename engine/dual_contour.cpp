@@ -1385,8 +1385,9 @@ private:
         // pending vertex lies at least tie_depth_ inside its cell (and the
         // triples that were on one line are kTieLineSteps float32 steps off
         // it): then no float32 rounding of the written file can make two
-        // vertices coincide or a face around them collapse. A pending vertex takes its placement at the largest ε
-        // tried that found one, so the smallest ε meeting the goal.
+        // vertices coincide or a face around them collapse. A pending vertex
+        // takes its placement at the largest ε tried that found one, so the
+        // smallest ε meeting the goal.
         //
         // The perturbation lowers the isovalue (iso − ε), which keeps a
         // sample at iso positive. A cell with no sample at iso but one just
@@ -1400,59 +1401,63 @@ private:
         // the other is tried.
         const bool raised = !has_tie && near_tie_below(w.values);
         for (int pass = 0; pass < (has_tie ? 1 : 2) && !met; ++pass) {
-          if (pass == 1 && std::any_of(placed.begin(), placed.begin() + n,
-                                       [](bool x) { return x; }))
-              break;
-          const double sign = (raised != (pass == 1)) ? -1.0 : 1.0;
-          for (double rel = kTieOffset; rel <= kTieOffsetMax * 1.0000001 && !met;
-               rel *= 10) {
-            CellWork p = w;
-            const double eps = rel * value_scale(w.values);
-            for (double& x : p.corners.value) x += sign * eps;
-            p.values = relative_values(p.corners);
-            classify_cell(p.corners, p.topo);
-            if (p.topo.component_count != w.topo.component_count ||
-                p.topo.corner_region != w.topo.corner_region ||
-                p.topo.edge_component != w.topo.edge_component ||
-                p.topo.loop_count != w.topo.loop_count)
+            if (pass == 1 && std::any_of(placed.begin(), placed.begin() + n,
+                                         [](bool x) { return x; }))
                 break;
-            std::array<Eigen::Vector3d, kMaxCellVertices> q{};
-            std::array<bool, kMaxCellVertices> q_failed{};
-            Stats ignored;
-            place_exact(p, q, q_failed, out.points, ignored);
-            met = true;
-            for (int v = 0; v < n; ++v) {
-                if (!needs_tie(v)) continue;
-                const std::size_t u = std::size_t(v);
-                if (!q_failed[u] && depth_inside(q[u]) > 0.0) {
-                    // A component point may move to any of its cut edges,
-                    // an attachment only along its own.
-                    const CellVertexSlot& slot = w.plan.vertices[u];
-                    const std::uint16_t edges =
-                        slot.role == CellVertexRole::Component
-                            ? p.topo.components[std::size_t(slot.component)].edge_mask
-                        : slot.role == CellVertexRole::Attachment
-                            ? std::uint16_t(1u << slot.edge)
-                            : std::uint16_t(0);
-                    if (depth_inside(q[u]) < tie_depth_ && edges != 0)
-                        deepen_in_sliver(p.values, trilinear_monomials(p.values), p.topo,
-                                         slot.component, edges, tie_depth_, q[u]);
-                    placed[u] = true;
-                    pos[u] = q[u];
-                    failed[u] = false;
-                    is_tie[u] = true;
+            const double sign = (raised != (pass == 1)) ? -1.0 : 1.0;
+            for (double rel = kTieOffset;
+                 rel <= kTieOffsetMax * 1.0000001 && !met; rel *= 10) {
+                CellWork p = w;
+                const double eps = rel * value_scale(w.values);
+                for (double& x : p.corners.value) x += sign * eps;
+                p.values = relative_values(p.corners);
+                classify_cell(p.corners, p.topo);
+                if (p.topo.component_count != w.topo.component_count ||
+                    p.topo.corner_region != w.topo.corner_region ||
+                    p.topo.edge_component != w.topo.edge_component ||
+                    p.topo.loop_count != w.topo.loop_count)
+                    break;
+                std::array<Eigen::Vector3d, kMaxCellVertices> q{};
+                std::array<bool, kMaxCellVertices> q_failed{};
+                Stats ignored;
+                place_exact(p, q, q_failed, out.points, ignored);
+                met = true;
+                for (int v = 0; v < n; ++v) {
+                    if (!needs_tie(v)) continue;
+                    const std::size_t u = std::size_t(v);
+                    if (!q_failed[u] && depth_inside(q[u]) > 0.0) {
+                        // A component point may move to any of its cut edges,
+                        // an attachment only along its own.
+                        const CellVertexSlot& slot = w.plan.vertices[u];
+                        const std::uint16_t edges =
+                            slot.role == CellVertexRole::Component
+                                ? p.topo.components[std::size_t(slot.component)]
+                                      .edge_mask
+                            : slot.role == CellVertexRole::Attachment
+                                ? std::uint16_t(1u << slot.edge)
+                                : std::uint16_t(0);
+                        if (depth_inside(q[u]) < tie_depth_ && edges != 0)
+                            deepen_in_sliver(
+                                p.values, trilinear_monomials(p.values), p.topo,
+                                slot.component, edges, tie_depth_, q[u]);
+                        placed[u] = true;
+                        pos[u] = q[u];
+                        failed[u] = false;
+                        is_tie[u] = true;
+                    }
+                    met &= placed[u] && depth_inside(pos[u]) >= tie_depth_;
                 }
-                met &= placed[u] && depth_inside(pos[u]) >= tie_depth_;
+                // The triples that were on one line must leave it by
+                // kTieLineSteps float32 steps.
+                for (int t = 0; t < lines; ++t) {
+                    const VertexTriple& l = line[std::size_t(t)];
+                    met &=
+                        triangle_height(pos[std::size_t(l[0])],
+                                        pos[std::size_t(l[1])],
+                                        pos[std::size_t(l[2])]) >=
+                        tie_depth_ * (kTieLineSteps / detail::kTieFloatSteps);
+                }
             }
-            // The triples that were on one line must leave it by
-            // kTieLineSteps float32 steps.
-            for (int t = 0; t < lines; ++t) {
-                const VertexTriple& l = line[std::size_t(t)];
-                met &= triangle_height(pos[std::size_t(l[0])], pos[std::size_t(l[1])],
-                                       pos[std::size_t(l[2])]) >=
-                       tie_depth_ * (kTieLineSteps / detail::kTieFloatSteps);
-            }
-        }
         }
         for (int v = 0; v < n; ++v) {
             if (!placed[std::size_t(v)]) continue;
