@@ -14,3 +14,5 @@ add_compile_options(-fsanitize=fuzzer-no-link,address,undefined
   # is larger).
   -fconstexpr-steps=16777216)
 add_link_options(-fsanitize=address,undefined)
+# engine/read_volume.cpp then tells LeakSanitizer of Teem's gzip leak.
+add_compile_definitions(ISORAY_LSAN_TEEM_HOOK)

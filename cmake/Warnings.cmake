@@ -8,6 +8,8 @@ if(ISORAY_SANITIZE)
   target_compile_options(isoray_warnings INTERFACE
     -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   target_link_options(isoray_warnings INTERFACE -fsanitize=address,undefined)
+  # engine/read_volume.cpp then tells LeakSanitizer of Teem's gzip leak.
+  target_compile_definitions(isoray_warnings INTERFACE ISORAY_LSAN_TEEM_HOOK)
 endif()
 install(TARGETS isoray_warnings EXPORT isorayTargets)
 

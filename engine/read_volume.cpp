@@ -21,6 +21,19 @@
 
 #include "engine/generate_volume.h"
 
+#if defined(ISORAY_LSAN_TEEM_HOOK)
+// Teem 1.12's gzip reader returns on a read error (data ending early, a
+// stream that is not deflate) without closing the gzFile it opened, so its
+// zlib state stays allocated, out of isoray's reach (see read_nrrd's note).
+// Sanitizer builds of isoray (ISORAY_SANITIZE, the fuzz build) tell
+// LeakSanitizer so here, for every program that links the reader: the
+// tests, the CLI, the fuzz targets. Only allocations made inside Teem's gzip
+// opener and zlib are suppressed. Weak, so a program's own hook wins.
+extern "C" __attribute__((weak)) const char* __lsan_default_suppressions() {
+    return "leak:_nrrdGzOpen\nleak:inflateInit2_\nleak:libz.so\n";
+}
+#endif
+
 namespace isoray {
 
 namespace {

@@ -21,14 +21,6 @@
 #include <gtest/gtest.h>
 #include <teem/nrrd.h>
 
-// Teem 1.12 leaks its zlib stream when gzip data end early (see the note on
-// read_nrrd); TruncatedGzipDataFileIsInvalidInput triggers that on purpose.
-// LeakSanitizer reads this hook in sanitizer builds; elsewhere it is unused.
-// Only allocations made inside Teem's gzip opener and zlib are suppressed.
-extern "C" const char* __lsan_default_suppressions() {
-    return "leak:_nrrdGzOpen\nleak:inflateInit2_\nleak:libz.so\n";
-}
-
 namespace isoray {
 namespace {
 

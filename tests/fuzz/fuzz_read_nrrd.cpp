@@ -12,13 +12,6 @@
 #include "engine/read_volume.h"
 #include "tests/fuzz/fuzz_support.h"
 
-// Teem 1.12 leaks its zlib stream when gzip data end early (documented on
-// read_nrrd); only allocations made inside Teem's gzip opener and zlib are
-// suppressed, as in read_volume_test.
-extern "C" const char* __lsan_default_suppressions() {
-    return "leak:_nrrdGzOpen\nleak:inflateInit2_\nleak:libz.so\n";
-}
-
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data,
                                       std::size_t size) {
     if (size == 0) return 0;
