@@ -25,11 +25,26 @@ struct CellCorners {
 //! Corner values minus the isovalue, T_k = value_k − iso (field units).
 using CellValues = std::array<double, 8>;
 
-//! T_k = value_k − iso. Every per-cell stage derives its signs from this one
-//! subtraction, so two cells sharing a face see bit-identical face values.
+//! Smallest |T| kept as it is (field units). A corner closer to iso than
+//! this without equalling it (iso = 1e-300 or 5e-324 on integer data) is
+//! moved out to it, its sign kept: the face and body tests multiply up to
+//! three corner values, which would underflow (a subnormal T times a
+//! fraction below one half even rounds to 0, flipping its sign). The
+//! surface moves by at most 1e-100 field units at such a corner.
+inline constexpr double kMinRelativeValue = 1e-100;
+
+//! T_k = value_k − iso (with kMinRelativeValue's guard). Every per-cell
+//! stage derives its signs from this one subtraction, a function of the
+//! sample and iso alone, so two cells sharing a face see bit-identical face
+//! values.
 inline CellValues relative_values(const CellCorners& c) {
     CellValues t{};
-    for (int k = 0; k < 8; ++k) t[k] = c.value[k] - c.isovalue;
+    for (int k = 0; k < 8; ++k) {
+        const double x = c.value[k] - c.isovalue;
+        t[k] = x != 0.0 && x < kMinRelativeValue && x > -kMinRelativeValue
+                   ? (x > 0.0 ? kMinRelativeValue : -kMinRelativeValue)
+                   : x;
+    }
     return t;
 }
 

@@ -24,6 +24,22 @@ bool is_positive(double t) { return t >= 0.0; }
 // (relative; rounding of the evaluation is ~1e-16 of max|T|).
 constexpr double kSaddleTieBand = 1e-12;
 
+// The nearest of 0 and the corner values within kSaddleTieBand·max|T| of
+// a body saddle's value `v` (relative), or `v` if none is.
+double snap_saddle_value(const CellValues& t, double v) {
+    double best = v, gap = kSaddleTieBand * value_scale(t);
+    const auto consider = [&](double c) {
+        if (std::abs(v - c) <= gap) best = c, gap = std::abs(v - c);
+    };
+    consider(0.0);
+    for (double c : t) consider(c);
+    return best;
+}
+
+// |a7| at or below this times the largest other non-constant monomial
+// coefficient counts as a quadratic field in body_critical_points.
+constexpr double kNearQuadratic = 1e-30;
+
 // Union–find over the 8 corners; tiny, so plain arrays.
 struct CornerSets {
     std::array<std::int8_t, 8> parent{0, 1, 2, 3, 4, 5, 6, 7};
@@ -93,11 +109,25 @@ int body_critical_points(const TrilinearMonomials& m,
                          std::array<Eigen::Vector3d, 2>& out) {
     const auto& a = m.a;
     int n = 0;
-    if (a[7] == 0.0) {
+    const double scale = std::max({std::abs(a[1]), std::abs(a[2]), std::abs(a[3]),
+                                   std::abs(a[4]), std::abs(a[5]), std::abs(a[6])});
+    if (std::abs(a[7]) <= kNearQuadratic * scale) {
         // f is quadratic: ∇f = 0 is linear, H constant with det 2·a4·a5·a6.
+        // Nearly so (a7 a rounding residue of corner values that cancel, as
+        // at an isovalue 1e-60 above integer data): the second critical
+        // point lies ~1/a7 away, far outside, and the formulas below would
+        // overflow; the quadratic part's one, polished by Newton on the
+        // full field, is the one inside.
         const Eigen::Matrix3d h = trilinear_hessian(m, Eigen::Vector3d::Zero());
         if (a[4] * a[5] * a[6] == 0.0) return 0;
-        out[n++] = -h.inverse() * Eigen::Vector3d(a[1], a[2], a[3]);
+        Eigen::Vector3d p = -h.inverse() * Eigen::Vector3d(a[1], a[2], a[3]);
+        for (int it = 0; a[7] != 0.0 && it < 2; ++it) {
+            const Eigen::Matrix3d hp = trilinear_hessian(m, p);
+            const double det = hp.determinant();
+            if (det == 0.0 || !std::isfinite(det)) break;
+            p -= hp.inverse() * trilinear_gradient(m, p);
+        }
+        out[n++] = p;
         return n;
     }
     const double a7 = a[7];
@@ -142,13 +172,18 @@ bool link_through_interior(const CellValues& t, const TrilinearMonomials& m,
         s.position = points[i];
         s.is_inside = is_strictly_inside(points[i]);
         s.value = trilinear(t, points[i]);
-        // A saddle value within rounding of iso is iso, and iso counts as
-        // positive (iso − 0⁺). On tie data (values multiples of a quantum)
-        // its exact value is then 0, as a root of polynomials in the corner
-        // values, while the evaluation at the rounded critical point is off
-        // by a few ulps of max|T| (second order in the position error, the
-        // gradient being 0 there); a nonzero exact value is far beyond that.
-        if (std::abs(s.value) <= kSaddleTieBand * value_scale(t)) s.value = 0.0;
+        // A saddle value within rounding of a corner value or of iso is that
+        // value: on tie data (values multiples of a quantum) it is then
+        // exactly that, as a root of polynomials in the corner values, while
+        // the evaluation at the rounded critical point is off by a few ulps
+        // of max|T| (second order in the position error, the gradient being
+        // 0 there); a nonzero exact difference is far beyond that. Snapped
+        // to iso (0) it counts as positive (iso − 0⁺); snapped to a corner
+        // value it takes that corner's sign, so an isovalue a hair above a
+        // sample value (T = −1e-16 at those corners and at the saddle)
+        // classifies the saddle with those corners, as the perturbed cells
+        // of the tie placement (iso ± ε) do.
+        s.value = snap_saddle_value(t, s.value);
         const Eigen::Matrix3d h = trilinear_hessian(m, points[i]);
         const double det = 2.0 * h(0, 1) * h(1, 2) * h(0, 2);
         s.has_positive_lobes = det > 0.0;

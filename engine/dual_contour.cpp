@@ -1459,10 +1459,12 @@ private:
                 }
             }
         }
+        // A pending vertex that no ε placed keeps its exact position, too
+        // near the boundary or on a line: it is shallow as well.
         for (int v = 0; v < n; ++v) {
-            if (!placed[std::size_t(v)]) continue;
-            ++st.tie_vertices;
-            st.shallow_tie_vertices += !met;
+            const bool tie = placed[std::size_t(v)];
+            st.tie_vertices += tie;
+            st.shallow_tie_vertices += tie ? !met : needs_tie(v);
         }
         st.attachment_fallbacks += failures();
     }
@@ -1747,6 +1749,10 @@ private:
             const Eigen::Vector3d& a = pos[std::size_t(tri[0])];
             const Eigen::Vector3d& b = pos[std::size_t(tri[1])];
             const Eigen::Vector3d& c = pos[std::size_t(tri[2])];
+            // A flat triangle (a centre moved onto a line through two
+            // attachments, as a straight segment of the surface allows) is
+            // as bad as a folded one: its normal is rounding.
+            if (triangle_height(a, b, c) < kMinSeparation) return -1.0;
             const Eigen::Vector3d n = (b - a).cross(c - a);
             const Eigen::Vector3d g = -trilinear_gradient(m, (a + b + c) / 3.0);
             const double d = n.norm() * g.norm();

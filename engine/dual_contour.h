@@ -98,9 +98,11 @@ struct DualContourStats {
     //! coordinate) that rounding the written file to float32 cannot make it
     //! meet a neighbour's.
     std::size_t tie_vertices = 0;
-    //! Tie vertices that stay closer to their cell's boundary than float32
-    //! rounding of the written coordinates can resolve (no ε up to the
-    //! largest kept the cell's topology); must stay 0 (tested).
+    //! Vertices of tie and near-tie cells that stay closer to their cell's
+    //! boundary than float32 rounding of the written coordinates can
+    //! resolve, or on one line with two of their component's (no ε up to
+    //! the largest kept the cell's topology, or none placed them); 0 on
+    //! the tested fields, a margin rather than a collapse on real volumes.
     std::size_t shallow_tie_vertices = 0;
     //! Vertices welded onto an equal one: ties (samples equal to iso) whose
     //! surface piece in a cell has no interior point (see dual_contour.cpp).

@@ -23,14 +23,19 @@
 
 #if defined(ISORAY_LSAN_TEEM_HOOK)
 // Teem 1.12's gzip reader returns on a read error (data ending early, a
-// stream that is not deflate) without closing the gzFile it opened, so its
-// zlib state stays allocated, out of isoray's reach (see read_nrrd's note).
+// stream that is not deflate) without closing the gzFile it opened or
+// freeing the clean-up list ("mop") it made, so its zlib state and that
+// list stay allocated, out of isoray's reach (see read_nrrd's note).
 // Sanitizer builds of isoray (ISORAY_SANITIZE, the fuzz build) tell
 // LeakSanitizer so here, for every program that links the reader: the
-// tests, the CLI, the fuzz targets. Only allocations made inside Teem's gzip
-// opener and zlib are suppressed. Weak, so a program's own hook wins.
+// tests, the CLI, the fuzz targets. Suppressed: allocations made inside
+// Teem's gzip opener and zlib, and Teem's dynamic arrays (a mop is one); a
+// Nrrd or NrrdIoState isoray failed to free would still be reported, by the
+// allocation in nrrdNew or nrrdIoStateNew. Weak, so a program's own hook
+// wins.
 extern "C" __attribute__((weak)) const char* __lsan_default_suppressions() {
-    return "leak:_nrrdGzOpen\nleak:inflateInit2_\nleak:libz.so\n";
+    return "leak:_nrrdGzOpen\nleak:inflateInit2_\nleak:libz.so\n"
+           "leak:airArrayNew\n";
 }
 #endif
 

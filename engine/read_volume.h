@@ -68,7 +68,8 @@ Volume read_raw(const std::filesystem::path& path, const RawParams& params);
 //! Only then are the samples read and copied into a `Volume` of the same
 //! type. Teem's global error state is guarded by a mutex, so concurrent
 //! calls are safe (they run one at a time).
-//! \note Teem 1.12 does not close its zlib stream when gzip data end early:
+//! \note Teem 1.12 does not close its zlib stream (nor free its clean-up
+//!       list) when gzip data end early or fail to decode:
 //!       each such failure leaks about 56 KB inside Teem, out of the
 //!       caller's reach.
 //! \throw IoError if the header file or a detached data file it names is

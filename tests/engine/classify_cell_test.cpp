@@ -5,6 +5,8 @@
 
 #include <gtest/gtest.h>
 
+#include <tuple>
+
 #include <array>
 #include <bit>
 #include <map>
@@ -593,6 +595,45 @@ TEST(ClassifyCellTies, IntegerCellsAtIntegerIsoResolveAsIsoMinusEpsilon) {
     EXPECT_GT(flat_a7, 100);
     RecordProperty("face_saddle_ties", std::to_string(face_ties));
     RecordProperty("a7_zero_cells", std::to_string(flat_a7));
+}
+
+// An isovalue one ulp beside a sample value (no sample equals it), or a
+// subnormal or tiny isovalue above 0 (1e-300 to 1e-120), has the topology of one 1e-7 beside it on the same side: no critical value of a
+// cell with corners in {0, 1, 2} lies strictly between (saddle values are
+// algebraic numbers of small height, none within 1e-7 of an integer but the
+// integers themselves). Every such cell, at 1 ± ulp and 1 ± 1e-7; cells
+// whose body saddle is exactly 1 need the saddle snapped to the corners'
+// value, not to iso (ulps of evaluation error would otherwise flip it).
+TEST(ClassifyCellTies, OneUlpBesideASampleValueIsTheNearbyGenericTopology) {
+    int body_saddles_at_samples = 0;
+    for (int code = 0; code < 6561; ++code) {
+        CellCorners c;
+        for (int q = 0, r = code; q < 8; ++q, r /= 3) c.value[std::size_t(q)] = r % 3;
+        // 1 ± one ulp, and the smallest subnormal above 0 (T = −5e-324 at
+        // the zeros, which any fraction would round to 0).
+        for (const auto& [base, side, gap] :
+             {std::tuple{1.0, 1.0, 0.0}, std::tuple{1.0, -1.0, 0.0},
+              std::tuple{0.0, 1.0, 0.0}, std::tuple{0.0, 1.0, 1e-300},
+              std::tuple{0.0, 1.0, 1e-200}, std::tuple{0.0, 1.0, 1e-120}}) {
+            CellCorners near = c, far = c;
+            near.isovalue = gap > 0 ? base + side * gap : std::nextafter(base, base + side);
+            far.isovalue = base + side * 1e-7;
+            const CellTopology a = classify_cell(near), b = classify_cell(far);
+            SCOPED_TRACE(testing::describe(relative_values(near)));
+            expect_same_topology(a, b);
+            EXPECT_GE(a.centre_region, 0);
+            EXPECT_EQ(a.centre_region, b.centre_region);
+            for (int i = 0; i < a.body_saddle_count; ++i)
+                body_saddles_at_samples +=
+                    a.body_saddles[std::size_t(i)].is_inside &&
+                    std::abs(a.body_saddles[std::size_t(i)].value -
+                             (base - near.isovalue)) < 1e-12;
+            if (HasFailure()) return;
+        }
+    }
+    // Not vacuous: some cells have a body saddle at a sample value.
+    EXPECT_GT(body_saddles_at_samples, 0);
+    RecordProperty("body_saddles_at_samples", std::to_string(body_saddles_at_samples));
 }
 
 TEST(ClassifyCellTies, HalfIntegerIsoHasNoTiesAndMatchesTheOracle) {

@@ -14,9 +14,11 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <cstdint>
 #include <algorithm>
 #include <iterator>
+#include <limits>
 #include <filesystem>
 #include <random>
 #include <string>
@@ -28,6 +30,7 @@
 #include "engine/read_polygon_soup.h"
 #include "engine/write_mesh.h"
 #include "tests/support/cell_graph_topology.h"
+#include "tests/support/dual_checks.h"
 #include "tests/support/mesh_checks.h"
 #include "tests/support/written_mesh_checks.h"
 
@@ -244,27 +247,59 @@ TEST(Ties, SliverPiecesAlongATieEdgeGetDeepVertices) {
     }
 }
 
-// Near-ties: an isovalue a hair above integer samples (iso 1e-100 on
-// values 0..2: the zeros lie 1e-100 below it) or below them (1 − 1e-13).
-// The vertices next to those samples cannot sit on the exact surface apart
-// from each other in double; they are placed on f = iso ± ε (the mesh
-// fuzzer found them all at the samples, welded, non-manifold).
-TEST(Ties, NearTieIsovaluesGiveClosedManifoldsWithTheirTopology) {
-    for (std::uint32_t seed = 1; seed <= 6; ++seed)
-        for (double iso : {1e-100, 1 - 1e-13}) {
-            TieField f = integer_field(6 + int(seed), 2, 0, seed);
-            f.iso = iso;
-            SCOPED_TRACE(f.name + " iso " + std::to_string(iso));
-            const DualContourResult r = dual_contour(f.volume.view(), {.isovalue = iso});
-            // No sample equals iso, so the field's own classification is
-            // the reference.
-            const test::CellGraphTopology ref = test::cell_graph_topology(f.volume.view(), iso);
-            EXPECT_TRUE(test::is_closed(r.mesh)) << test::describe(r.mesh);
-            EXPECT_TRUE(test::is_two_manifold(r.mesh)) << test::describe(r.mesh);
-            EXPECT_EQ(test::degenerate_face_count(r.mesh), 0u);
-            EXPECT_EQ(test::euler_characteristic(r.mesh), ref.euler);
-            EXPECT_EQ(long(test::connected_components(r.mesh)), ref.components);
-            if (HasFailure()) return;
+// Isovalues within rounding of a critical value without equalling it: just
+// above or below a sample value (0 and 1, by 1e-300 up to 1e-10 of the
+// range, or one ulp, or a subnormal above 0) and just above or below a face saddle value (0.5 on
+// data of 0, 1 and 2, where corners 0, 1, 0, 1 around a face meet). The
+// surface passes closer to a sample, or to a straight segment, than double
+// precision resolves; the mesh must still be a clean closed 2-manifold with
+// the field's own topology at that isovalue (no sample equals it, so the
+// per-cell classification at iso is the reference), its vertices exact or
+// on the tie-perturbed surface and counted, none left shallow.
+std::vector<double> near_critical_isovalues() {
+    std::vector<double> out;
+    const auto add = [&](double iso, double base) {
+        if (iso != base) out.push_back(iso);  // 1 + 1e-16 rounds to 1
+    };
+    for (double d : {1e-300, 1e-100, 1e-16, 1e-15, 1e-13, 4.5e-13, 1e-10}) {
+        add(0 + d, 0);  // below 0 or above 2 there is no surface
+        add(2 - d, 2);
+        for (double base : {1.0, 0.5}) {
+            add(base + d, base);
+            add(base - d, base);
+        }
+    }
+    for (double base : {1.0, 0.5}) {
+        out.push_back(std::nextafter(base, 2.0));
+        out.push_back(std::nextafter(base, 0.0));
+    }
+    // Subnormal: T = −iso at the zeros would round to 0 under any fraction.
+    for (double d : {std::numeric_limits<double>::denorm_min(), 1e-310, 1e-200})
+        out.push_back(d);
+    return out;
+}
+
+TEST(Ties, NearCriticalIsovaluesGiveCleanClosedManifoldsWithTheirTopology) {
+    for (std::uint32_t seed = 1; seed <= 8; ++seed)
+        for (double iso : near_critical_isovalues()) {
+            TieField f = integer_field(5 + int(seed), 2, 0, seed);
+            char label[64];
+            std::snprintf(label, sizeof label, " iso %.17g", iso);
+            SCOPED_TRACE(f.name + label);
+            for (PlacementMode placement : {PlacementMode::Projected, PlacementMode::Diagonal}) {
+                const DualContourResult r = dual_contour(
+                    f.volume.view(),
+                    {.isovalue = iso, .placement = placement, .close_boundary = true});
+                const Volume padded = test::padded(f.volume.view(), 0.0);
+                const test::CellGraphTopology ref =
+                    test::cell_graph_topology(padded.view(), iso);
+                test::expect_clean_closed(r.mesh);
+                EXPECT_EQ(test::euler_characteristic(r.mesh), ref.euler);
+                EXPECT_EQ(long(test::connected_components(r.mesh)), ref.components);
+                test::expect_exact_or_tie_perturbed(padded.view(), iso, r);
+                EXPECT_EQ(r.stats.shallow_tie_vertices, 0u);
+                if (getenv("NC_ALL") == nullptr && HasFailure()) return;
+            }
         }
 }
 

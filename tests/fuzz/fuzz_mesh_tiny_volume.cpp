@@ -4,9 +4,14 @@
 // Input: byte 0 the dtype (b % 8), bytes 1–3 the dims (4 + b % 6 each, so
 // 4³ to 9³), byte 4 how samples are made (bits 0–2: b % 8 + 1 levels, or
 // the raw bytes when 0), byte 5 the isovalue's kind (bits 0–1: a sample's
-// value, a midpoint of two samples, or bytes 6–13 as a double), bit 2 the
-// placement, bit 3 quads, bit 4 the adaptive mesher (tolerance (b >> 5)/2
-// voxels), bytes 14.. the samples (repeated cyclically).
+// value, that value nudged, a midpoint of two samples (nudged when byte 9
+// is odd), or bytes 6–13 as a double; the first two and the nudge on
+// quantised samples only), bit 2 the placement, bit 3 quads,
+// bit 4 the adaptive mesher (tolerance (b >> 5)/2 voxels), bytes 14.. the
+// samples (repeated cyclically). A nudge (byte 8) moves the isovalue up
+// (bit 0 set) or down by 1 to 8 ulps, or by 1e-8 to 1e-15 of the value
+// range: a near-tie, closer to a sample value or a saddle value (0.5 on
+// data of 0, 1) than double precision resolves.
 //
 // Checked, against references that do not use the meshers' tie paths:
 // * dual, closed by padding: closed 2-manifold, no degenerate face or
@@ -17,7 +22,7 @@
 // * adaptive (when asked): closed 2-manifold with the dual mesh's topology;
 // * Marching Cubes: no degenerate face.
 // Non-finite samples are refused first (check_finite: the meshers' stated
-// precondition), and near-tie isovalues are skipped (see below).
+// precondition).
 
 #include <cmath>
 #include <cstddef>
@@ -154,21 +159,31 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
             return v.value(int(q % std::size_t(nx)), int(q / std::size_t(nx) % std::size_t(ny)),
                            int(q / (std::size_t(nx) * std::size_t(ny))));
         };
-        switch (data[5] % 4) {
-            case 0:
-            case 1: iso = sample(data[6] * 256u + data[7]); break;  // a tie
-            case 2: iso = 0.5 * (sample(data[6]) + sample(data[7])); break;
+        const auto nudge = [&](double x) {
+            const std::uint8_t b = data[8];
+            const double up = b & 1 ? 1.0 : -1.0;
+            const int k = (b >> 1) % 8;
+            if (b & 16) return x + up * std::pow(10.0, -8 - k) * (range.max - range.min);
+            for (int i = 0; i <= k; ++i) x = std::nextafter(x, up * HUGE_VAL);
+            return x;
+        };
+        // Ties and near-ties are meshed on quantised fields only: raw bytes
+        // make samples of 1e-30 next to 1e37, where no perturbation of iso
+        // both keeps a cell's topology and moves its vertices off a tie
+        // sample in double (docs/ties.md, "Extreme dynamic range").
+        const int kind = data[5] % 4;
+        if (levels == 0 && (kind == 0 || kind == 1)) return;
+        const bool nudged = levels > 0 && (data[9] & 1);
+        switch (kind) {
+            case 0: iso = sample(data[6] * 256u + data[7]); break;  // a tie
+            case 1: iso = nudge(sample(data[6] * 256u + data[7])); break;
+            case 2:
+                iso = 0.5 * (sample(data[6]) + sample(data[7]));
+                if (nudged) iso = nudge(iso);
+                break;
             default: std::memcpy(&iso, data + 6, sizeof iso); break;
         }
         if (!std::isfinite(iso)) return;
-        // Near-ties are out of scope (docs/ties.md, "Near-ties"): an
-        // isovalue within 1e-9 of the value range of a sample value it does
-        // not equal puts the surface closer to that sample than double
-        // precision resolves.
-        for (std::size_t i = 0; i < count; ++i) {
-            const double gap = std::abs(sample(i) - iso);
-            if (gap > 0 && gap <= 1e-9 * (range.max - range.min)) return;
-        }
         // Under iso − 0⁺ the surface is empty unless min < iso ≤ max.
         if (!(range.min < iso && iso <= range.max)) {
             const DualContourResult r = dual_contour(v, {.isovalue = iso});
