@@ -1399,8 +1399,19 @@ private:
         // Without a sample at iso, if the first direction places nothing
         // (an isovalue just above a saddle value changes topology at once),
         // the other is tried.
+        //
+        // Pass −1 comes first: only the corners nearer iso than ε move, out
+        // to ±ε, each keeping its sign (a sample at iso to +ε, iso − 0⁺).
+        // No corner changes sign, so ε can grow past a sample just beside
+        // iso (a tie at 0 next to samples of −1 and 11886). If that does
+        // not meet the goal, its placements are undone and the whole cell
+        // is shifted instead.
         const bool raised = !has_tie && near_tie_below(w.values);
-        for (int pass = 0; pass < (has_tie ? 1 : 2) && !met; ++pass) {
+        const auto pos0 = pos;
+        const auto failed0 = failed;
+        const auto is_tie0 = is_tie;
+        for (int pass = -1; pass < (has_tie ? 1 : 2) && !met; ++pass) {
+            if (pass == 0) pos = pos0, failed = failed0, is_tie = is_tie0, placed = {};
             if (pass == 1 && std::any_of(placed.begin(), placed.begin() + n,
                                          [](bool x) { return x; }))
                 break;
@@ -1409,7 +1420,16 @@ private:
                  rel <= kTieOffsetMax * 1.0000001 && !met; rel *= 10) {
                 CellWork p = w;
                 const double eps = rel * value_scale(w.values);
-                for (double& x : p.corners.value) x += sign * eps;
+                if (pass < 0) {
+                    for (int c = 0; c < 8; ++c) {
+                        const double x = w.values[std::size_t(c)];
+                        if (x < eps && x > -eps)
+                            p.corners.value[std::size_t(c)] =
+                                w.corners.isovalue + (x < 0.0 ? -eps : eps);
+                    }
+                } else {
+                    for (double& x : p.corners.value) x += sign * eps;
+                }
                 p.values = relative_values(p.corners);
                 classify_cell(p.corners, p.topo);
                 if (p.topo.component_count != w.topo.component_count ||

@@ -224,6 +224,7 @@ int run_mesh(const MeshOptions& o) {
                         {"fill_polygons", s.fill_polygons},
                         {"inner_triangles", s.inner_triangles},
                         {"tie_vertices", s.tie_vertices},
+                        {"shallow_tie_vertices", s.shallow_tie_vertices},
                         {"zero_volume_components", s.zero_volume_components},
                         {"welded_vertices", s.welded_vertices},
                         {"attachment_fallbacks", s.attachment_fallbacks},

@@ -247,6 +247,31 @@ TEST(Ties, SliverPiecesAlongATieEdgeGetDeepVertices) {
     }
 }
 
+// Found by the mesh fuzzer: int16 samples at iso 0 beside samples of −1
+// and of ±10⁴ in one cell. Shifting the whole cell by ε (up to 1e-3 of
+// max|T|, ~20) turns the −1 samples positive long before the tie vertices
+// are float32-deep; moving only the corners nearer iso than ε out to ±ε,
+// each keeping its sign, reaches the depth.
+TEST(Ties, TiesBesideSamplesOneQuantumAwayGetDeepVertices) {
+    VolumeGeometry g;
+    g.dims = Eigen::Vector3i(4, 4, 4);
+    TieField f{"fuzzer finding", Volume(g, DType::Int16), 0.0, 1.0};
+    std::vector<std::int16_t> values = {-8433, -20174, 6384, 11886, 147, 0, 0, 0, 0, 0, 0,
+                                        0, 0, 0, 0, 0, 0, 0, -256, -1, -1, -1, -1, -1,
+                                        -1, -1, -1, -1, -1, -1, 255};
+    values.resize(64, 0);
+    std::copy(values.begin(), values.end(), f.volume.samples<std::int16_t>().begin());
+    for (PlacementMode mode : {PlacementMode::Projected, PlacementMode::Diagonal}) {
+        const DualContourResult r = dual_contour(
+            f.volume.view(), {.isovalue = f.iso, .placement = mode, .close_boundary = true});
+        EXPECT_GT(r.stats.tie_vertices, 0u);
+        EXPECT_EQ(r.stats.shallow_tie_vertices, 0u);
+        test::expect_clean_closed(r.mesh);
+        const Volume padded = test::padded(f.volume.view(), value_range(f.volume.view()).min);
+        test::expect_exact_or_tie_perturbed(padded.view(), f.iso, r);
+    }
+}
+
 // Isovalues within rounding of a critical value without equalling it: just
 // above or below a sample value (0 and 1, by 1e-300 up to 1e-10 of the
 // range, or one ulp, or a subnormal above 0) and just above or below a face saddle value (0.5 on
