@@ -13,3 +13,9 @@ target_compile_definitions(isoray_bench PRIVATE
   ISORAY_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data"
   ISORAY_REPO_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
 add_subdirectory(peers)
+
+# Diagnostic: where the dual mesh's self-intersections come from (see the
+# file's comment); not run by CI.
+add_executable(isoray_census_self_intersections census_self_intersections.cpp)
+target_link_libraries(isoray_census_self_intersections PRIVATE isoray::engine
+  isoray_warnings)

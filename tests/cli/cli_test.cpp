@@ -74,6 +74,7 @@ TEST_F(Cli, DefaultJobMeshesBuiltInVolume) {
     EXPECT_NE(r.out.find("extract_seconds: "), std::string::npos) << r.out;
     const isoray::IsoMesh m = isoray::read_mesh(dir_ / "isoray-default.ply");
     EXPECT_GT(m.n_faces(), 1000u);
+    EXPECT_EQ(isoray::test::degenerate_faces_as_read(dir_ / "isoray-default.ply"), 0u);
 }
 
 TEST_F(Cli, MeshWritesFileSummaryAndStatsJson) {
@@ -83,6 +84,7 @@ TEST_F(Cli, MeshWritesFileSummaryAndStatsJson) {
     ASSERT_EQ(r.status, 0) << r.out;
     EXPECT_NE(r.out.find("extract_seconds: "), std::string::npos);
     const isoray::IsoMesh m = isoray::read_mesh(dir_ / "s.obj");
+    EXPECT_EQ(isoray::test::degenerate_faces_as_read(dir_ / "s.obj"), 0u);
     std::ifstream js(dir_ / "s.json");
     const nlohmann::json j = nlohmann::json::parse(js);
     EXPECT_EQ(j["triangles"].get<std::size_t>(), m.n_faces());
@@ -322,6 +324,8 @@ TEST_F(Cli, DualIsTheDefaultAndMethodsAndFaceKindsAreSelectable) {
     std::size_t quads = 0;
     for (const auto f : q.faces()) quads += q.valence(f) == 4;
     EXPECT_GT(quads, 0u);
+    for (const char* name : {"d.off", "m.off", "q.obj"})
+        EXPECT_EQ(isoray::test::degenerate_faces_as_read(dir_ / name), 0u) << name;
 }
 
 TEST_F(Cli, AdaptiveGivesFewerTrianglesAndReportsItsOctree) {
@@ -335,6 +339,8 @@ TEST_F(Cli, AdaptiveGivesFewerTrianglesAndReportsItsOctree) {
     const isoray::IsoMesh u = isoray::read_mesh(dir_ / "u.off");
     const isoray::IsoMesh a = isoray::read_mesh(dir_ / "a.off");
     EXPECT_LT(2 * a.n_faces(), u.n_faces());
+    for (const char* name : {"u.off", "a.off"})
+        EXPECT_EQ(isoray::test::degenerate_faces_as_read(dir_ / name), 0u) << name;
     std::ifstream f(dir_ / "a.json");
     const nlohmann::json j = nlohmann::json::parse(f);
     EXPECT_EQ(j["adaptive"]["tolerance_voxels"].get<double>(), 0.5);

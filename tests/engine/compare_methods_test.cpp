@@ -18,6 +18,7 @@
 #include "engine/generate_volume.h"
 #include "engine/read_polygon_soup.h"
 #include "engine/score_quality.h"
+#include "tests/support/written_mesh_checks.h"
 
 // Fontconfig (loaded by PLplot's cairo device) keeps its font cache for the
 // life of the process; LeakSanitizer reports it at exit. Nothing of isoray's
@@ -179,6 +180,7 @@ TEST(CompareMethods, ReportFilesAgreeWithScoringTheWrittenMeshes) {
         EXPECT_EQ(j["methods"][i]["quality"]["topology"]["faces"].get<std::size_t>(),
                   m.quality.topology.faces);
         const PolygonSoupResult file = read_polygon_soup(dir.path() / (m.name + ".ply"));
+        EXPECT_EQ(test::degenerate_faces_as_read(dir.path() / (m.name + ".ply")), 0u);
         const QualityReport q = score_quality(
             file.mesh, {.volume = g.volume.view(),
                         .isovalue = 0.0,

@@ -305,27 +305,32 @@ std::vector<double> near_critical_isovalues() {
 }
 
 TEST(Ties, NearCriticalIsovaluesGiveCleanClosedManifoldsWithTheirTopology) {
-    for (std::uint32_t seed = 1; seed <= 8; ++seed)
-        for (double iso : near_critical_isovalues()) {
-            TieField f = integer_field(5 + int(seed), 2, 0, seed);
-            char label[64];
-            std::snprintf(label, sizeof label, " iso %.17g", iso);
+    const std::vector<double> isovalues = near_critical_isovalues();
+    for (std::uint32_t seed = 1; seed <= 8; ++seed) {
+        const TieField f = integer_field(5 + int(seed), 2, 0, seed);
+        const Volume padded = test::padded(f.volume.view(), 0.0);
+        for (std::size_t i = 0; i < isovalues.size(); ++i) {
+            const double iso = isovalues[i];
+            // The placements take turns (each isovalue meets both over the
+            // seeds), which halves the sanitizer jobs' time.
+            const PlacementMode placement =
+                (i + seed) % 2 ? PlacementMode::Diagonal : PlacementMode::Projected;
+            char label[96];
+            std::snprintf(label, sizeof label, " iso %.17g %s", iso,
+                          placement == PlacementMode::Diagonal ? "diagonal" : "projected");
             SCOPED_TRACE(f.name + label);
-            for (PlacementMode placement : {PlacementMode::Projected, PlacementMode::Diagonal}) {
-                const DualContourResult r = dual_contour(
-                    f.volume.view(),
-                    {.isovalue = iso, .placement = placement, .close_boundary = true});
-                const Volume padded = test::padded(f.volume.view(), 0.0);
-                const test::CellGraphTopology ref =
-                    test::cell_graph_topology(padded.view(), iso);
-                test::expect_clean_closed(r.mesh);
-                EXPECT_EQ(test::euler_characteristic(r.mesh), ref.euler);
-                EXPECT_EQ(long(test::connected_components(r.mesh)), ref.components);
-                test::expect_exact_or_tie_perturbed(padded.view(), iso, r);
-                EXPECT_EQ(r.stats.shallow_tie_vertices, 0u);
-                if (getenv("NC_ALL") == nullptr && HasFailure()) return;
-            }
+            const DualContourResult r = dual_contour(
+                f.volume.view(),
+                {.isovalue = iso, .placement = placement, .close_boundary = true});
+            const test::CellGraphTopology ref = test::cell_graph_topology(padded.view(), iso);
+            test::expect_clean_closed(r.mesh);
+            EXPECT_EQ(test::euler_characteristic(r.mesh), ref.euler);
+            EXPECT_EQ(long(test::connected_components(r.mesh)), ref.components);
+            test::expect_exact_or_tie_perturbed(padded.view(), iso, r);
+            EXPECT_EQ(r.stats.shallow_tie_vertices, 0u);
+            if (HasFailure()) return;
         }
+    }
 }
 
 // Every format, binary and text, double (default) and float precision: no

@@ -17,6 +17,7 @@
 #include "engine/generate_volume.h"
 #include "engine/read_polygon_soup.h"
 #include "engine/to_openmesh.h"
+#include "tests/support/written_mesh_checks.h"
 
 namespace isoray {
 namespace {
@@ -202,6 +203,7 @@ TEST_F(WriteMesh, FloatFilesReadBackWithCountsPositionsAndFaces) {
             SCOPED_TRACE(p.filename().string());
             write_mesh(in, p,
                        {.binary = c.binary, .precision = CoordinatePrecision::Float});
+            EXPECT_EQ(test::degenerate_faces_as_read(p), 0u);
             const IsoMesh back = read_mesh(p);
             const IndexedMesh out = from_openmesh(back);
             const bool stl = std::string(c.ext) == ".stl";
@@ -249,6 +251,7 @@ TEST_F(WriteMesh, DefaultFilesReadBackBitForBitInDouble) {
                                        (c.binary ? "_bin" : "_txt") + c.ext);
             SCOPED_TRACE(p.filename().string());
             write_mesh(m.mesh, p, {.binary = c.binary});
+            EXPECT_EQ(test::degenerate_faces_as_read(p), 0u);
             const IndexedMesh back = read_polygon_soup(p).mesh;
             EXPECT_EQ(back.points_world, m.mesh.points_world);
             EXPECT_EQ(back.triangles, m.mesh.triangles);

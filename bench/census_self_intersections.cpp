@@ -1,0 +1,143 @@
+// Where a mesh's self-intersections come from: meshes each input with the
+// uniform dual mesher, finds the intersecting face pairs with score_quality's
+// exact (CGAL) test, and sorts every pair by the faces' kinds and the cells
+// their vertices belong to. A diagnostic for the self-intersection work, not
+// a benchmark: it prints one markdown table per input and exits 0.
+//
+//   isoray_census_self_intersections [--diagonal] [--quads] SPEC ISO [SPEC ISO ...]
+//
+// SPEC is anything read_volume takes (a .nhdr, gen:...). A face is "inner"
+// when all its vertices belong to one cell (the fans and pillows of split
+// components), "dual" when they span several (a quad around a lattice edge,
+// or its two triangles), "box" when one is a crossing on the volume's box.
+// Cells are named by their configuration (classify_cell).
+
+#include <algorithm>
+#include <cstdint>
+#include <cstdlib>
+#include <iterator>
+#include <cstdio>
+#include <map>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "engine/classify_cell.h"
+#include "engine/cube.h"
+#include "engine/dual_contour.h"
+#include "engine/read_volume.h"
+#include "engine/score_quality.h"
+
+namespace {
+
+using namespace isoray;
+
+struct FaceInfo {
+    std::set<std::int64_t> cells;  // kNoCell for a box crossing
+};
+
+std::vector<FaceInfo> face_infos(const DualContourResult& r) {
+    std::vector<FaceInfo> out;
+    const auto add = [&](const auto& face) {
+        FaceInfo f;
+        for (std::uint32_t v : face) f.cells.insert(r.vertex_cell[v]);
+        out.push_back(std::move(f));
+    };
+    for (const auto& t : r.mesh.triangles) add(t);
+    for (const auto& q : r.mesh.quads) add(q);
+    return out;
+}
+
+std::string kind(const FaceInfo& f) {
+    if (f.cells.count(kNoCell)) return "box";
+    return f.cells.size() == 1 ? "inner" : "dual";
+}
+
+// Chebyshev distance, in cells, between the nearest cells of two faces.
+long cell_gap(const FaceInfo& a, const FaceInfo& b, const Eigen::Vector3i& n) {
+    long best = 1L << 30;
+    for (std::int64_t c : a.cells)
+        for (std::int64_t d : b.cells) {
+            if (c == kNoCell || d == kNoCell) continue;
+            const long ci = c % n.x(), cj = c / n.x() % n.y(), ck = c / n.x() / n.y();
+            const long di = d % n.x(), dj = d / n.x() % n.y(), dk = d / n.x() / n.y();
+            best = std::min(best, std::max({std::labs(ci - di), std::labs(cj - dj),
+                                            std::labs(ck - dk)}));
+        }
+    return best;
+}
+
+std::string configuration_of(const VolumeView& v, double iso, std::int64_t c,
+                             const Eigen::Vector3i& n) {
+    if (c == kNoCell) return "box";
+    const int i = int(c % n.x()), j = int(c / n.x() % n.y()), k = int(c / n.x() / n.y());
+    CellCorners corners;
+    corners.isovalue = iso;
+    for (int q = 0; q < 8; ++q) {
+        const auto& o = cube::kCornerOffset[std::size_t(q)];
+        corners.value[std::size_t(q)] = v.value(i + o[0], j + o[1], k + o[2]);
+    }
+    return std::string(classify_cell(corners).configuration_name());
+}
+
+void census(const std::string& spec, double iso, PlacementMode placement,
+            FaceKind faces) {
+    const LoadedVolume in = read_volume(spec);
+    const VolumeView v = in.volume.view();
+    const DualContourResult r = dual_contour(
+        v, {.isovalue = iso, .placement = placement, .faces = faces,
+            .record_vertex_cells = true});
+    const QualityReport q = score_quality(r.mesh, {});
+    const std::vector<FaceInfo> info = face_infos(r);
+    const Eigen::Vector3i n = v.dims() - Eigen::Vector3i::Ones();
+    std::map<std::string, std::size_t> by_kind, by_config;
+    for (const auto& [a, b] : q.self_intersections.pairs) {
+        const FaceInfo &fa = info[a], &fb = info[b];
+        std::string ka = kind(fa), kb = kind(fb);
+        if (kb < ka) std::swap(ka, kb);
+        std::set<std::int64_t> shared;
+        std::set_intersection(fa.cells.begin(), fa.cells.end(), fb.cells.begin(),
+                              fb.cells.end(), std::inserter(shared, shared.end()));
+        const long gap = cell_gap(fa, fb, n);
+        const std::string where =
+            !shared.empty() ? "sharing a cell"
+                            : "cells " + std::to_string(gap) + " apart";
+        ++by_kind[ka + "–" + kb + ", " + where];
+        std::set<std::string> configs;
+        for (std::int64_t c : fa.cells) configs.insert(configuration_of(v, iso, c, n));
+        for (std::int64_t c : fb.cells) configs.insert(configuration_of(v, iso, c, n));
+        for (const std::string& name : configs) ++by_config[name];
+    }
+    std::printf("\n### %s at iso %g (%s, %s)\n\n", spec.c_str(), iso,
+                placement == PlacementMode::Diagonal ? "diagonal" : "projected",
+                faces == FaceKind::Quads ? "quads" : "triangles");
+    std::printf("%zu faces, %zu intersecting pairs, %zu tie vertices\n\n",
+                info.size(), q.self_intersections.intersecting_face_pairs,
+                r.stats.tie_vertices);
+    std::printf("| face kinds, where | pairs |\n|---|---:|\n");
+    for (const auto& [k, count] : by_kind) std::printf("| %s | %zu |\n", k.c_str(), count);
+    std::printf("\n| configuration of a cell involved | pairs |\n|---|---:|\n");
+    for (const auto& [k, count] : by_config) std::printf("| %s | %zu |\n", k.c_str(), count);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    PlacementMode placement = PlacementMode::Projected;
+    FaceKind faces = FaceKind::Triangles;
+    std::vector<std::string> args(argv + 1, argv + argc);
+    std::vector<std::string> rest;
+    for (const std::string& a : args) {
+        if (a == "--diagonal") placement = PlacementMode::Diagonal;
+        else if (a == "--quads") faces = FaceKind::Quads;
+        else rest.push_back(a);
+    }
+    if (rest.empty() || rest.size() % 2 != 0) {
+        std::fprintf(stderr, "usage: %s [--diagonal] [--quads] SPEC ISO [SPEC ISO ...]\n",
+                     argv[0]);
+        return 2;
+    }
+    for (std::size_t i = 0; i < rest.size(); i += 2)
+        census(rest[i], std::stod(rest[i + 1]), placement, faces);
+    return 0;
+}
