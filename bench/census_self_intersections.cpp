@@ -10,7 +10,7 @@
 // when all its vertices belong to one cell (the fans and pillows of split
 // components), "dual" when they span several (a quad around a lattice edge,
 // or its two triangles), "box" when one is a crossing on the volume's box.
-// Cells are named by their configuration (classify_cell).
+// An inner face's cell is named by its configuration (classify_cell).
 
 #include <algorithm>
 #include <cstdint>
@@ -103,10 +103,10 @@ void census(const std::string& spec, double iso, PlacementMode placement,
             !shared.empty() ? "sharing a cell"
                             : "cells " + std::to_string(gap) + " apart";
         ++by_kind[ka + "–" + kb + ", " + where];
-        std::set<std::string> configs;
-        for (std::int64_t c : fa.cells) configs.insert(configuration_of(v, iso, c, n));
-        for (std::int64_t c : fb.cells) configs.insert(configuration_of(v, iso, c, n));
-        for (const std::string& name : configs) ++by_config[name];
+        // An inner face belongs to the split component of its one cell.
+        for (const FaceInfo* f : {&fa, &fb})
+            if (kind(*f) == "inner")
+                ++by_config[configuration_of(v, iso, *f->cells.begin(), n)];
     }
     std::printf("\n### %s at iso %g (%s, %s)\n\n", spec.c_str(), iso,
                 placement == PlacementMode::Diagonal ? "diagonal" : "projected",
@@ -116,7 +116,7 @@ void census(const std::string& spec, double iso, PlacementMode placement,
                 r.stats.tie_vertices);
     std::printf("| face kinds, where | pairs |\n|---|---:|\n");
     for (const auto& [k, count] : by_kind) std::printf("| %s | %zu |\n", k.c_str(), count);
-    std::printf("\n| configuration of a cell involved | pairs |\n|---|---:|\n");
+    std::printf("\n| configuration of an inner face's cell | faces in pairs |\n|---|---:|\n");
     for (const auto& [k, count] : by_config) std::printf("| %s | %zu |\n", k.c_str(), count);
 }
 
