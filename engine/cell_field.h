@@ -10,6 +10,7 @@
 
 #include <Eigen/Core>
 #include <array>
+#include <cmath>
 
 #include "engine/cube.h"
 
@@ -41,8 +42,8 @@ inline CellValues relative_values(const CellCorners& c) {
     CellValues t{};
     for (int k = 0; k < 8; ++k) {
         const double x = c.value[k] - c.isovalue;
-        t[k] = x != 0.0 && x < kMinRelativeValue && x > -kMinRelativeValue
-                   ? (x > 0.0 ? kMinRelativeValue : -kMinRelativeValue)
+        t[k] = x != 0.0 && std::abs(x) < kMinRelativeValue
+                   ? std::copysign(kMinRelativeValue, x)
                    : x;
     }
     return t;

@@ -104,6 +104,17 @@ int corner_reaching(const CellValues& t, const Eigen::Vector3d& p) {
     return -1;
 }
 
+// Two Newton steps on ∇f = 0 from `p` (fewer if the Hessian is singular).
+Eigen::Vector3d polish_critical_point(const TrilinearMonomials& m, Eigen::Vector3d p) {
+    for (int it = 0; it < 2; ++it) {
+        const Eigen::Matrix3d h = trilinear_hessian(m, p);
+        const double det = h.determinant();
+        if (det == 0.0 || !std::isfinite(det)) break;
+        p -= h.inverse() * trilinear_gradient(m, p);
+    }
+    return p;
+}
+
 // Body critical points (paper.md §3.4), polished by Newton on ∇f = 0.
 int body_critical_points(const TrilinearMonomials& m,
                          std::array<Eigen::Vector3d, 2>& out) {
@@ -120,14 +131,8 @@ int body_critical_points(const TrilinearMonomials& m,
         // full field, is the one inside.
         const Eigen::Matrix3d h = trilinear_hessian(m, Eigen::Vector3d::Zero());
         if (a[4] * a[5] * a[6] == 0.0) return 0;
-        Eigen::Vector3d p = -h.inverse() * Eigen::Vector3d(a[1], a[2], a[3]);
-        for (int it = 0; a[7] != 0.0 && it < 2; ++it) {
-            const Eigen::Matrix3d hp = trilinear_hessian(m, p);
-            const double det = hp.determinant();
-            if (det == 0.0 || !std::isfinite(det)) break;
-            p -= hp.inverse() * trilinear_gradient(m, p);
-        }
-        out[n++] = p;
+        const Eigen::Vector3d p = -h.inverse() * Eigen::Vector3d(a[1], a[2], a[3]);
+        out[n++] = a[7] != 0.0 ? polish_critical_point(m, p) : p;
         return n;
     }
     const double a7 = a[7];
@@ -140,16 +145,9 @@ int body_critical_points(const TrilinearMonomials& m,
     const Eigen::Vector3d shift(-a[5] / a7, -a[6] / a7, -a[4] / a7);
     const Eigen::Vector3d offset(-a7 * x / b1, -a7 * x / b2, -a7 * x / b3);
     for (double sign : {1.0, -1.0}) {
-        Eigen::Vector3d p = shift + sign * offset;
         // The shift point is far away when a7 is small; Newton recovers the
         // digits the subtraction above cancels (f is smooth, H regular here).
-        for (int it = 0; it < 2; ++it) {
-            const Eigen::Matrix3d h = trilinear_hessian(m, p);
-            const double det = h.determinant();
-            if (det == 0.0 || !std::isfinite(det)) break;
-            p -= h.inverse() * trilinear_gradient(m, p);
-        }
-        out[n++] = p;
+        out[n++] = polish_critical_point(m, shift + sign * offset);
     }
     return n;
 }

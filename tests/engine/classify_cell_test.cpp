@@ -5,8 +5,6 @@
 
 #include <gtest/gtest.h>
 
-#include <tuple>
-
 #include <array>
 #include <bit>
 #include <map>
@@ -14,6 +12,7 @@
 #include <random>
 #include <set>
 #include <string>
+#include <tuple>
 
 #include "engine/configuration_table.h"
 #include "engine/plan_cell_vertices.h"
@@ -598,12 +597,13 @@ TEST(ClassifyCellTies, IntegerCellsAtIntegerIsoResolveAsIsoMinusEpsilon) {
 }
 
 // An isovalue one ulp beside a sample value (no sample equals it), or a
-// subnormal or tiny isovalue above 0 (1e-300 to 1e-120), has the topology of one 1e-7 beside it on the same side: no critical value of a
-// cell with corners in {0, 1, 2} lies strictly between (saddle values are
-// algebraic numbers of small height, none within 1e-7 of an integer but the
-// integers themselves). Every such cell, at 1 ± ulp and 1 ± 1e-7; cells
-// whose body saddle is exactly 1 need the saddle snapped to the corners'
-// value, not to iso (ulps of evaluation error would otherwise flip it).
+// subnormal or tiny isovalue above 0 (1e-300 to 1e-120), has the topology
+// of one 1e-7 beside the same sample value on the same side: no critical
+// value of a cell with corners in {0, 1, 2} lies strictly between (saddle
+// values are algebraic numbers of small height, none within 1e-7 of an
+// integer but the integers themselves). Cells whose body saddle is exactly
+// 1 need the saddle snapped to the corners' value, not to iso (ulps of
+// evaluation error would otherwise flip it).
 TEST(ClassifyCellTies, OneUlpBesideASampleValueIsTheNearbyGenericTopology) {
     int body_saddles_at_samples = 0;
     for (int code = 0; code < 6561; ++code) {
