@@ -15,6 +15,7 @@ add_library(isoray_engine
   split_quads.cpp
   build_octree.cpp
   adaptive_contour.cpp
+  collapse_embedded.cpp
   # mesh quality scoring and method comparison (issue: scoring)
   score_quality.cpp
   read_polygon_soup.cpp

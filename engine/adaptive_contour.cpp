@@ -10,8 +10,10 @@
 #include <Eigen/Geometry>
 
 #include "engine/cell_field.h"
+#include "engine/collapse_embedded.h"
 #include "engine/cube.h"
 #include "engine/detail/huge_pages.h"
+#include "engine/detail/tie_depth.h"
 #include "engine/exceptions.h"
 #include "engine/solve_cubic.h"
 #include "engine/split_quads.h"
@@ -45,6 +47,50 @@ struct CoarseLeaf {
     bool is_projected_fallback = false;  //!< normal ray missed
 };
 static_assert(sizeof(CoarseLeaf) == 72);
+
+// Twice the area vector of face f (n = 3 or 4 vertices) at `position`.
+template <class Position>
+Eigen::Vector3d face_area(const std::uint32_t* f, int n, const Position& position) {
+    const auto p = [&](int i) -> Eigen::Vector3d { return position(f[i]); };
+    return n == 3 ? Eigen::Vector3d((p(1) - p(0)).cross(p(2) - p(0)))
+                  : Eigen::Vector3d((p(2) - p(0)).cross(p(3) - p(1)));
+}
+
+// The output mesh of `tris` and `quads` (over n fine vertices): the
+// vertices they use, in fine order, at position(v) in leaf(v); quads split
+// in triangles mode.
+template <class Position, class Leaf>
+void assemble(std::vector<std::array<std::uint32_t, 3>>&& tris,
+              std::vector<std::array<std::uint32_t, 4>>&& quads, std::size_t n,
+              const Position& position, const Leaf& leaf,
+              const AdaptiveContourParams& params, AdaptiveContourResult& out) {
+    std::vector<std::uint32_t> index;
+    detail::assign_on_huge_pages(index, n, kNoLeaf);
+    for (const auto& t : tris)
+        for (auto x : t) index[x] = 0;
+    for (const auto& q : quads)
+        for (auto x : q) index[x] = 0;
+    const auto kept = std::size_t(std::count(index.begin(), index.end(), 0u));
+    IndexedMesh& mesh = out.mesh;
+    detail::reserve_on_huge_pages(mesh.points_world, kept);
+    detail::reserve_on_huge_pages(out.vertex_leaf, kept);
+    for (std::size_t v = 0; v < n; ++v)
+        if (index[v] == 0) {
+            index[v] = std::uint32_t(mesh.points_world.size());
+            mesh.points_world.push_back(position(std::uint32_t(v)));
+            out.vertex_leaf.push_back(leaf(std::uint32_t(v)));
+        }
+    for (auto& t : tris)
+        for (auto& x : t) x = index[x];
+    for (auto& q : quads)
+        for (auto& x : q) x = index[x];
+    mesh.triangles = std::move(tris);
+    mesh.quads = std::move(quads);
+    if (params.faces == FaceKind::Triangles) split_quads(mesh, params.policy);
+    out.stats.vertices = mesh.points_world.size();
+    out.stats.triangles = mesh.triangles.size();
+    out.stats.quads = mesh.quads.size();
+}
 
 class LeafPlacer {
 public:
@@ -250,8 +296,9 @@ AdaptiveContourResult adaptive_contour(const VolumeView& volume,
     dp.placement = params.placement;
     dp.faces = FaceKind::Quads;
     dp.close_boundary = params.close_boundary;
-    // Its leaves collapse the fine dual mesh's cell vertices; the embedded
-    // fine mesh (edge crossings on every cut edge) is not collapsed yet.
+    // The leaf rules and placement read the plain dual mesh (one vertex per
+    // surface piece per cell, quads around cut edges); an embedded mesh is
+    // the embedded fine mesh collapsed (collapse_embedded.h).
     dp.embedded = false;
     dp.record_vertex_cells = true;
     dp.policy = params.policy;
@@ -261,6 +308,12 @@ AdaptiveContourResult adaptive_contour(const VolumeView& volume,
     };
     auto t = Clock::now();
     DualContourResult fine = dual_contour(volume, dp);
+    DualContourResult emb;
+    if (params.embedded) {
+        DualContourParams ep = dp;
+        ep.embedded = true;
+        emb = dual_contour(volume, ep);
+    }
     const double fine_seconds = since(t);
     t = Clock::now();
     FineSurface surface = index_fine_surface(
@@ -277,7 +330,17 @@ AdaptiveContourResult adaptive_contour(const VolumeView& volume,
     const std::size_t nv = fine.mesh.points_world.size();
 
     AdaptiveContourStats st;
-    st.fine = fine.stats;
+    st.fine = params.embedded ? emb.stats : fine.stats;
+    // Embedded: how deep inside its leaf a coarse vertex must lie (cell
+    // units) for its cone to stay off the leaf's faces once written as
+    // float32.
+    const double margin = detail::float32_tie_depth(
+        volume, Eigen::Vector3d::Constant(double(surface.lo)),
+        Eigen::Vector3d(double(surface.lo + long(surface.box.dims_finest[0])),
+                        double(surface.lo + long(surface.box.dims_finest[1])),
+                        double(surface.lo + long(surface.box.dims_finest[2]))));
+    // The last round's collapse (embedded meshes).
+    CollapseEmbeddedResult collapsed;
     st.seconds.fine_mesh = fine_seconds;
     // Per fine vertex and per fine face, advised for huge pages (see
     // huge_pages.h); a fine face gives at most one triangle or quad.
@@ -379,6 +442,77 @@ AdaptiveContourResult adaptive_contour(const VolumeView& volume,
         st.seconds.place += since(t);
         t = Clock::now();
 
+        if (params.embedded) {
+            std::vector<std::uint8_t> is_coarse(tree.leaf_count(), 0);
+            for (const CoarseLeaf& c : coarse) is_coarse[c.leaf] = 1;
+            collapsed = collapse_embedded(tree, emb.mesh, emb.vertex_cell,
+                                          emb.vertex_edge, is_coarse,
+                                          {params.policy});
+            st.collapsed_faces = collapsed.stats.collapsed_faces;
+            st.face_points = collapsed.stats.face_points;
+            st.chord_splits = collapsed.stats.chord_splits;
+            st.pinched_faces = 0;
+            const auto& cl = collapsed;
+            const auto pos = [&](std::uint32_t x) -> Eigen::Vector3d {
+                const std::uint32_t l = cl.leaf_of[x];
+                if (l != kNoCollapseLeaf && cl.leaf_vertex[l] == x)
+                    return placer.grid().to_world(
+                        coarse[coarse_of_leaf[l]].position_index);
+                return emb.mesh.points_world[x];
+            };
+            // Leaves to split: unembedded cones (split until none is left)
+            // and folds (up to the round limit).
+            std::vector<std::uint8_t> bad(coarse.size(), 0), folded(coarse.size(), 0);
+            for (std::uint32_t l : cl.bad_leaves)
+                if (coarse_of_leaf[l] != kNoLeaf) bad[coarse_of_leaf[l]] = 1;
+            for (std::size_t k = 0; k < coarse.size(); ++k) {
+                const CellKey key = tree.leaves()[coarse[k].leaf];
+                const IndexXyz m = octree::min_corner_finest(key, depth);
+                const double size = double(octree::size_finest(key, depth));
+                const Eigen::Vector3d p = detail::rounded_to_float32(
+                    placer.grid().to_world(coarse[k].position_index));
+                const Eigen::Vector3d q = placer.grid().to_index(p);
+                for (int a = 0; a < 3; ++a) {
+                    const double lo = double(m[std::size_t(a)]);
+                    if (!(q[a] > lo + margin && q[a] < lo + size - margin))
+                        bad[k] = 1;
+                }
+            }
+            const auto check = [&](const std::uint32_t* f, int n) {
+                const Eigen::Vector3d area = face_area(f, n, pos);
+                for (int i = 0; i < n; ++i) {
+                    const std::uint32_t l = cl.leaf_of[f[i]];
+                    if (l == kNoCollapseLeaf || cl.leaf_vertex[l] != f[i]) continue;
+                    const std::uint32_t k = coarse_of_leaf[l];
+                    if (!(area.dot(coarse[k].normal_world) > 0)) folded[k] = 1;
+                }
+            };
+            for (const auto& f : cl.triangles) check(f.data(), 3);
+            for (const auto& f : cl.quads) check(f.data(), 4);
+            const bool last_fold_round = round + 1 >= kMaxRounds;
+            folded_leaves.clear();
+            placed_keys.resize(coarse.size());
+            std::size_t n_bad = 0, n_folded = 0;
+            for (std::size_t k = 0; k < coarse.size(); ++k) {
+                placed_keys[k] = tree.leaves()[coarse[k].leaf];
+                n_bad += bad[k];
+                n_folded += folded[k] && !bad[k];
+                if (bad[k] || (folded[k] && !last_fold_round))
+                    folded_leaves.push_back(placed_keys[k]);
+            }
+            placed = std::move(coarse);
+            st.seconds.connect += since(t);
+            t = Clock::now();
+            if (folded_leaves.empty()) {
+                st.folded_leaves = n_folded;
+                st.rounds = round + 1;
+                break;
+            }
+            st.refined_unembedded += n_bad;
+            if (!last_fold_round) st.refined_folds += n_folded;
+            continue;
+        }
+
         // Fine vertex → leaf → output representative.
         parallel_for(params.policy, nv, kVertexGrain,
                      [&](std::size_t b, std::size_t e) {
@@ -431,10 +565,7 @@ AdaptiveContourResult adaptive_contour(const VolumeView& volume,
         // surface normal. Such leaves are split in the next round.
         std::vector<std::uint8_t> folded(coarse.size(), 0);
         const auto check = [&](const std::uint32_t* f, int n) {
-            const auto p = [&](int i) { return position(f[i]); };
-            const Eigen::Vector3d area =
-                n == 3 ? Eigen::Vector3d((p(1) - p(0)).cross(p(2) - p(0)))
-                       : Eigen::Vector3d((p(2) - p(0)).cross(p(3) - p(1)));
+            const Eigen::Vector3d area = face_area(f, n, position);
             for (int i = 0; i < n; ++i) {
                 if (leaf_of[f[i]] == kNoLeaf) continue;
                 const std::uint32_t k = coarse_of_leaf[leaf_of[f[i]]];
@@ -472,33 +603,28 @@ AdaptiveContourResult adaptive_contour(const VolumeView& volume,
     surface = FineSurface();
     fine.mesh.quads = decltype(fine.mesh.quads)();
     fine.mesh.triangles = decltype(fine.mesh.triangles)();
-    // Keep the referenced vertices, in fine order.
-    std::vector<std::uint32_t> index;
-    detail::assign_on_huge_pages(index, nv, kNoLeaf);
-    for (const auto& t : tris)
-        for (auto x : t) index[x] = 0;
-    for (const auto& q : quads)
-        for (auto x : q) index[x] = 0;
-    const auto kept = std::size_t(std::count(index.begin(), index.end(), 0u));
-    IndexedMesh& mesh = out.mesh;
-    detail::reserve_on_huge_pages(mesh.points_world, kept);
-    detail::reserve_on_huge_pages(out.vertex_leaf, kept);
-    for (std::size_t v = 0; v < nv; ++v)
-        if (index[v] == 0) {
-            index[v] = std::uint32_t(mesh.points_world.size());
-            mesh.points_world.push_back(position_of(placed, std::uint32_t(v)));
-            out.vertex_leaf.push_back(leaf_of[v]);
-        }
-    for (auto& t : tris)
-        for (auto& x : t) x = index[x];
-    for (auto& q : quads)
-        for (auto& x : q) x = index[x];
-    mesh.triangles = std::move(tris);
-    mesh.quads = std::move(quads);
-    if (params.faces == FaceKind::Triangles) split_quads(mesh, params.policy);
-    out.stats.vertices = mesh.points_world.size();
-    out.stats.triangles = mesh.triangles.size();
-    out.stats.quads = mesh.quads.size();
+    if (params.embedded) {
+        const auto& cl = collapsed;
+        assemble(
+            std::move(collapsed.triangles), std::move(collapsed.quads),
+            emb.mesh.points_world.size(),
+            [&](std::uint32_t v) {
+                const std::uint32_t l = cl.leaf_of[v];
+                return l != kNoCollapseLeaf && cl.leaf_vertex[l] == v
+                           ? placer.grid().to_world(
+                                 placed[coarse_of_leaf[l]].position_index)
+                           : emb.mesh.points_world[v];
+            },
+            [&](std::uint32_t v) {
+                return cl.leaf_of[v] == kNoCollapseLeaf ? kNoLeaf : cl.leaf_of[v];
+            },
+            params, out);
+    } else {
+        assemble(
+            std::move(tris), std::move(quads), nv,
+            [&](std::uint32_t v) { return position_of(placed, v); },
+            [&](std::uint32_t v) { return leaf_of[v]; }, params, out);
+    }
     out.stats.seconds.connect += since(t);
     return out;
 }

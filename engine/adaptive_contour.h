@@ -8,9 +8,10 @@
 //! after Ju, Losasso, Schaefer & Warren, SIGGRAPH 2002).
 //!
 //! Pipeline:
-//! 1. The uniform exact dual mesh (dual_contour, quads kept, vertex cells
-//!    recorded) — the fine surface; see build_octree.h for why it is the
-//!    right reference for topology.
+//! 1. The uniform exact dual mesh (dual_contour, plain, quads kept, vertex
+//!    cells recorded) — the fine surface; see build_octree.h for why it is
+//!    the right reference for topology. An embedded mesh (the default) also
+//!    takes the uniform embedded mesh, whose faces it collapses.
 //! 2. build_octree: leaves as coarse as the topology rules and the
 //!    tolerance allow.
 //! 3. One vertex per coarse leaf holding surface, by ray intersection with
@@ -31,23 +32,36 @@
 //!    point of its fine cell — is used (`vertex_fallbacks`). Finest leaves
 //!    keep their fine vertices (several per cell where the topology needs
 //!    them), placed by the same mode.
-//! 4. Faces: every fine polygon with its vertices replaced by their leaf's
-//!    vertex; polygons that collapse to fewer than three vertices vanish.
-//!    This is the dual contour over the octree's minimal edges: a fine
-//!    crossing inside a coarse leaf, or inside the face between two leaves,
-//!    collapses; one on a minimal edge becomes the polygon of the (three or
-//!    four) leaves around it, so leaves of any size share vertices and there
-//!    are no T-junctions or cracks (tested against for_each_minimal_edge).
-//!    A leaf with several vertices owns each crossing by the fine plan.
+//! 4. Faces.
+//!    - Embedded (collapse_embedded.h): every coarse leaf's faces are a cone
+//!      from its vertex to the chords of the contour on its boundary (one
+//!      per face piece, between crossings on minimal edges); finest leaves
+//!      keep the uniform embedded mesh's faces; diamonds between a finest
+//!      and a coarse leaf split along their chord. No two faces cross.
+//!    - Plain (`embedded = false`): every fine polygon with its vertices
+//!      replaced by their leaf's vertex; polygons that collapse to fewer than
+//!      three vertices vanish. This is the dual contour over the octree's
+//!      minimal edges: a fine crossing inside a coarse leaf, or inside the
+//!      face between two leaves, collapses; one on a minimal edge becomes
+//!      the polygon of the (three or four) leaves around it, so leaves of
+//!      any size share vertices and there are no T-junctions or cracks
+//!      (tested against for_each_minimal_edge). A leaf with several vertices
+//!      owns each crossing by the fine plan.
+//!    Both are crack-free across any mix of levels.
 //! 5. A coarse vertex one of whose faces faces against the leaf's surface
-//!    normal (a fold, which could make faces cross) has its leaf split
-//!    (refine_octree: only the cells below it are asked the rules again, the
-//!    tree a rebuild with those leaves forced would give) and steps 3–4 are
-//!    redone, until there is none (at most 8 rounds).
-//! 6. Triangles mode splits the quads by split_quads.
+//!    normal (a fold) has its leaf split (refine_octree: only the cells
+//!    below it are asked the rules again, the tree a rebuild with those
+//!    leaves forced would give) and steps 3–4 are redone, until there is
+//!    none (at most 8 rounds). An embedded mesh also splits, in as many
+//!    rounds as it takes, every leaf whose cone step 4 could not make
+//!    embedded: a vertex within float32 reach of its leaf's boundary, or a
+//!    rim that is not one cycle (the leaf rules exclude it; none seen).
+//! 6. Triangles mode splits the remaining quads by split_quads.
 //!
 //! With tolerance 0 no surface cell is coarse and the result is the
-//! uniform mesh bit for bit. Output is deterministic for any thread count.
+//! uniform mesh (plain: bit for bit; embedded: bit for bit in quads, the
+//! same triangles in another order in triangles). Output is deterministic
+//! for any thread count.
 
 #include <cstddef>
 #include <cstdint>
@@ -70,6 +84,11 @@ struct AdaptiveContourParams {
     PlacementMode placement = PlacementMode::Projected;  //!< every leaf
     FaceKind faces = FaceKind::Triangles;
     bool close_boundary = false;  //!< as in DualContourParams
+    //! An embedded mesh (the default; collapse_embedded.h): the uniform
+    //! embedded mesh collapsed onto the leaves, every coarse leaf a cone
+    //! from its vertex to chords on its boundary, so no two faces cross.
+    //! False: the plain dual mesh collapsed (steps 4–5 of the file comment).
+    bool embedded = true;
     ExecutionPolicy policy = ExecutionPolicy::Parallel;
 };
 
@@ -95,6 +114,15 @@ struct AdaptiveContourStats {
     std::size_t refined_folds = 0;
     int rounds = 0;
     std::size_t folded_leaves = 0;
+    //! Embedded meshes: the collapse's counts (last round), and coarse
+    //! leaves split because their cone would not be embedded (a vertex
+    //! closer to the leaf's boundary than float32 rounding resolves, or a
+    //! rim that is not one cycle), over all rounds. Such leaves are split
+    //! until none is left (the finest level has none), whatever the
+    //! round limit for folds.
+    std::size_t face_points = 0;
+    std::size_t chord_splits = 0;
+    std::size_t refined_unembedded = 0;
     std::size_t vertices = 0;
     std::size_t triangles = 0;
     std::size_t quads = 0;
@@ -109,7 +137,8 @@ struct AdaptiveContourStats {
     } seconds;
 };
 
-//! Output vertex that is a box crossing (not in any leaf).
+//! Output vertex that is a crossing on a grid edge (a box crossing, or in
+//! an embedded mesh any edge crossing): in no leaf.
 inline constexpr std::uint32_t kNoLeaf = 0xffffffffu;
 
 struct AdaptiveContourResult {

@@ -2295,6 +2295,12 @@ private:
             st.tie_vertices += clamped;
             ++st.edge_points;
             suspect_[at] = 0;
+            if (!vertex_edge_.empty()) {
+                const auto& o = cube::kCornerOffset[std::size_t(
+                    cube::kEdgeCorners[std::size_t(e)][0])];
+                vertex_edge_[at] = edge_id(c.i + o[0], c.j + o[1], c.k + o[2],
+                                           cube::kEdgeAxis[std::size_t(e)]);
+            }
             ++at;
         }
     }
@@ -2322,6 +2328,7 @@ private:
         if (params_.record_vertex_cells) {
             detail::resize_on_huge_pages(vertex_cell_, vertices);
             std::fill(vertex_cell_.begin(), vertex_cell_.end(), kNoCell);
+            if (params_.embedded) vertex_edge_.assign(vertices, kNoEdge);
         }
         // Chunk q is cells [q·grain, (q+1)·grain); each cell is classified
         // again (cheaper than keeping every placed vertex from the planning
@@ -2448,6 +2455,8 @@ private:
             p[axis] += t;
             mesh.points_world[cell_vertices_ + b] = view_.to_world(p);
             suspect_[cell_vertices_ + b] = tb == 0.0 || tb == 1.0;
+            if (!vertex_edge_.empty())
+                vertex_edge_[cell_vertices_ + b] = edge_id(i, j, k, axis);
         }
         return s;
     }
@@ -2546,6 +2555,7 @@ private:
             put_back(quads, slot(&Buffers::quads));
         }
         out.vertex_cell = std::move(vertex_cell_);
+        out.vertex_edge = std::move(vertex_edge_);
         st.inner_triangles = s.inner_triangles;
         st.fill_polygons = s.fill_polygons;
         st.attachment_fallbacks = s.attachment_fallbacks;
@@ -2586,7 +2596,14 @@ private:
     static constexpr std::uint8_t kTieVertex = 2;
     // Per vertex with record_vertex_cells: its cell (see DualContourResult).
     std::vector<std::int64_t> vertex_cell_;
+    std::vector<std::int64_t> vertex_edge_;  // embedded, with vertex_cell_
     DualContourWorkspace::Buffers* ws_ = nullptr;
+
+    // DualContourResult::vertex_edge of the edge from sample (i, j, k).
+    std::int64_t edge_id(long i, long j, long k, int axis) const {
+        const std::int64_t x = i - grid_.lo, y = j - grid_.lo, z = k - grid_.lo;
+        return ((z * (grid_.ncy + 1) + y) * (grid_.ncx + 1) + x) * 3 + axis;
+    }
 
     std::int64_t cell_id(const ActiveCell& c) const {
         return ((std::int64_t(c.k) - grid_.lo) * grid_.ncy +
@@ -2608,15 +2625,17 @@ private:
             for (auto x : q) used[x] = 1;
         std::vector<Eigen::Vector3d> points;
         std::vector<std::uint8_t> kept_flags;
-        std::vector<std::int64_t> kept_cells;
+        std::vector<std::int64_t> kept_cells, kept_edges;
         for (std::size_t i = 0; i < P.size(); ++i)
             if (used[i]) {
                 remap[i] = std::uint32_t(points.size());
                 points.push_back(P[i]);
                 if (flags) kept_flags.push_back((*flags)[i]);
                 if (!vertex_cell_.empty()) kept_cells.push_back(vertex_cell_[i]);
+                if (!vertex_edge_.empty()) kept_edges.push_back(vertex_edge_[i]);
             }
         if (!vertex_cell_.empty()) vertex_cell_ = std::move(kept_cells);
+        if (!vertex_edge_.empty()) vertex_edge_ = std::move(kept_edges);
         for (auto& t : tris)
             for (auto& x : t) x = remap[x];
         for (auto& q : quads)

@@ -151,6 +151,8 @@ struct DualContourStats {
 
 //! `DualContourResult::vertex_cell` of a crossing on the volume's box.
 inline constexpr std::int64_t kNoCell = -1;
+//! `DualContourResult::vertex_edge` of a cell's vertex.
+inline constexpr std::int64_t kNoEdge = -1;
 
 struct DualContourResult {
     IndexedMesh mesh;
@@ -160,6 +162,12 @@ struct DualContourResult {
     //! − 1 cells per axis and lo = 0; with close_boundary n = dims + 1 and
     //! lo = −1), or kNoCell for a box crossing. Empty otherwise.
     std::vector<std::int64_t> vertex_cell;
+    //! With `record_vertex_cells` in an embedded mesh: per vertex that is a
+    //! crossing (of an interior cut edge, or on the box), its grid edge as
+    //! ((z·(n_y + 1) + y)·(n_x + 1) + x)·3 + axis for the edge from grid
+    //! point (x, y, z) = (i − lo, j − lo, k − lo) along `axis` (n and lo as
+    //! for vertex_cell); kNoEdge for a cell's vertex. Empty otherwise.
+    std::vector<std::int64_t> vertex_edge;
 };
 
 //! \brief Memory kept between calls of dual_contour, for callers that

@@ -149,8 +149,8 @@ int run_mesh(const MeshOptions& o) {
         throw UsageError("unknown --faces '" + o.faces + "' (triangles or quads)");
     if (o.method == "mc" && (o.faces == "quads" || o.close_boundary))
         throw UsageError("--faces quads and --close-boundary need --method dual");
-    if (o.allow_crossings && (o.method != "dual" || o.adaptive))
-        throw UsageError("--allow-crossings needs --method dual without --adaptive");
+    if (o.allow_crossings && o.method != "dual")
+        throw UsageError("--allow-crossings needs --method dual");
     if (o.threads < 0) throw UsageError("--threads must be >= 0");
     isoray::mesh_format_for(o.out);
 
@@ -185,11 +185,13 @@ int run_mesh(const MeshOptions& o) {
                    .faces = o.faces == "quads" ? isoray::FaceKind::Quads
                                                : isoray::FaceKind::Triangles,
                    .close_boundary = o.close_boundary,
+                   .embedded = !o.allow_crossings,
                    .policy = isoray::ExecutionPolicy::Parallel});
         mesh = std::move(ac.mesh);
         active_cells = ac.stats.fine.active_cells;
         const auto& s = ac.stats;
         method_stats = {{"placement", o.placement},
+                        {"embedded", !o.allow_crossings},
                         {"tolerance_voxels", *o.adaptive},
                         {"uniform_triangles",
                          s.fine.triangles + 2 * s.fine.quads},
@@ -201,6 +203,9 @@ int run_mesh(const MeshOptions& o) {
                         {"pinched_faces", s.pinched_faces},
                         {"fold_rounds", s.rounds},
                         {"folded_leaves_split", s.refined_folds},
+                        {"unembedded_leaves_split", s.refined_unembedded},
+                        {"face_points", s.face_points},
+                        {"chord_splits", s.chord_splits},
                         {"split_because",
                          {{"complex_cells", s.octree.complex_cells},
                           {"outside_data", s.octree.outside_data},
@@ -208,7 +213,7 @@ int run_mesh(const MeshOptions& o) {
                           {"face_crossings", s.octree.face_crossings},
                           {"not_disk", s.octree.not_disk},
                           {"not_flat", s.octree.not_flat},
-                          {"folds", s.octree.forced}}}};
+                          {"folds_or_unembedded", s.octree.forced}}}};
     } else {
         isoray::DualContourResult dc = isoray::dual_contour(
             view, {.isovalue = iso,
@@ -411,7 +416,8 @@ int main(int argc, char** argv) {
     mesh_cmd->add_flag("--allow-crossings", mesh.allow_crossings,
                        "the plain dual mesh (a quad around each cut edge, "
                        "about half the triangles) whose faces may cross; "
-                       "default: every triangle in one cell, none crossing");
+                       "default: every triangle in one cell or leaf, none "
+                       "crossing");
     mesh_cmd->add_option("--adaptive", mesh.adaptive,
                          "adaptive octree mesh: largest distance to the "
                          "uniform surface, voxels (0 = uniform mesh)");

@@ -101,7 +101,8 @@ TEST_F(Cli, MeshWritesFileSummaryAndStatsJson) {
 
 // The default dual mesh is embedded (no two faces cross, on the file as
 // read back); --allow-crossings gives the plain dual mesh, whose faces on
-// the diagonal-placed nut cross (docs/self-intersections.md).
+// the diagonal-placed nut cross (docs/self-intersections.md); the same for
+// the adaptive mesh.
 TEST_F(Cli, DefaultDualMeshHasNoCrossingFacesAllowCrossingsMayCross) {
     std::string in = "mesh --in ";
     in += isoray::test::shared("nut.nhdr").string();
@@ -119,7 +120,17 @@ TEST_F(Cli, DefaultDualMeshHasNoCrossingFacesAllowCrossingsMayCross) {
     const nlohmann::json j = nlohmann::json::parse(js);
     EXPECT_EQ(j["dual"]["embedded"], true);
     EXPECT_GT(j["dual"]["edge_points"].get<std::size_t>(), 0u);
-    EXPECT_EQ(run(in + " --allow-crossings --adaptive 1 --out " + path("x.ply")).status,
+    // The adaptive mesh likewise; --allow-crossings needs the dual method.
+    ASSERT_EQ(run(in + " --adaptive 1 --out " + path("a.ply") + " --stats-json " +
+                  path("a.json")).status, 0);
+    EXPECT_EQ(pairs("a.ply"), 0u);
+    std::ifstream ja(dir_ / "a.json");
+    EXPECT_EQ(nlohmann::json::parse(ja)["adaptive"]["embedded"], true);
+    ASSERT_EQ(run(in + " --allow-crossings --adaptive 1 --out " + path("b.ply") +
+                  " --stats-json " + path("b.json")).status, 0);
+    std::ifstream jb(dir_ / "b.json");
+    EXPECT_EQ(nlohmann::json::parse(jb)["adaptive"]["embedded"], false);
+    EXPECT_EQ(run(in + " --method mc --allow-crossings --out " + path("x.ply")).status,
               2);
 }
 
@@ -382,16 +393,19 @@ TEST_F(Cli, AdaptiveGivesFewerTrianglesAndReportsItsOctree) {
 // how many rounds the octree took and that the leaves split for folds are
 // the ones the octree counts as split for folds.
 TEST_F(Cli, AdaptiveReportsItsFoldRounds) {
-    const CliRun r = run("mesh --in gen:sphere:64 --adaptive 1 --out " +
+    const CliRun r = run("mesh --in gen:spheres:64 --adaptive 2 --out " +
                          path("a.off") + " --stats-json " + path("a.json"));
     ASSERT_EQ(r.status, 0) << r.out;
     std::ifstream f(dir_ / "a.json");
     const nlohmann::json j = nlohmann::json::parse(f);
     const auto& a = j["adaptive"];
     EXPECT_GE(a["fold_rounds"].get<int>(), 2);
-    EXPECT_GT(a["folded_leaves_split"].get<std::size_t>(), 0u);
-    EXPECT_EQ(a["split_because"]["folds"].get<std::size_t>(),
-              a["folded_leaves_split"].get<std::size_t>());
+    EXPECT_GT(a["folded_leaves_split"].get<std::size_t>() +
+                  a["unembedded_leaves_split"].get<std::size_t>(),
+              0u);
+    EXPECT_EQ(a["split_because"]["folds_or_unembedded"].get<std::size_t>(),
+              a["folded_leaves_split"].get<std::size_t>() +
+                  a["unembedded_leaves_split"].get<std::size_t>());
 }
 
 TEST_F(Cli, CloseBoundaryClosesSurfacesLeavingTheVolume) {

@@ -77,11 +77,9 @@ TEST(AdaptiveContourTable, FiveVolumesFourTolerances) {
         const LoadedVolume lv = read_volume(in.spec, {});
         const VolumeView v = lv.volume.view();
         if (lv.suggested_isovalue) in.iso = *lv.suggested_isovalue;
+        // The uniform mesh the adaptive one coarsens (both embedded).
         const IndexedMesh u =
-            dual_contour(v, {.isovalue = in.iso,
-                             .close_boundary = true,
-                             .embedded = false})  // adaptive_contour's input
-                .mesh;
+            dual_contour(v, {.isovalue = in.iso, .close_boundary = true}).mesh;
         for (double tol : {0.1, 0.25, 0.5, 1.0}) {
             SCOPED_TRACE(in.spec + " tol " + std::to_string(tol));
             const AdaptiveContourResult a = adaptive_contour(

@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <map>
 #include <set>
@@ -27,43 +28,70 @@ namespace {
 
 using test::expect_clean_closed;
 
+// Embedded (the default) or plain, the adaptive mesh and the uniform one
+// it coarsens.
 AdaptiveContourResult adaptive(const VolumeView& v, double iso, double tol,
                                bool close = false,
-                               FaceKind faces = FaceKind::Triangles) {
+                               FaceKind faces = FaceKind::Triangles,
+                               bool embedded = true) {
     return adaptive_contour(v, {.isovalue = iso,
                                 .tolerance = tol,
                                 .faces = faces,
-                                .close_boundary = close});
+                                .close_boundary = close,
+                                .embedded = embedded});
 }
 
 DualContourResult uniform(const VolumeView& v, double iso, bool close = false,
-                          FaceKind faces = FaceKind::Triangles) {
-    // The adaptive mesher coarsens the dual mesh, not yet the embedded one
-    // (issue 19): its reference is that mesh.
+                          FaceKind faces = FaceKind::Triangles,
+                          bool embedded = true) {
     return dual_contour(v, {.isovalue = iso,
                             .faces = faces,
                             .close_boundary = close,
-                            .embedded = false});
+                            .embedded = embedded});
+}
+
+// Triangles as a multiset, each rotated to start at its smallest vertex:
+// the same faces whatever order they were written in.
+std::multiset<std::array<std::uint32_t, 3>> triangle_set(const IndexedMesh& m) {
+    std::multiset<std::array<std::uint32_t, 3>> out;
+    for (auto t : m.triangles) {
+        std::rotate(t.begin(), std::min_element(t.begin(), t.end()), t.end());
+        out.insert(t);
+    }
+    return out;
 }
 
 using test::expect_same_topology_as_uniform;
 
-TEST(AdaptiveContour, ZeroToleranceIsTheUniformMeshBitForBit) {
+// Plain: bit for bit. Embedded: bit for bit in quads; in triangles the same
+// points and triangles (the uniform mesher writes its diamonds' triangles
+// last, in diamond order; the adaptive one writes those split along their
+// chord in the fine mesh's order).
+TEST(AdaptiveContour, ZeroToleranceIsTheUniformMesh) {
     for (const char* spec :
          {"gen:sphere:48", "gen:torus:40", "gen:gyroid:24",
           "gen:random:12:seed=3:border=1", "gen:random:10:seed=9"}) {
         SCOPED_TRACE(spec);
         const GeneratedVolume g = generate_volume(spec);
         const VolumeView v = g.volume.view();
-        for (bool close : {false, true})
-            for (FaceKind faces : {FaceKind::Triangles, FaceKind::Quads}) {
-                const IndexedMesh u = uniform(v, g.default_isovalue, close,
-                                              faces).mesh;
-                const AdaptiveContourResult a =
-                    adaptive(v, g.default_isovalue, 0.0, close, faces);
-                EXPECT_TRUE(a.mesh == u) << close << int(faces);
-                EXPECT_EQ(a.stats.coarse_vertices, 0u);
-            }
+        for (bool embedded : {false, true})
+            for (bool close : {false, true})
+                for (FaceKind faces : {FaceKind::Triangles, FaceKind::Quads}) {
+                    SCOPED_TRACE(std::to_string(embedded) + std::to_string(close) +
+                                 std::to_string(int(faces)));
+                    const IndexedMesh u = uniform(v, g.default_isovalue, close,
+                                                  faces, embedded).mesh;
+                    const AdaptiveContourResult a = adaptive(
+                        v, g.default_isovalue, 0.0, close, faces, embedded);
+                    EXPECT_EQ(a.stats.coarse_vertices, 0u);
+                    if (!embedded || faces == FaceKind::Quads) {
+                        EXPECT_TRUE(a.mesh == u);
+                        continue;
+                    }
+                    EXPECT_EQ(a.mesh.points_world, u.points_world);
+                    EXPECT_TRUE(a.mesh.quads.empty());
+                    EXPECT_TRUE(triangle_set(a.mesh) == triangle_set(u));
+                }
     }
 }
 
@@ -157,12 +185,15 @@ TEST(AdaptiveContour, CoarseVerticesAreExactAndInsideTheirLeaf) {
 // folded leaves have coarse children (a stale point would land outside
 // them).
 TEST(AdaptiveContour, FoldRoundsLeaveEveryVertexExactAndInItsLeaf) {
-    for (const char* spec : {"gen:spheres:64", "gen:torus:96"}) {
-        SCOPED_TRACE(spec);
+    for (const auto& [spec, embedded] :
+         {std::pair{"gen:spheres:64", true}, std::pair{"gen:tangle:48", true},
+          std::pair{"gen:spheres:64", false}, std::pair{"gen:torus:96", false}}) {
+        SCOPED_TRACE(std::string(spec) + (embedded ? " embedded" : " plain"));
         const GeneratedVolume g = generate_volume(spec);
         const VolumeView v = g.volume.view();
         const AdaptiveContourResult a = adaptive_contour(
-            v, {.isovalue = g.default_isovalue, .tolerance = 2.0});
+            v, {.isovalue = g.default_isovalue, .tolerance = 2.0,
+                .embedded = embedded});
         EXPECT_GE(a.stats.rounds, 2);
         EXPECT_GT(a.stats.refined_folds, 0u);
         EXPECT_EQ(a.stats.folded_leaves, 0u);
@@ -248,13 +279,14 @@ TEST(AdaptiveContour, FewerTrianglesAsToleranceGrows) {
     EXPECT_LT(double(last), 0.25 * double(uniform(v, 0.0).mesh.triangles.size()));
 }
 
-// Every polygon of the adaptive mesh is one crossing of the fine field with
+// Every polygon of the plain adaptive mesh is one crossing of the fine field with
 // a minimal edge of the octree, made of the distinct leaves around that edge
 // (checked on the sphere, whose leaves all have one vertex).
 TEST(AdaptiveContour, PolygonsAreTheCrossingsOfTheMinimalEdges) {
     const GeneratedVolume g = generate_volume("gen:sphere:64");
     const VolumeView v = g.volume.view();
-    const AdaptiveContourResult a = adaptive(v, 0.0, 0.5, false, FaceKind::Quads);
+    const AdaptiveContourResult a =
+        adaptive(v, 0.0, 0.5, false, FaceKind::Quads, false);
     ASSERT_GT(a.stats.coarse_vertices, 100u);
     std::multiset<std::vector<std::uint32_t>> from_mesh, from_edges;
     const auto add_face = [&](const std::uint32_t* f, int n) {

@@ -17,8 +17,8 @@
 #include "engine/read_polygon_soup.h"
 #include "engine/read_volume.h"
 #include "engine/score_quality.h"
-#include "engine/split_quads.h"
 #include "engine/write_mesh.h"
+#include "tests/support/crossing_checks.h"
 #include "tests/support/dual_checks.h"
 #include "tests/support/temp_dir.h"
 #include "tests/support/written_mesh_checks.h"
@@ -28,31 +28,9 @@ namespace {
 
 // The mesh as a float32 binary PLY holds it, read back.
 IndexedMesh as_written(const IndexedMesh& m, const test::TempDir& dir) {
-    const auto path = dir.path() / "mesh.ply";
-    write_mesh(m, path, {.precision = CoordinatePrecision::Float});
-    EXPECT_EQ(test::degenerate_faces_as_read(path), 0u);
-    return read_polygon_soup(path).mesh;
-}
-
-std::size_t crossing_pairs(const IndexedMesh& m) {
-    return score_quality(m, {}).self_intersections.intersecting_face_pairs;
-}
-
-// Every quad split along the diagonal a–c (or b–d): a consumer may split a
-// quad either way, so both must be embedded.
-IndexedMesh split_all(const IndexedMesh& m, bool along_ac) {
-    IndexedMesh out = m;
-    out.quads.clear();
-    for (const auto& q : m.quads) {
-        if (along_ac) {
-            out.triangles.push_back({q[0], q[1], q[2]});
-            out.triangles.push_back({q[0], q[2], q[3]});
-        } else {
-            out.triangles.push_back({q[1], q[2], q[3]});
-            out.triangles.push_back({q[1], q[3], q[0]});
-        }
-    }
-    return out;
+    test::AsWritten w = test::as_written_float32(m, dir.path() / "mesh.ply");
+    EXPECT_EQ(w.degenerate_faces, 0u);
+    return std::move(w.mesh);
 }
 
 // The checks every embedded mesh must pass; `closed` when its surfaces
@@ -64,13 +42,10 @@ void expect_embedded(const VolumeView& v, double iso, const DualContourParams& p
     EXPECT_EQ(r.stats.tangled_pillows_left, 0u);
     EXPECT_EQ(r.stats.inconsistent_loops, 0u);
     const IndexedMesh file = as_written(r.mesh, dir);
-    if (p.faces == FaceKind::Quads) {
-        EXPECT_EQ(crossing_pairs(split_all(file, true)), 0u);
-        EXPECT_EQ(crossing_pairs(split_all(file, false)), 0u);
-    } else {
+    if (p.faces == FaceKind::Triangles) {
         EXPECT_TRUE(file.quads.empty());
-        EXPECT_EQ(crossing_pairs(file), 0u);
     }
+    EXPECT_EQ(test::crossing_pairs(file), 0u);
     if (closed) {
         EXPECT_TRUE(test::is_closed(file)) << test::describe(file);
     }

@@ -42,6 +42,7 @@
 #include "engine/score_quality.h"
 #include "tests/fuzz/fuzz_support.h"
 #include "tests/support/cell_graph_topology.h"
+#include "tests/support/crossing_checks.h"
 #include "tests/support/mesh_checks.h"
 #include "tests/support/volume_helpers.h"
 
@@ -69,25 +70,6 @@ void fill(Volume& vol, const std::uint8_t* bytes, std::size_t n, int levels) {
     }
 }
 
-// Faces that cross (score_quality's exact test) once the coordinates are
-// rounded to float32, with every quad split along the diagonal a–c or b–d.
-std::size_t crossing_pairs_as_float(const IndexedMesh& m, bool along_ac) {
-    IndexedMesh t;
-    for (const Eigen::Vector3d& p : m.points_world)
-        t.points_world.push_back(detail::rounded_to_float32(p));
-    t.triangles = m.triangles;
-    for (const auto& q : m.quads) {
-        if (along_ac) {
-            t.triangles.push_back({q[0], q[1], q[2]});
-            t.triangles.push_back({q[0], q[2], q[3]});
-        } else {
-            t.triangles.push_back({q[1], q[2], q[3]});
-            t.triangles.push_back({q[1], q[3], q[0]});
-        }
-    }
-    return score_quality(t, {}).self_intersections.intersecting_face_pairs;
-}
-
 void check_dual(const VolumeView& v, double iso, const DualContourParams& base) {
     DualContourParams p = base;
     p.close_boundary = true;
@@ -99,8 +81,8 @@ void check_dual(const VolumeView& v, double iso, const DualContourParams& base) 
     if (test::coincident_vertex_count(m) != 0) fail("coincident dual vertices", iso);
     if (r.stats.shallow_tie_vertices != 0) fail("shallow tie vertex", iso);
     if (r.stats.tangled_pillows_left != 0) fail("tangled pillow left", iso);
-    for (bool along_ac : {true, false})
-        if (crossing_pairs_as_float(m, along_ac) != 0) fail("dual faces cross", iso);
+    if (test::crossing_pairs(test::rounded_to_float32(m)) != 0)
+        fail("dual faces cross", iso);
     const ValueRange range = value_range(v);
     const Volume padded = test::padded(v, range.min);
     const test::CellGraphTopology ref = test::cell_graph_topology(padded.view(), iso);
@@ -133,9 +115,8 @@ void check_dual(const VolumeView& v, double iso, const DualContourParams& base) 
     const DualContourResult open = dual_contour(v, p);
     if (!test::is_two_manifold(open.mesh)) fail("open dual mesh not 2-manifold", iso);
     if (test::degenerate_face_count(open.mesh) != 0) fail("degenerate open face", iso);
-    for (bool along_ac : {true, false})
-        if (crossing_pairs_as_float(open.mesh, along_ac) != 0)
-            fail("open dual faces cross", iso);
+    if (test::crossing_pairs(test::rounded_to_float32(open.mesh)) != 0)
+        fail("open dual faces cross", iso);
 }
 
 void check_adaptive(const VolumeView& v, double iso, double tolerance,
@@ -153,6 +134,8 @@ void check_adaptive(const VolumeView& v, double iso, double tolerance,
         fail("adaptive χ differs from the uniform mesh's", iso);
     if (test::connected_components(a.mesh) != test::connected_components(d.mesh))
         fail("adaptive components differ from the uniform mesh's", iso);
+    if (test::crossing_pairs(test::rounded_to_float32(a.mesh)) != 0)
+        fail("adaptive faces cross", iso);
 }
 
 }  // namespace

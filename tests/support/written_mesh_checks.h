@@ -8,6 +8,7 @@
 #include <filesystem>
 
 #include "engine/read_polygon_soup.h"
+#include "engine/write_mesh.h"
 #include "tests/support/mesh_checks.h"
 
 namespace isoray::test {
@@ -34,6 +35,18 @@ inline std::size_t degenerate_faces_as_read(const std::filesystem::path& file) {
         bad += degenerate;
     }
     return bad;
+}
+
+//! `m` as a float32 binary PLY at `file` holds it, read back, with the
+//! file's degenerate faces (degenerate_faces_as_read).
+struct AsWritten {
+    IndexedMesh mesh;
+    std::size_t degenerate_faces = 0;
+};
+inline AsWritten as_written_float32(const IndexedMesh& m,
+                                    const std::filesystem::path& file) {
+    write_mesh(m, file, {.precision = CoordinatePrecision::Float});
+    return {read_polygon_soup(file).mesh, degenerate_faces_as_read(file)};
 }
 
 }  // namespace isoray::test
