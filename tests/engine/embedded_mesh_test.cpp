@@ -26,12 +26,6 @@
 namespace isoray {
 namespace {
 
-// The mesh as a float32 binary PLY holds it, read back.
-IndexedMesh as_written(const IndexedMesh& m, const test::TempDir& dir) {
-    test::AsWritten w = test::as_written_float32(m, dir.path() / "mesh.ply");
-    EXPECT_EQ(w.degenerate_faces, 0u);
-    return std::move(w.mesh);
-}
 
 // The checks every embedded mesh must pass; `closed` when its surfaces
 // cannot reach the box.
@@ -41,7 +35,7 @@ void expect_embedded(const VolumeView& v, double iso, const DualContourParams& p
     const DualContourResult r = dual_contour(v, p);
     EXPECT_EQ(r.stats.tangled_pillows_left, 0u);
     EXPECT_EQ(r.stats.inconsistent_loops, 0u);
-    const IndexedMesh file = as_written(r.mesh, dir);
+    const IndexedMesh file = test::as_written(r.mesh, dir);
     if (p.faces == FaceKind::Triangles) {
         EXPECT_TRUE(file.quads.empty());
     }

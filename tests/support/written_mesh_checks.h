@@ -4,12 +4,16 @@
 
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 
+#include <gtest/gtest.h>
+
 #include <cstddef>
 #include <filesystem>
+#include <utility>
 
 #include "engine/read_polygon_soup.h"
 #include "engine/write_mesh.h"
 #include "tests/support/mesh_checks.h"
+#include "tests/support/temp_dir.h"
 
 namespace isoray::test {
 
@@ -47,6 +51,14 @@ inline AsWritten as_written_float32(const IndexedMesh& m,
                                     const std::filesystem::path& file) {
     write_mesh(m, file, {.precision = CoordinatePrecision::Float});
     return {read_polygon_soup(file).mesh, degenerate_faces_as_read(file)};
+}
+
+//! The same in a test: `m` as written to `dir`, read back, expecting no
+//! degenerate face in the file.
+inline IndexedMesh as_written(const IndexedMesh& m, const TempDir& dir) {
+    AsWritten w = as_written_float32(m, dir.path() / "mesh.ply");
+    EXPECT_EQ(w.degenerate_faces, 0u);
+    return std::move(w.mesh);
 }
 
 }  // namespace isoray::test
