@@ -13,6 +13,11 @@
 // (indexing + build_octree), `place_ms` (coarse vertices by ray
 // intersection), `connect_ms` (polygons and the quad split) — and the
 // octree's leaf count.
+//
+// `Adaptive/embedded`, the same args: the embedded adaptive mesh (the
+// default) against the plain one (`embedded = false`) on the same input,
+// the plain run outside the timer: `ratio_to_plain` (embedded wall time /
+// plain wall time), `triangle_ratio` (embedded / plain) and `plain_ms`.
 
 #include <benchmark/benchmark.h>
 
@@ -88,6 +93,58 @@ void BM_Adaptive(benchmark::State& state) {
     state.counters["leaves"] = double(leaves);
 }
 
+void BM_AdaptiveEmbedded(benchmark::State& state) {
+    const int shape = int(state.range(0));
+    const int res = int(state.range(1));
+    const double tol = double(state.range(2)) / 100.0;
+    const ThreadLimit limit(int(state.range(3)));
+    const bench::Input* in = nullptr;
+    try {
+        in = &bench::input(shape, res);
+    } catch (const std::exception& e) {
+        state.SkipWithError(e.what());
+        return;
+    }
+    const VolumeView view = in->volume.view();
+    AdaptiveContourParams params{.isovalue = in->isovalue, .tolerance = tol};
+    std::size_t triangles = 0, plain_triangles = 0;
+    double own = 0, reference = 0;
+    for (auto _ : state) {
+        state.PauseTiming();
+        auto t0 = std::chrono::steady_clock::now();
+        params.embedded = false;
+        {
+            const AdaptiveContourResult r = adaptive_contour(view, params);
+            plain_triangles = r.mesh.triangles.size();
+            benchmark::DoNotOptimize(r.mesh.triangles.data());
+        }
+        reference += seconds_since(t0);
+        state.ResumeTiming();
+        t0 = std::chrono::steady_clock::now();
+        params.embedded = true;
+        {
+            const AdaptiveContourResult r = adaptive_contour(view, params);
+            triangles = r.mesh.triangles.size();
+            benchmark::DoNotOptimize(r.mesh.triangles.data());
+        }
+        own += seconds_since(t0);
+    }
+    state.SetItemsProcessed(state.iterations() * bench::cell_count(view));
+    state.SetLabel(in->name);
+    state.counters["triangles"] = double(triangles);
+    state.counters["triangle_ratio"] = double(triangles) / double(plain_triangles);
+    state.counters["ratio_to_plain"] = own / reference;
+    state.counters["plain_ms"] = reference * 1e3 / double(state.iterations());
+}
+
+void embedded_args(benchmark::internal::Benchmark* b) {
+    const std::pair<int, int> inputs[] = {
+        {bench::Sphere, 128}, {bench::Torus, 128}, {bench::Nut, 0},
+        {bench::Brainsmall, 0}};
+    for (const auto& [shape, res] : inputs)
+        for (int tol : {50, 200}) b->Args({shape, res, tol, 2});
+}
+
 void adaptive_args(benchmark::internal::Benchmark* b) {
     const std::pair<int, int> inputs[] = {
         {bench::Sphere, 128}, {bench::Torus, 128}, {bench::MarschnerLobb, 64},
@@ -101,6 +158,11 @@ const bool registered = [] {
     benchmark::RegisterBenchmark("Adaptive/contour", BM_Adaptive)
         ->ArgNames({"shape", "res", "tol_percent", "threads"})
         ->Apply(adaptive_args)
+        ->Unit(benchmark::kMillisecond)
+        ->UseRealTime();
+    benchmark::RegisterBenchmark("Adaptive/embedded", BM_AdaptiveEmbedded)
+        ->ArgNames({"shape", "res", "tol_percent", "threads"})
+        ->Apply(embedded_args)
         ->Unit(benchmark::kMillisecond)
         ->UseRealTime();
     return true;

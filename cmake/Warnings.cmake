@@ -4,9 +4,16 @@
 add_library(isoray_warnings INTERFACE)
 target_compile_options(isoray_warnings INTERFACE -Wall -Wextra -Wpedantic
   $<$<BOOL:${ISORAY_WERROR}>:-Werror>)
+# Sanitizer builds are Debug (assertions on) at -O1: AddressSanitizer's
+# recommended level, and -O0's unoptimised Eigen made the unit tests the
+# largest part of CI's time (scripts/tsan.sh builds at -O2 for the same
+# reason). GCC 12 at -O1 with the sanitizers reports
+# maybe-uninitialized inside OpenMesh's property vectors (its T() temporaries),
+# which the release build (-O3, same -Werror) does not: off here only.
 if(ISORAY_SANITIZE)
   target_compile_options(isoray_warnings INTERFACE
-    -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+    -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined
+    $<$<CONFIG:Debug>:-O1> $<$<CONFIG:Debug>:-Wno-maybe-uninitialized>)
   target_link_options(isoray_warnings INTERFACE -fsanitize=address,undefined)
   # engine/read_volume.cpp then tells LeakSanitizer of Teem's gzip leak.
   target_compile_definitions(isoray_warnings INTERFACE ISORAY_LSAN_TEEM_HOOK)

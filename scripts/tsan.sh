@@ -97,6 +97,7 @@ heavy_tests=(
   RefineOctree.EqualsABuildWithTheSplitLeavesForced
   AdaptiveContour.AnalyticFieldsKeepUniformTopologyAtEveryTolerance
   AdaptiveContour.TwoSidedDistanceStaysWithinTolerance
+  AdaptiveEmbedded.AnalyticSurfacesHaveNoCrossingFacesOpenOrClosed
   Ties.WrittenMeshesHoldNoDegenerateFace
 )
 suites=$(for b in "${serial_binaries[@]}"; do
