@@ -49,6 +49,12 @@ public:
                                         std::uint32_t(z)});
         return l ? std::uint32_t(l->index) : kOutside;
     }
+    // DualContourResult::vertex_cell of cell p, or −2 outside the grid.
+    std::int64_t cell_id(const long* p) const {
+        for (int a = 0; a < 3; ++a)
+            if (p[a] < 0 || p[a] >= n_[a]) return -2;
+        return p[0] + n_[0] * (p[1] + n_[1] * p[2]);
+    }
     std::array<long, 3> cell_of(std::uint32_t v) const {
         const std::int64_t id = cell_[v];
         return {long(id % n_[0]), long(id / n_[0] % n_[1]),
@@ -71,10 +77,12 @@ public:
 
     // The four cells around edge e, (b−1, c−1), (b, c−1), (b−1, c), (b, c)
     // on its two other axes b < c.
-    std::array<std::uint32_t, 4> ring(const Edge& e) const {
+    // `last`: r[3] (the cell at e.p) if known, else kNoCollapseLeaf.
+    std::array<std::uint32_t, 4> ring(const Edge& e, std::uint32_t last) const {
         const int b = e.axis == 0 ? 1 : 0, c = e.axis == 2 ? 1 : 2;
         std::array<std::uint32_t, 4> out{};
-        for (int q = 0; q < 4; ++q) {
+        out[3] = last;
+        for (int q = 0; q < (last == kNoCollapseLeaf ? 4 : 3); ++q) {
             long x[3] = {e.p[0], e.p[1], e.p[2]};
             x[b] -= (q & 1) ? 0 : 1;
             x[c] -= (q & 2) ? 0 : 1;
@@ -172,6 +180,7 @@ CollapseEmbeddedResult collapse_embedded(
             out.leaf_vertex[l] = std::uint32_t(i);
     }
     const Collapser co(tree, vertex_cell, vertex_edge, out.leaf_vertex);
+    const int depth = tree.depth();
     out.rep.resize(nv);
     std::vector<Kind> kind(nv, Kind::Kept);
     // Per face point: one of its piece's two leaves (to split if its path
@@ -191,7 +200,21 @@ CollapseEmbeddedResult collapse_embedded(
                 if (co.is_coarse(l)) out.rep[i] = co.vertex_of(l);
                 continue;
             }
-            const auto r = co.ring(co.edge_of(v));
+            // The cell at the edge's low end owns the crossing and numbers
+            // it right after its own vertices (at most three crossings
+            // each): found there, its leaf is r[3] without a search, and
+            // a finest leaf's edge is a minimal edge, kept.
+            const Edge edge = co.edge_of(v);
+            std::uint32_t owner = kNoCollapseLeaf;
+            const std::int64_t owner_cell = co.cell_id(edge.p);
+            for (std::size_t u = i; u-- > 0 && u + 4 > i;)
+                if (!co.is_crossing(std::uint32_t(u))) {
+                    if (vertex_cell[u] == owner_cell) owner = out.leaf_of[u];
+                    break;
+                }
+            if (owner != kNoCollapseLeaf && tree.leaves()[owner].level == depth)
+                continue;
+            const auto r = co.ring(edge, owner);
             if (r[0] == r[1] && r[1] == r[2] && r[2] == r[3]) {
                 if (co.is_coarse(r[0])) {
                     kind[i] = Kind::Interior;
@@ -286,59 +309,116 @@ CollapseEmbeddedResult collapse_embedded(
         out.rep[i] = e;
     }
 
-    // 3. Faces. Rim sides of coarse leaves (leaf, from, to) for the check.
-    std::vector<std::array<std::uint32_t, 3>> rim;
+    // 3. Faces, count → prefix sum → fill over chunks of fine faces (its
+    //    triangles, then its quads), so the output keeps the fine order.
+    //    `visit` gives fine face f's output triangles, quads and rim sides
+    //    (leaf, from, to) of coarse leaves' cones, in order.
     const auto& rep = out.rep;
-    const auto pass_through = [&](const std::uint32_t* f, int n) {
-        std::array<std::uint32_t, 4> v{};
-        for (int k = 0; k < n; ++k) {
-            v[std::size_t(k)] = rep[f[k]];
-            const std::uint32_t l = out.leaf_of[f[k]];
-            if (l != kNoCollapseLeaf && co.is_coarse(l)) broken[l] = 1;
-        }
-        if (n == 3) out.triangles.push_back({v[0], v[1], v[2]});
-        else out.quads.push_back(v);
+    struct Counts {
+        std::size_t tris = 0, quads = 0, rims = 0, collapsed = 0, splits = 0;
+        bool passed = false;  // a face passed through: see below
     };
-    // Cone triangle (X', p', q') of fine cell vertex x in leaf lx, written
-    // starting at `first` (0: X, 1: p, 2: q) as the fine triangle was.
-    const auto cone = [&](std::uint32_t x, std::uint32_t p, std::uint32_t q,
-                          std::uint32_t lx, int first) {
-        const std::uint32_t a = rep[x], b = rep[p], c = rep[q];
-        if (b == c || a == b || a == c) {
-            ++out.stats.collapsed_faces;
+    const auto visit = [&](std::size_t f, Counts& k, auto&& tri, auto&& quad,
+                           auto&& rim_side) {
+        // Cone triangle (X', p', q') of fine cell vertex x in leaf lx,
+        // written starting at `first` (0: X, 1: p, 2: q) as the fine
+        // triangle was.
+        const auto cone = [&](std::uint32_t x, std::uint32_t p, std::uint32_t q,
+                              std::uint32_t lx, int first) {
+            const std::uint32_t a = rep[x], b = rep[p], c = rep[q];
+            if (b == c || a == b || a == c) {
+                ++k.collapsed;
+                return;
+            }
+            const std::array<std::uint32_t, 3> t{a, b, c};
+            tri(std::array<std::uint32_t, 3>{t[std::size_t(first)],
+                                             t[std::size_t((first + 1) % 3)],
+                                             t[std::size_t((first + 2) % 3)]});
+            if (co.is_coarse(lx)) rim_side(std::array<std::uint32_t, 3>{lx, b, c});
+        };
+        if (f < nt) {
+            const Cone& c = cones[f];
+            const auto& t = fine.triangles[f];
+            if (!c.is_cone) {
+                k.passed = true;
+                tri(std::array<std::uint32_t, 3>{rep[t[0]], rep[t[1]], rep[t[2]]});
+            } else if (c.lx == c.ly) {
+                ++k.collapsed;
+            } else {
+                cone(c.x, c.p, c.q, c.lx, t[0] == c.x ? 0 : t[0] == c.p ? 1 : 2);
+            }
             return;
         }
-        const std::array<std::uint32_t, 3> t{a, b, c};
-        out.triangles.push_back({t[std::size_t(first)],
-                                 t[std::size_t((first + 1) % 3)],
-                                 t[std::size_t((first + 2) % 3)]});
-        if (co.is_coarse(lx)) rim.push_back({lx, b, c});
-    };
-    for (std::size_t i = 0; i < nt; ++i) {
-        const Cone& c = cones[i];
-        const auto& t = fine.triangles[i];
-        if (!c.is_cone) pass_through(t.data(), 3);
-        else if (c.lx == c.ly) ++out.stats.collapsed_faces;
-        else cone(c.x, c.p, c.q, c.lx, t[0] == c.x ? 0 : t[0] == c.p ? 1 : 2);
-    }
-    for (const auto& q : fine.quads) {
+        const auto& q = fine.quads[f - nt];
         if (!is_diamond(q)) {
-            pass_through(q.data(), 4);
-            continue;
+            k.passed = true;
+            quad(std::array<std::uint32_t, 4>{rep[q[0]], rep[q[1]], rep[q[2]], rep[q[3]]});
+            return;
         }
         const std::uint32_t lx = out.leaf_of[q[0]], ly = out.leaf_of[q[2]];
         if (lx == ly) {
-            ++out.stats.collapsed_faces;
-            continue;
+            ++k.collapsed;
+        } else if (!co.is_coarse(lx) && !co.is_coarse(ly)) {
+            quad(q);
+        } else {
+            // (X, p1, Y, p0) along its chord: (X, p1, p0) and (Y, p0, p1).
+            ++k.splits;
+            cone(q[0], q[1], q[3], lx, 0);
+            cone(q[2], q[3], q[1], ly, 0);
         }
-        if (!co.is_coarse(lx) && !co.is_coarse(ly)) {
-            out.quads.push_back(q);
-            continue;
+    };
+    constexpr std::size_t kFaceGrain = 4096;
+    const std::size_t nf = nt + fine.quads.size();
+    const std::size_t chunks = (nf + kFaceGrain - 1) / kFaceGrain;
+    std::vector<Counts> at(chunks + 1);
+    parallel_for(params.policy, chunks, 1, [&](std::size_t b, std::size_t e) {
+        for (std::size_t c = b; c < e; ++c) {
+            Counts k;
+            for (std::size_t f = c * kFaceGrain; f < std::min(nf, (c + 1) * kFaceGrain); ++f)
+                visit(f, k, [&](const auto&) { ++k.tris; },
+                      [&](const auto&) { ++k.quads; },
+                      [&](const auto&) { ++k.rims; });
+            at[c + 1] = k;
         }
-        // (X, p1, Y, p0) along its chord: (X, p1, p0) and (Y, p0, p1).
-        ++out.stats.chord_splits;
-        cone(q[0], q[1], q[3], lx, 0);
-        cone(q[2], q[3], q[1], ly, 0);
+    });
+    for (std::size_t c = 0; c < chunks; ++c) {  // exclusive prefix sums
+        Counts& n = at[c + 1];
+        n.passed = n.passed || at[c].passed;  // any chunk so far
+        n.tris += at[c].tris;
+        n.quads += at[c].quads;
+        n.rims += at[c].rims;
+        n.collapsed += at[c].collapsed;
+        n.splits += at[c].splits;
+    }
+    out.triangles.resize(at[chunks].tris);
+    out.quads.resize(at[chunks].quads);
+    auto& rim = out.rim;
+    rim.resize(at[chunks].rims);
+    out.stats.collapsed_faces = at[chunks].collapsed;
+    out.stats.chord_splits = at[chunks].splits;
+    parallel_for(params.policy, chunks, 1, [&](std::size_t b, std::size_t e) {
+        for (std::size_t c = b; c < e; ++c) {
+            Counts k;
+            std::size_t t = at[c].tris, u = at[c].quads, r = at[c].rims;
+            for (std::size_t f = c * kFaceGrain; f < std::min(nf, (c + 1) * kFaceGrain); ++f)
+                visit(f, k, [&](const auto& x) { out.triangles[t++] = x; },
+                      [&](const auto& x) { out.quads[u++] = x; },
+                      [&](const auto& x) { rim[r++] = x; });
+        }
+    });
+    // A face that passed through (a tube's pillow, in its finest cell) must
+    // not touch a coarse leaf: its leaves are split if it does.
+    if (at[chunks].passed) {
+        const auto mark = [&](const std::uint32_t* v, int n) {
+            for (int i = 0; i < n; ++i) {
+                const std::uint32_t l = out.leaf_of[v[i]];
+                if (l != kNoCollapseLeaf && co.is_coarse(l)) broken[l] = 1;
+            }
+        };
+        for (std::size_t f = 0; f < nt; ++f)
+            if (!cones[f].is_cone) mark(fine.triangles[f].data(), 3);
+        for (const auto& q : fine.quads)
+            if (!is_diamond(q)) mark(q.data(), 4);
     }
 
     // 4. Each coarse leaf's rim is one cycle: every crossing once as a

@@ -70,6 +70,9 @@ struct CollapseEmbeddedResult {
     //! Per leaf: its vertex (the smallest fine vertex id of its cells'),
     //! for the leaves marked coarse; kNoCollapseLeaf otherwise.
     std::vector<std::uint32_t> leaf_vertex;
+    //! The rim of every coarse leaf: (leaf, p, q) per cone triangle
+    //! (vertex, p, q), sorted.
+    std::vector<std::array<std::uint32_t, 3>> rim;
     //! Leaves (indices into tree.leaves()) to split, sorted.
     std::vector<std::uint32_t> bad_leaves;
     CollapseEmbeddedStats stats;
