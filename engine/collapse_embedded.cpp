@@ -14,7 +14,7 @@ namespace {
 
 // Label of a position outside the cell grid (the volume's box beyond).
 constexpr std::uint32_t kOutside = 0xfffffffeu;
-// Fine vertices handed to one task: four leaf searches per crossing.
+// Fine vertices handed to one task: up to four leaf searches per crossing.
 constexpr std::size_t kVertexGrain = 4096;
 
 enum class Kind : std::uint8_t {

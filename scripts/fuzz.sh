@@ -49,7 +49,7 @@ for exe in "${targets[@]}"; do
   "$exe" -seed="$seed" -max_total_time="$seconds" -rss_limit_mb=2048 -timeout=10 \
     -print_final_stats=1 -artifact_prefix="$work/" "$work/corpus" \
     >"$work/log" 2>&1 || status=$?
-  runs="$(grep -o 'stat::number_of_executed_units: [0-9]*' "$work/log" |
+  runs="$(grep -ao 'stat::number_of_executed_units: [0-9]*' "$work/log" |
           tail -1 | grep -o '[0-9]*$' || true)"
   files=("$work/corpus"/*)
   bytes="$(du -sb "$work/corpus" | cut -f1)"
