@@ -39,13 +39,8 @@ void BM_Adaptive(benchmark::State& state) {
     const int res = int(state.range(1));
     const double tol = double(state.range(2)) / 100.0;
     const int threads = int(state.range(3));
-    const bench::Input* in = nullptr;
-    try {
-        in = &bench::input(shape, res);
-    } catch (const std::exception& e) {
-        state.SkipWithError(e.what());
-        return;
-    }
+    const bench::Input* in = bench::input_or_skip(state, shape, res);
+    if (!in) return;
     const VolumeView view = in->volume.view();
     const ThreadLimit limit(threads);
     const DualContourParams uniform{.isovalue = in->isovalue};
@@ -98,13 +93,8 @@ void BM_AdaptiveEmbedded(benchmark::State& state) {
     const int res = int(state.range(1));
     const double tol = double(state.range(2)) / 100.0;
     const ThreadLimit limit(int(state.range(3)));
-    const bench::Input* in = nullptr;
-    try {
-        in = &bench::input(shape, res);
-    } catch (const std::exception& e) {
-        state.SkipWithError(e.what());
-        return;
-    }
+    const bench::Input* in = bench::input_or_skip(state, shape, res);
+    if (!in) return;
     const VolumeView view = in->volume.view();
     AdaptiveContourParams params{.isovalue = in->isovalue, .tolerance = tol};
     std::size_t triangles = 0, plain_triangles = 0;

@@ -5,7 +5,10 @@
 
 #include <sys/resource.h>
 
+#include <benchmark/benchmark.h>
+
 #include <chrono>
+#include <exception>
 #include <cstdint>
 #include <map>
 #include <string>
@@ -55,6 +58,17 @@ inline const Input& input(int shape, int res) {
     if (it == cache.end())
         it = cache.emplace(std::pair{shape, res}, load_input(shape, res)).first;
     return it->second;
+}
+
+// input(shape, res), or null after marking the benchmark skipped with the
+// reason (a data file missing).
+inline const Input* input_or_skip(benchmark::State& state, int shape, int res) {
+    try {
+        return &input(shape, res);
+    } catch (const std::exception& e) {
+        state.SkipWithError(e.what());
+        return nullptr;
+    }
 }
 
 inline std::int64_t cell_count(const VolumeView& view) {

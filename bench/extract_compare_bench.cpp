@@ -63,7 +63,7 @@ using bench::Input;
 using bench::Nut;
 using bench::Sphere;
 using bench::cell_count;
-using bench::input;
+using bench::input_or_skip;
 using bench::minor_page_faults;
 using bench::seconds_since;
 
@@ -85,13 +85,8 @@ void BM_Extract(benchmark::State& state, Method method) {
     const int shape = int(state.range(0));
     const int res = int(state.range(1));
     const int threads = int(state.range(2));
-    const Input* in = nullptr;
-    try {
-        in = &input(shape, res);
-    } catch (const std::exception& e) {
-        state.SkipWithError(e.what());
-        return;
-    }
+    const Input* in = input_or_skip(state, shape, res);
+    if (!in) return;
     const VolumeView view = in->volume.view();
     const ThreadLimit limit(threads);
     const DualContourParams dual{

@@ -32,7 +32,7 @@ using bench::Input;
 using bench::Nut;
 using bench::Sphere;
 using bench::cell_count;
-using bench::input;
+using bench::input_or_skip;
 using bench::minor_page_faults;
 
 // Args: shape (Shape), res (samples per axis; ignored for brainsmall),
@@ -41,13 +41,8 @@ void BM_MarchingCubes(benchmark::State& state) {
     const int shape = int(state.range(0));
     const int res = int(state.range(1));
     const int threads = int(state.range(2));
-    const Input* in = nullptr;
-    try {
-        in = &input(shape, res);
-    } catch (const std::exception& e) {
-        state.SkipWithError(e.what());
-        return;
-    }
+    const Input* in = input_or_skip(state, shape, res);
+    if (!in) return;
     const VolumeView view = in->volume.view();
     const MarchingCubesParams params{.isovalue = in->isovalue};
     const ThreadLimit limit(threads);

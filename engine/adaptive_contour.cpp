@@ -342,20 +342,32 @@ AdaptiveContourResult adaptive_contour(const VolumeView& volume,
     // The last round's collapse (embedded meshes).
     CollapseEmbeddedResult collapsed;
     st.seconds.fine_mesh = fine_seconds;
-    // Per fine vertex and per fine face, advised for huge pages (see
-    // huge_pages.h); a fine face gives at most one triangle or quad.
+    // Plain meshes: per fine vertex and per fine face, advised for huge
+    // pages (see huge_pages.h); a fine face gives at most one triangle or
+    // quad. (Embedded meshes collapse into `collapsed` instead.)
     std::vector<std::uint32_t> leaf_of, rep;
-    detail::assign_on_huge_pages(leaf_of, nv, kNoLeaf);
-    detail::assign_on_huge_pages(rep, nv, 0u);
-    // Per leaf of the round's tree: its index in `coarse`, or kNoLeaf.
-    std::vector<std::uint32_t> coarse_of_leaf;
     std::vector<std::array<std::uint32_t, 3>> tris;
     std::vector<std::array<std::uint32_t, 4>> quads;
-    detail::reserve_on_huge_pages(tris, fine.mesh.face_count());
-    detail::reserve_on_huge_pages(quads, fine.mesh.quads.size());
+    if (!params.embedded) {
+        detail::assign_on_huge_pages(leaf_of, nv, kNoLeaf);
+        detail::assign_on_huge_pages(rep, nv, 0u);
+        detail::reserve_on_huge_pages(tris, fine.mesh.face_count());
+        detail::reserve_on_huge_pages(quads, fine.mesh.quads.size());
+    }
+    // Per leaf of the round's tree: its index in `coarse`, or kNoLeaf.
+    std::vector<std::uint32_t> coarse_of_leaf;
     // A coarse leaf's representative is placed at the leaf's point; every
     // other fine vertex keeps its fine point. Looked up, not copied (31 MB
     // on gen:gyroid:256).
+    // Embedded: a coarse leaf's vertex (the fine vertex collapse_embedded
+    // chose) is at the leaf's point, every other vertex at its fine one.
+    const auto embedded_position_of = [&](const std::vector<CoarseLeaf>& coarse,
+                                          std::uint32_t x) -> Eigen::Vector3d {
+        const std::uint32_t l = collapsed.leaf_of[x];
+        if (l != kNoCollapseLeaf && collapsed.leaf_vertex[l] == x)
+            return placer.grid().to_world(coarse[coarse_of_leaf[l]].position_index);
+        return emb.mesh.points_world[x];
+    };
     const auto position_of = [&](const std::vector<CoarseLeaf>& coarse,
                                  std::uint32_t x) -> Eigen::Vector3d {
         const std::uint32_t l = leaf_of[x];
@@ -453,12 +465,8 @@ AdaptiveContourResult adaptive_contour(const VolumeView& volume,
             st.chord_splits = collapsed.stats.chord_splits;
             st.pinched_faces = 0;
             const auto& cl = collapsed;
-            const auto pos = [&](std::uint32_t x) -> Eigen::Vector3d {
-                const std::uint32_t l = cl.leaf_of[x];
-                if (l != kNoCollapseLeaf && cl.leaf_vertex[l] == x)
-                    return placer.grid().to_world(
-                        coarse[coarse_of_leaf[l]].position_index);
-                return emb.mesh.points_world[x];
+            const auto pos = [&](std::uint32_t x) {
+                return embedded_position_of(coarse, x);
             };
             // Leaves to split: unembedded cones (split until none is left)
             // and folds (up to the round limit).
@@ -608,13 +616,7 @@ AdaptiveContourResult adaptive_contour(const VolumeView& volume,
         assemble(
             std::move(collapsed.triangles), std::move(collapsed.quads),
             emb.mesh.points_world.size(),
-            [&](std::uint32_t v) {
-                const std::uint32_t l = cl.leaf_of[v];
-                return l != kNoCollapseLeaf && cl.leaf_vertex[l] == v
-                           ? placer.grid().to_world(
-                                 placed[coarse_of_leaf[l]].position_index)
-                           : emb.mesh.points_world[v];
-            },
+            [&](std::uint32_t v) { return embedded_position_of(placed, v); },
             [&](std::uint32_t v) {
                 return cl.leaf_of[v] == kNoCollapseLeaf ? kNoLeaf : cl.leaf_of[v];
             },

@@ -2,11 +2,11 @@
 
 #include <algorithm>
 #include <array>
-#include <numeric>
 #include <optional>
 #include <stdexcept>
 #include <utility>
 
+#include "engine/detail/union_find.h"
 #include "octree/cell_key.h"
 
 namespace isoray {
@@ -131,23 +131,6 @@ private:
     long n_[3] = {0, 0, 0};
 };
 
-// Union–find over fine vertex ids (face points only), by index.
-struct Sets {
-    std::vector<std::uint32_t> parent;
-    explicit Sets(std::size_t n) : parent(n) {
-        std::iota(parent.begin(), parent.end(), 0u);
-    }
-    std::uint32_t find(std::uint32_t x) {
-        while (parent[x] != x) x = parent[x] = parent[parent[x]];
-        return x;
-    }
-    void join(std::uint32_t a, std::uint32_t b) {
-        a = find(a);
-        b = find(b);
-        if (a != b) parent[std::max(a, b)] = std::min(a, b);
-    }
-};
-
 }  // namespace
 
 CollapseEmbeddedResult collapse_embedded(
@@ -164,14 +147,15 @@ CollapseEmbeddedResult collapse_embedded(
             "not match the mesh and tree");
     CollapseEmbeddedResult out;
     out.leaf_vertex.assign(tree.leaf_count(), kNoCollapseLeaf);
-    // Leaf of every cell vertex, then each coarse leaf's smallest.
-    const Collapser labels(tree, vertex_cell, vertex_edge, out.leaf_vertex);
+    // Leaf of every cell vertex, then each coarse leaf's smallest (filling
+    // leaf_vertex, which `co` reads in place).
+    const Collapser co(tree, vertex_cell, vertex_edge, out.leaf_vertex);
     out.leaf_of.assign(nv, kNoCollapseLeaf);
     parallel_for(params.policy, nv, kVertexGrain, [&](std::size_t b, std::size_t e) {
         for (std::size_t i = b; i < e; ++i) {
             if (vertex_edge[i] >= 0 || vertex_cell[i] < 0) continue;
-            const auto c = labels.cell_of(std::uint32_t(i));
-            out.leaf_of[i] = labels.label(c[0], c[1], c[2]);
+            const auto c = co.cell_of(std::uint32_t(i));
+            out.leaf_of[i] = co.label(c[0], c[1], c[2]);
         }
     });
     for (std::size_t i = 0; i < nv; ++i) {
@@ -179,7 +163,6 @@ CollapseEmbeddedResult collapse_embedded(
         if (l < coarse.size() && coarse[l] && out.leaf_vertex[l] == kNoCollapseLeaf)
             out.leaf_vertex[l] = std::uint32_t(i);
     }
-    const Collapser co(tree, vertex_cell, vertex_edge, out.leaf_vertex);
     const int depth = tree.depth();
     out.rep.resize(nv);
     std::vector<Kind> kind(nv, Kind::Kept);
@@ -281,11 +264,11 @@ CollapseEmbeddedResult collapse_embedded(
     //    their path across the piece; each path takes its smaller-numbered
     //    end on the piece's border. (Chords on faces inside a leaf would
     //    join paths of two pieces that meet at the leaf's edge.)
-    Sets sets(nv);
+    detail::UnionFind sets(nv);
     std::vector<std::pair<std::uint32_t, std::uint32_t>> ends;  // point, end
     const auto chord = [&](std::uint32_t p, std::uint32_t q) {
         const bool fp = kind[p] == Kind::FacePoint, fq = kind[q] == Kind::FacePoint;
-        if (fp && fq) sets.join(p, q);
+        if (fp && fq) sets.unite(p, q);
         else if (fp && kind[q] == Kind::Kept) ends.emplace_back(p, q);
         else if (fq && kind[p] == Kind::Kept) ends.emplace_back(q, p);
     };

@@ -1,4 +1,5 @@
 #include "engine/score_quality.h"
+#include "engine/detail/union_find.h"
 #include "engine/triangles_intersect.h"
 
 #include <CGAL/AABB_traits.h>
@@ -133,23 +134,7 @@ void for_each_face(const IndexedMesh& m, const F& f) {
     for (const auto& q : m.quads) f(i++, std::span<const std::uint32_t>(q));
 }
 
-// --- union-find -------------------------------------------------------------
-
-struct UnionFind {
-    std::vector<std::uint32_t> parent;
-    explicit UnionFind(std::size_t n) : parent(n) {
-        std::iota(parent.begin(), parent.end(), std::uint32_t{0});
-    }
-    std::uint32_t find(std::uint32_t x) {
-        while (parent[x] != x) x = parent[x] = parent[parent[x]];
-        return x;
-    }
-    void unite(std::uint32_t a, std::uint32_t b) {
-        a = find(a);
-        b = find(b);
-        if (a != b) parent[std::max(a, b)] = std::min(a, b);
-    }
-};
+using detail::UnionFind;
 
 // --- topology ---------------------------------------------------------------
 
