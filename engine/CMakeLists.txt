@@ -16,6 +16,7 @@ add_library(isoray_engine
   build_octree.cpp
   adaptive_contour.cpp
   collapse_embedded.cpp
+  fit_leaf_cone.cpp
   # mesh quality scoring and method comparison (issue: scoring)
   score_quality.cpp
   read_polygon_soup.cpp

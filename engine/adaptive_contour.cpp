@@ -15,6 +15,7 @@
 #include "engine/detail/huge_pages.h"
 #include "engine/detail/tie_depth.h"
 #include "engine/exceptions.h"
+#include "engine/fit_leaf_cone.h"
 #include "engine/solve_cubic.h"
 #include "engine/split_quads.h"
 
@@ -32,12 +33,18 @@ constexpr std::size_t kVertexGrain = 8192;
 // splits every folded leaf, so the folds move to finer leaves (the finest
 // level has none to fix).
 constexpr int kMaxRounds = 8;
+// Least depth of a coarse vertex moved for its cone, in finest cells (and
+// at least twice the float32 margin), as for the uniform mesher's cells.
+constexpr double kConeMinDepth = 0.002;
 
-// One per coarse leaf holding surface (273 k on gen:gyroid:256 at TOL
-// 0.5), and a round's array is built while the last round's is alive:
-// fields ordered so that only the tail pads, 72 bytes (was 96).
+// One per coarse leaf holding surface, and a round's array is built while
+// the last round's is alive: fields ordered so that only the tail pads.
 struct CoarseLeaf {
+    //! The leaf's point (step 3), a function of the leaf alone.
     Eigen::Vector3d position_index = Eigen::Vector3d::Zero();
+    //! Embedded meshes: the vertex of the leaf's cone, the point moved for
+    //! the round's rim (fit_leaf_cone.h); else position_index.
+    Eigen::Vector3d apex_index = Eigen::Vector3d::Zero();
     Eigen::Vector3d normal_world = Eigen::Vector3d::Zero();  //!< unnormalised
     std::uint32_t leaf = 0;
     std::uint32_t cell_begin = 0, cell_end = 0;  //!< FineSurface::cells range
@@ -46,7 +53,7 @@ struct CoarseLeaf {
     bool is_fallback = false;            //!< no diagonal crossing either
     bool is_projected_fallback = false;  //!< normal ray missed
 };
-static_assert(sizeof(CoarseLeaf) == 72);
+static_assert(sizeof(CoarseLeaf) == 96);
 
 // Twice the area vector of face f (n = 3 or 4 vertices) at `position`.
 template <class Position>
@@ -365,7 +372,7 @@ AdaptiveContourResult adaptive_contour(const VolumeView& volume,
                                           std::uint32_t x) -> Eigen::Vector3d {
         const std::uint32_t l = collapsed.leaf_of[x];
         if (l != kNoCollapseLeaf && collapsed.leaf_vertex[l] == x)
-            return placer.grid().to_world(coarse[coarse_of_leaf[l]].position_index);
+            return placer.grid().to_world(coarse[coarse_of_leaf[l]].apex_index);
         return emb.mesh.points_world[x];
     };
     const auto position_of = [&](const std::vector<CoarseLeaf>& coarse,
@@ -465,6 +472,31 @@ AdaptiveContourResult adaptive_contour(const VolumeView& volume,
             st.chord_splits = collapsed.stats.chord_splits;
             st.pinched_faces = 0;
             const auto& cl = collapsed;
+            // Each coarse cone's vertex, chosen for its rim (fit_leaf_cone.h).
+            std::vector<std::uint32_t> rim_begin(tree.leaf_count() + 1, 0);
+            for (const auto& r : cl.rim) ++rim_begin[r[0] + 1];
+            for (std::size_t l = 0; l < tree.leaf_count(); ++l)
+                rim_begin[l + 1] += rim_begin[l];
+            const double fit_depth = std::max(kConeMinDepth, 2.0 * margin);
+            std::vector<std::uint8_t> refit(coarse.size(), 0);
+            parallel_for(params.policy, coarse.size(), kLeafGrain,
+                         [&](std::size_t b, std::size_t e) {
+                std::vector<detail::ConeChord> chords;
+                for (std::size_t k = b; k < e; ++k) {
+                    const std::uint32_t l = coarse[k].leaf;
+                    chords.clear();
+                    for (std::uint32_t i = rim_begin[l]; i < rim_begin[l + 1]; ++i)
+                        chords.push_back(detail::cone_chord(emb.mesh.points_world[cl.rim[i][1]],
+                                                            emb.mesh.points_world[cl.rim[i][2]]));
+                    const FitLeafConeResult f = fit_leaf_cone(
+                        placer.grid(), tree.leaves()[l], depth, chords,
+                        coarse[k].position_index, coarse[k].normal_world,
+                        {.isovalue = params.isovalue, .min_depth = fit_depth});
+                    coarse[k].apex_index = f.apex_index;
+                    refit[k] = f.moved;
+                }
+            });
+            st.cone_refits = std::size_t(std::count(refit.begin(), refit.end(), 1));
             const auto pos = [&](std::uint32_t x) {
                 return embedded_position_of(coarse, x);
             };
@@ -478,7 +510,7 @@ AdaptiveContourResult adaptive_contour(const VolumeView& volume,
                 const IndexXyz m = octree::min_corner_finest(key, depth);
                 const double size = double(octree::size_finest(key, depth));
                 const Eigen::Vector3d p = detail::rounded_to_float32(
-                    placer.grid().to_world(coarse[k].position_index));
+                    placer.grid().to_world(coarse[k].apex_index));
                 const Eigen::Vector3d q = placer.grid().to_index(p);
                 for (int a = 0; a < 3; ++a) {
                     const double lo = double(m[std::size_t(a)]);

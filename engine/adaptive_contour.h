@@ -123,6 +123,10 @@ struct AdaptiveContourStats {
     std::size_t face_points = 0;
     std::size_t chord_splits = 0;
     std::size_t refined_unembedded = 0;
+    //! Embedded meshes, last round: coarse leaves whose cone vertex moved
+    //! to a point of the leaf's surface with a better cone (the uniform
+    //! mesher's cone fit over a leaf; docs/self-intersections.md).
+    std::size_t cone_refits = 0;
     std::size_t vertices = 0;
     std::size_t triangles = 0;
     std::size_t quads = 0;

@@ -365,6 +365,11 @@ double depth_inside(const Eigen::Vector3d& p) {
 // vertex on a face, edge or corner (ties, tangencies) would coincide with
 // its neighbour's.
 constexpr double kMinDepth = 0.02;
+// Least depth of a cell vertex moved for its cone (PlacementParams::
+// fit_cone; cell units), below kMinDepth: the embedded mesh's vertex sits
+// inside its own cone, which no neighbour's vertex can reach, so it only
+// needs to stay clear of float32 rounding (twice tie_depth_ as well).
+constexpr double kConeMinDepth = 0.002;
 // A vertex closer than this to its cell's boundary (cell units) is taken as
 // lying on it (a tie), and is re-placed on the perturbed surface.
 constexpr double kTieDepth = 1e-9;
@@ -535,7 +540,8 @@ struct Stats {
                 fill_polygons = 0, attachment_fallbacks = 0,
                 placement_fallbacks = 0, inconsistent_loops = 0,
                 tie_vertices = 0, shallow_tie_vertices = 0,
-                edge_points = 0, tangled_pillows = 0, tangled_pillows_left = 0;
+                edge_points = 0, tangled_pillows = 0, tangled_pillows_left = 0,
+                cone_refits = 0;
     Stats& operator+=(const Stats& o) {
         tunnel_cells += o.tunnel_cells;
         split_components += o.split_components;
@@ -549,6 +555,7 @@ struct Stats {
         edge_points += o.edge_points;
         tangled_pillows += o.tangled_pillows;
         tangled_pillows_left += o.tangled_pillows_left;
+        cone_refits += o.cone_refits;
         return *this;
     }
 };
@@ -1664,9 +1671,15 @@ private:
                      CellPoints& pts, Stats& st) const {
         failed = {};
         place_cell_points(w.corners, w.topo,
-                          {.mode = params_.placement, .cell = 0}, pts);
+                          {.mode = params_.placement,
+                           .cell = 0,
+                           .fit_cone = params_.embedded,
+                           .cone_min_depth = std::max(kConeMinDepth, 2.0 * tie_depth_),
+                           .spacing = view_.geometry.spacing_world},
+                          pts);
         st.placement_fallbacks += std::size_t(pts.stats.projected_fallbacks +
                                               pts.stats.p6_fallbacks);
+        st.cone_refits += std::size_t(pts.stats.cone_refits);
         const TrilinearMonomials m = trilinear_monomials(w.values);
         // Eigen vectors are not zeroed by {}: a component without a point
         // (possible on a perturbed tie cell) must read a defined stand-in
@@ -1674,12 +1687,15 @@ private:
         std::array<Eigen::Vector3d, kMaxComponents> anchor;
         anchor.fill(Eigen::Vector3d::Constant(0.5));
         std::array<bool, kMaxComponents> has_anchor{};
+        // A cone-fit point is already deep enough for its cone.
+        std::array<bool, kMaxComponents> anchor_fit{};
         for (int p = 0; p < pts.count; ++p) {
             const CellPoint& cp = pts.points[std::size_t(p)];
             if (cp.component < 0 || has_anchor[std::size_t(cp.component)])
                 continue;
             anchor[std::size_t(cp.component)] = cp.p_local;
             has_anchor[std::size_t(cp.component)] = true;
+            anchor_fit[std::size_t(cp.component)] = cp.is_cone_fit;
         }
         // Rings of multi-loop components, for their pillow centres.
         // (Computed on first use: it is rare, and the struct is 1 KB.)
@@ -1694,7 +1710,8 @@ private:
                         failed[std::size_t(v)] = true;
                         break;
                     }
-                    move_inside(w.values, m, w.topo, comp, pos[std::size_t(v)]);
+                    if (!anchor_fit[std::size_t(comp)])
+                        move_inside(w.values, m, w.topo, comp, pos[std::size_t(v)]);
                     break;
                 case CellVertexRole::Front:
                 case CellVertexRole::Back: {
@@ -2566,6 +2583,7 @@ private:
         st.edge_points = s.edge_points;
         st.tangled_pillows = s.tangled_pillows;
         st.tangled_pillows_left = s.tangled_pillows_left;
+        st.cone_refits = s.cone_refits;
         st.vertices = mesh.points_world.size();
         st.boundary_vertices = boundary_keys_.size();
         st.triangles = mesh.triangles.size();

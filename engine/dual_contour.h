@@ -137,6 +137,9 @@ struct DualContourStats {
     //! untangled (their triangles cross: 0 on the tested volumes).
     std::size_t tangled_pillows = 0;
     std::size_t tangled_pillows_left = 0;
+    //! Embedded: cell vertices moved for a better cone (PlacementParams::
+    //! fit_cone; docs/self-intersections.md).
+    std::size_t cone_refits = 0;
     //! Wall time of the passes of the file comment (steady clock), seconds:
     //! for benchmarks' per-stage counters and the CLI's stats, never for
     //! tests.

@@ -4,7 +4,9 @@
 #include <cmath>
 #include <limits>
 #include <optional>
+#include <span>
 
+#include "engine/detail/cone_score.h"
 #include "engine/detail/deferred.h"
 
 namespace isoray {
@@ -84,6 +86,102 @@ void crossings_on_stretch(const CellValues& t, const CellTopology& topo, const C
         p.component = std::int8_t(comp);
         sink(p, i == 0, i == roots.count - 1);
     }
+}
+
+
+// The loop's edge crossings (linear interpolation on each cut edge), in
+// loop order; returns their centroid.
+Eigen::Vector3d loop_rim(const CellValues& t, const CellLoop& loop,
+                         std::array<Eigen::Vector3d, 12>& rim) {
+    Eigen::Vector3d q = Eigen::Vector3d::Zero();
+    for (int i = 0; i < loop.edge_count; ++i) {
+        const int e = loop.edges[i];
+        const int a = cube::kEdgeCorners[e][0], b = cube::kEdgeCorners[e][1];
+        const double s = t[a] / (t[a] - t[b]);
+        rim[std::size_t(i)] =
+            corner_position(a) + s * (corner_position(b) - corner_position(a));
+        q += rim[std::size_t(i)];
+    }
+    return q / double(loop.edge_count);
+}
+
+constexpr int kConeFitRounds = 3;
+// Where fit_cone's lines start, as fractions of the way from the centre to
+// a chord's midpoint.
+constexpr std::array<double, 5> kConeFitSteps = {0.3, 0.5, 0.7, 0.85, 0.95};
+
+double depth_in_cell(const Eigen::Vector3d& p) {
+    double d = 1.0;
+    for (int a = 0; a < 3; ++a) d = std::min({d, p[a], 1.0 - p[a]});
+    return d;
+}
+
+// PlacementParams::fit_cone, a local search. Each round starts from a
+// centre (the centroid q, then the best point so far) and tries an
+// axis-parallel line through points on the segments from the centre toward
+// the midpoint of each chord whose triangle is thin: a point nearer a short
+// chord sees it at a wider angle. Along an axis-parallel line the trilinear
+// field is linear, so each line holds at most one root, found by one
+// division; with one component in the cell, every root is that component's.
+// The first best candidate in that order wins, so the choice is a function
+// of the cell alone.
+void fit_cone(const CellValues& t, const CellLoop& loop,
+              const std::array<Eigen::Vector3d, 12>& rim, const Eigen::Vector3d& q,
+              const PlacementParams& params, CellPoint& found, PlacementStats& stats) {
+    const int n = loop.edge_count;
+    const double fit = std::cos(kConeFitAngle * std::acos(-1.0) / 180.0);
+    std::array<detail::ConeChord, 12> chord_store;
+    for (int i = 0; i < n; ++i)
+        chord_store[std::size_t(i)] =
+            detail::cone_chord(rim[std::size_t(i)].cwiseProduct(params.spacing),
+                               rim[std::size_t((i + 1) % n)].cwiseProduct(params.spacing));
+    const std::span<const detail::ConeChord> chords(chord_store.data(), std::size_t(n));
+    auto best = detail::cone_score(found.p_local.cwiseProduct(params.spacing), chords, fit);
+    if (best.thin == 0) return;
+    bool moved = false;
+    const TrilinearMonomials m = trilinear_monomials(t);
+    for (int round = 0; round < kConeFitRounds && best.thin > 0; ++round) {
+        const Eigen::Vector3d centre = round == 0 ? q : found.p_local;
+        const Eigen::Vector3d apex = found.p_local.cwiseProduct(params.spacing);
+        bool improved = false;
+        for (int i = 0; i < n; ++i) {
+            const detail::ConeChord& c = chords[std::size_t(i)];
+            if (detail::smallest_angle_cosine((c.p - apex).squaredNorm(),
+                                              (c.q - apex).squaredNorm(), c.length2) <= fit)
+                continue;
+            const Eigen::Vector3d mid =
+                0.5 * (rim[std::size_t(i)] + rim[std::size_t((i + 1) % n)]);
+            for (double s : kConeFitSteps) {
+                const Eigen::Vector3d from = centre + s * (mid - centre);
+                // The axis along which f changes fastest there: its line
+                // meets the surface nearest `from`.
+                Eigen::Index axis = 0;
+                trilinear_gradient(m, from).cwiseAbs().maxCoeff(&axis);
+                Eigen::Vector3d p0 = from, p1 = from;
+                p0[axis] = 0.0;
+                p1[axis] = 1.0;
+                const double f0 = trilinear(t, p0), f1 = trilinear(t, p1);
+                if ((f0 < 0.0) == (f1 < 0.0)) continue;
+                Eigen::Vector3d p = p0;
+                p[axis] = f0 / (f0 - f1);
+                if (depth_in_cell(p) < params.cone_min_depth) continue;
+                const auto w = detail::cone_score(p.cwiseProduct(params.spacing), chords, fit,
+                                                  best.thin);
+                if (!(w < best)) continue;
+                best = w;
+                improved = true;
+                found.ray_begin = p0;
+                found.ray_end = p1;
+                found.t = p[axis];
+                found.p_local = p;
+                found.diagonal = -1;
+            }
+        }
+        moved |= improved;
+        if (!improved) break;
+    }
+    found.is_cone_fit = moved;
+    stats.cone_refits += moved;
 }
 
 }  // namespace
@@ -224,7 +322,14 @@ void place_cell_points(const CellCorners& cell, const CellTopology& topo,
         for (int c = 0; c < topo.component_count; ++c) {
             const CellComponent& comp = topo.components[c];
             if (comp.loop_count == 1) {
-                if (chosen[c] >= 0) emit(all.crossings[chosen[c]], comp.loops[0]);
+                if (chosen[c] < 0) continue;
+                CellPoint p = all.crossings[chosen[c]];
+                if (params.fit_cone && topo.component_count == 1 && topo.loop_count == 1) {
+                    std::array<Eigen::Vector3d, 12> rim;
+                    const Eigen::Vector3d q = loop_rim(t, topo.loops[0], rim);
+                    fit_cone(t, topo.loops[0], rim, q, params, p, out.stats);
+                }
+                emit(p, comp.loops[0]);
                 continue;
             }
             for (int k = 0; k < all.count; ++k) {
@@ -245,29 +350,26 @@ void place_cell_points(const CellCorners& cell, const CellTopology& topo,
     for (int l = 0; l < topo.loop_count; ++l) {
         const CellLoop& loop = topo.loops[l];
         const int comp = loop.component;
-        Eigen::Vector3d q = Eigen::Vector3d::Zero();
-        for (int i = 0; i < loop.edge_count; ++i) {
-            const int e = loop.edges[i];
-            const int a = cube::kEdgeCorners[e][0], b = cube::kEdgeCorners[e][1];
-            const double s = t[a] / (t[a] - t[b]);
-            q += corner_position(a) + s * (corner_position(b) - corner_position(a));
-        }
-        q /= double(loop.edge_count);
-        // The surface point of this loop's component nearest q on the line
-        // q + s·dir clipped to the cell, if any.
-        const auto try_ray = [&](const Eigen::Vector3d& dir, CellPoint& found) {
+        std::array<Eigen::Vector3d, 12> rim;
+        const Eigen::Vector3d q = loop_rim(t, loop, rim);
+        // The surface point of this loop's component nearest `from` on the
+        // line from + s·dir clipped to the cell, if any.
+        const auto try_ray = [&](const Eigen::Vector3d& from, const Eigen::Vector3d& dir,
+                                 CellPoint& found) {
             double s_min = -std::numeric_limits<double>::infinity();
             double s_max = std::numeric_limits<double>::infinity();
             for (int axis = 0; axis < 3; ++axis) {
                 if (dir[axis] == 0.0) continue;
-                const double s0 = -q[axis] / dir[axis], s1 = (1.0 - q[axis]) / dir[axis];
+                const double s0 = -from[axis] / dir[axis];
+                const double s1 = (1.0 - from[axis]) / dir[axis];
                 s_min = std::max(s_min, std::min(s0, s1));
                 s_max = std::min(s_max, std::max(s0, s1));
             }
             if (!std::isfinite(s_min) || !std::isfinite(s_max) || !(s_max > s_min))
                 return false;
-            const Eigen::Vector3d begin = (q + s_min * dir).cwiseMax(0.0).cwiseMin(1.0);
-            const Eigen::Vector3d end = (q + s_max * dir).cwiseMax(0.0).cwiseMin(1.0);
+            const Eigen::Vector3d begin =
+                (from + s_min * dir).cwiseMax(0.0).cwiseMin(1.0);
+            const Eigen::Vector3d end = (from + s_max * dir).cwiseMax(0.0).cwiseMin(1.0);
             const double t_q = -s_min / (s_max - s_min);
             double best_distance = std::numeric_limits<double>::infinity();
             PlacementStats scratch;
@@ -282,7 +384,9 @@ void place_cell_points(const CellCorners& cell, const CellTopology& topo,
             return std::isfinite(best_distance);
         };
         CellPoint found;
-        if (try_ray(trilinear_gradient(m, q), found)) {
+        if (try_ray(q, trilinear_gradient(m, q), found)) {
+            if (params.fit_cone && topo.component_count == 1 && topo.loop_count == 1)
+                fit_cone(t, loop, rim, q, params, found, out.stats);
             emit(found, l);
             continue;
         }
@@ -296,7 +400,7 @@ void place_cell_points(const CellCorners& cell, const CellTopology& topo,
         if (k < 0) continue;
         const CellPoint& diagonal_point = choice.all.crossings[k];
         if ((diagonal_point.p_local - q).norm() > 0.0 &&
-            try_ray(diagonal_point.p_local - q, found)) {
+            try_ray(q, diagonal_point.p_local - q, found)) {
             emit(found, l);
             continue;
         }

@@ -59,7 +59,22 @@ struct PlacementParams {
     PlacementMode mode = PlacementMode::Diagonal;
     //! Opaque cell id copied into every point (e.g. the linear cell index).
     std::uint64_t cell = 0;
+    //! A cell with one component and one loop (either mode): choose the
+    //! point for the cone it spans over its edge crossings, the embedded
+    //! mesh's faces in this cell. When that cone has a triangle under
+    //! kConeFitAngle, axis-parallel lines through points between the
+    //! centroid of the crossings and the cone's thin chords are tried, and
+    //! the root whose cone has the fewest such triangles, then the largest
+    //! smallest angle, is kept (`cone_refits`, `is_cone_fit`). Each
+    //! candidate is an exact ray point at least `cone_min_depth` inside.
+    bool fit_cone = false;
+    double cone_min_depth = 0.0;  //!< cell units
+    //! World size of a cell per axis, for the angles (world units).
+    Eigen::Vector3d spacing = Eigen::Vector3d::Ones();
 };
+
+//! Smallest cone angle that the cone fit leaves alone (degrees).
+inline constexpr double kConeFitAngle = 10.0;
 
 struct CellPoint {
     Eigen::Vector3d p_local = Eigen::Vector3d::Zero();  //!< cell-local [0,1]³
@@ -73,6 +88,7 @@ struct CellPoint {
     std::int8_t diagonal = -1;  //!< start corner 0–3 of its main diagonal, or -1
     bool is_ring = false;       //!< one of a tube's ring of crossings
     bool is_fallback = false;   //!< projected mode fell back to the diagonal
+    bool is_cone_fit = false;   //!< moved by fit_cone (at least cone_min_depth in)
 };
 
 struct PlacementStats {
@@ -85,6 +101,8 @@ struct PlacementStats {
     int projected_fallbacks = 0;
     //! Projected loops that took the diagonal point itself.
     int diagonal_fallbacks = 0;
+    //! Cone-fit loops whose point moved to a better cone (see fit_cone).
+    int cone_refits = 0;
 };
 
 inline constexpr int kMaxCellPoints = 16;

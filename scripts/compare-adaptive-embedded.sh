@@ -4,7 +4,8 @@
 # a Markdown row per mesh (triangles, crossing pairs, % of smallest angles
 # under 10°, mean smallest angle, extraction seconds, topology).
 # Usage: scripts/compare-adaptive-embedded.sh   (env: B = the isoray
-# binary, D = the data folder, SPECS = "name file iso" lines, TOLS)
+# binary, D = the data folder, SPECS = "name file iso" lines, TOLS, and
+# EXTRA = more options for every mesh, e.g. "--placement diagonal")
 # The table in docs/self-intersections.md ("Adaptive meshes") is its output.
 set -euo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
@@ -13,8 +14,8 @@ D=${D:-$here/../shared/data}
 T=$(mktemp -d)
 printf "| volume | tol | mode | triangles | pairs | < 10° | mean min ∠ | extract s |\n"
 run() {
-  local name=$1 in=$2 iso=$3 tol=$4 mode=$5 extra=""
-  [ "$mode" = plain ] && extra="--allow-crossings"
+  local name=$1 in=$2 iso=$3 tol=$4 mode=$5 extra="${EXTRA:-}"
+  [ "$mode" = plain ] && extra="$extra --allow-crossings"
   "$B" mesh --in "$in" --iso "$iso" --adaptive "$tol" $extra --out "$T/m.ply" --stats-json "$T/m.json" > /dev/null 2>&1
   "$B" score "$T/m.ply" --json "$T/s.json" > /dev/null 2>&1
   python3 - "$T" "$name" "$tol" "$mode" <<'PY'

@@ -5,7 +5,11 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <random>
+#include <utility>
+
+#include "engine/split_quads.h"
 
 #include "tests/support/oracle_agreement.h"
 #include "tests/support/random_cells.h"
@@ -69,21 +73,25 @@ TEST(PlaceCellPoints, DiagonalModeGivesOnePointPerDiskComponentAndARingPerTube) 
     RecordProperty("smallest_ring", std::to_string(min_ring));
 }
 
+// The cone fit's least depth in these tests (cell units).
+constexpr double kFitDepth = 0.002;
+
 // Exact: |f(p) − iso| ≤ 1e-12·max|T| by the trilinear interpolant at the
 // 3-D point; inside the closed cell; and on the claimed component: the
 // oracle's lattice regions just off the surface on both sides (along ∇f)
 // are the component's two regions.
 void check_points(PlacementMode mode, std::uint64_t seed, long long cells,
-                  int* fallbacks_out) {
+                  int* fallbacks_out, bool fit_cone = false) {
     std::mt19937_64 rng(seed);
     oracle::TrilinearOracle oracle;
-    long long checked = 0, points = 0;
+    long long checked = 0, points = 0, fitted = 0;
     int fallbacks = 0;
     double worst = 0.0;
     for (long long i = 0; i < cells; ++i) {
         const CellValues t = testing::random_cell(rng, i);
         const Placed p = make(t);
-        const CellPoints pts = place_cell_points(p.cell, p.topo, {.mode = mode});
+        const CellPoints pts = place_cell_points(
+            p.cell, p.topo, {.mode = mode, .fit_cone = fit_cone, .cone_min_depth = kFitDepth});
         fallbacks += pts.stats.projected_fallbacks;
         EXPECT_EQ(pts.stats.diagonal_fallbacks, 0) << testing::describe(t);
         const double scale = value_scale(t);
@@ -103,6 +111,13 @@ void check_points(PlacementMode mode, std::uint64_t seed, long long cells,
                 ASSERT_LE(q.p_local[a], 1.0);
             }
             ASSERT_LE((q.ray_begin + q.t * (q.ray_end - q.ray_begin) - q.p_local).norm(), 1e-15);
+            if (q.is_cone_fit) {
+                ++fitted;
+                for (int a = 0; a < 3; ++a) {
+                    ASSERT_GE(q.p_local[a], kFitDepth) << testing::describe(t);
+                    ASSERT_LE(q.p_local[a], 1.0 - kFitDepth) << testing::describe(t);
+                }
+            }
             ASSERT_GE(q.component, 0);
             if (!q.is_ring) {
                 EXPECT_GE(q.loop, 0);
@@ -134,6 +149,9 @@ void check_points(PlacementMode mode, std::uint64_t seed, long long cells,
         }
     }
     EXPECT_GT(checked, points / 2);
+    if (fit_cone) {
+        EXPECT_GT(fitted, points / 100);
+    }
     ::testing::Test::RecordProperty("points", std::to_string(points));
     ::testing::Test::RecordProperty("oracle_checked", std::to_string(checked));
     ::testing::Test::RecordProperty("worst_relative_residual", std::to_string(worst));
@@ -150,6 +168,94 @@ TEST(PlaceCellPoints, ProjectedPointsAreExactInTheCellAndOnTheirComponent) {
     check_points(PlacementMode::Projected, 64, cells, &fallbacks);
     RecordProperty("projected_fallbacks", std::to_string(fallbacks));
     EXPECT_LT(fallbacks, cells / 10);
+}
+
+TEST(PlaceCellPoints, ConeFitPointsAreExactInTheCellAndOnTheirComponent) {
+    int fallbacks = 0;
+    const long long cells = testing::oracle_cell_count(10000);
+    check_points(PlacementMode::Projected, 68, cells, &fallbacks, true);
+    check_points(PlacementMode::Diagonal, 70, cells, nullptr, true);
+}
+
+// The cone from a point over its loop's edge crossings, scored as the
+// embedded mesh sees it (split_quads' smallest-angle cosine): the number of
+// triangles under kConeFitAngle and the worst cosine.
+std::pair<int, double> cone_of(const CellValues& t, const CellLoop& loop,
+                               const Eigen::Vector3d& apex) {
+    std::array<Eigen::Vector3d, 12> rim;
+    for (int i = 0; i < loop.edge_count; ++i) {
+        const int a = cube::kEdgeCorners[loop.edges[i]][0];
+        const int b = cube::kEdgeCorners[loop.edges[i]][1];
+        const double s = t[a] / (t[a] - t[b]);
+        rim[i] = corner_position(a) + s * (corner_position(b) - corner_position(a));
+    }
+    const double fit = std::cos(kConeFitAngle * M_PI / 180.0);
+    int thin = 0;
+    double worst = -1.0;
+    for (int i = 0; i < loop.edge_count; ++i) {
+        const double c = max_angle_cosine(apex, rim[i], rim[(i + 1) % loop.edge_count]);
+        thin += c > fit;
+        worst = std::max(worst, c);
+    }
+    return {thin, worst};
+}
+
+// On random and quantized (tie) cells: the fit only touches cells with one
+// component and one loop, only when their cone has a thin triangle, and
+// never leaves the cone worse; on every other cell the points are the plain
+// projected ones, bit for bit.
+TEST(PlaceCellPoints, ConeFitNeverWorsensTheConeAndTouchesOnlyThinOneLoopCells) {
+    std::mt19937_64 rng(69);
+    std::uniform_int_distribution<int> level(0, 4);
+    long long refits = 0, fewer_thin = 0, thin_before = 0, thin_after = 0;
+    long long projected_refits = 0, diagonal_refits = 0;
+    for (long long i = 0; i < 40000; ++i) {
+        CellCorners c;
+        if (i % 2) {
+            c.value = testing::random_cell(rng, i);
+        } else {
+            for (double& x : c.value) x = level(rng);
+            c.isovalue = 2.0;
+        }
+        const CellTopology topo = classify_cell(c);
+        const CellValues t = relative_values(c);
+        const PlacementMode mode = i % 4 < 2 ? PlacementMode::Projected : PlacementMode::Diagonal;
+        const CellPoints plain = place_cell_points(c, topo, {.mode = mode});
+        const CellPoints fit = place_cell_points(
+            c, topo, {.mode = mode, .fit_cone = true, .cone_min_depth = kFitDepth});
+        ASSERT_EQ(fit.count, plain.count) << testing::describe(t);
+        const bool eligible = topo.component_count == 1 && topo.loop_count == 1 &&
+                              !plain.points[0].is_fallback &&
+                              plain.stats.projected_fallbacks == 0;
+        for (int k = 0; k < plain.count; ++k) {
+            const CellPoint& a = plain.points[k];
+            const CellPoint& b = fit.points[k];
+            if (!b.is_cone_fit) {
+                EXPECT_EQ(a.p_local, b.p_local) << testing::describe(t);
+                continue;
+            }
+            ++refits;
+            ++(mode == PlacementMode::Diagonal ? diagonal_refits : projected_refits);
+            ASSERT_TRUE(eligible) << testing::describe(t);
+            const auto before = cone_of(t, topo.loops[0], a.p_local);
+            const auto after = cone_of(t, topo.loops[0], b.p_local);
+            ASSERT_GT(before.first, 0) << testing::describe(t);
+            EXPECT_LE(after.first, before.first) << testing::describe(t);
+            if (after.first == before.first) {
+                EXPECT_LE(after.second, before.second + 1e-12) << testing::describe(t);
+            }
+            fewer_thin += after.first < before.first;
+            thin_before += before.first;
+            thin_after += after.first;
+        }
+        EXPECT_EQ(fit.stats.cone_refits, fit.count > 0 && fit.points[0].is_cone_fit ? 1 : 0);
+    }
+    EXPECT_GT(projected_refits, 500);
+    EXPECT_GT(diagonal_refits, 500);
+    EXPECT_GT(fewer_thin, refits / 4);
+    RecordProperty("refits", std::to_string(refits));
+    RecordProperty("thin_cone_triangles_before", std::to_string(thin_before));
+    RecordProperty("thin_cone_triangles_after", std::to_string(thin_after));
 }
 
 TEST(PlaceCellPoints, ProjectedModeGivesOnePointPerLoop) {
@@ -173,14 +279,17 @@ TEST(PlaceCellPoints, ReusedOutputEqualsAFreshOneOnEveryCell) {
                a.ray_end == b.ray_end && a.t == b.t && a.cell == b.cell &&
                a.component == b.component && a.loop == b.loop &&
                a.diagonal == b.diagonal && a.is_ring == b.is_ring &&
-               a.is_fallback == b.is_fallback;
+               a.is_fallback == b.is_fallback && a.is_cone_fit == b.is_cone_fit;
     };
     int multi = 0;
     for (long long i = 0; i < 20000; ++i) {
         const Placed p = make(testing::random_cell(rng, i));
         const auto mode =
             i % 2 ? PlacementMode::Projected : PlacementMode::Diagonal;
-        const PlacementParams params{.mode = mode, .cell = std::uint64_t(i)};
+        const PlacementParams params{.mode = mode,
+                                     .cell = std::uint64_t(i),
+                                     .fit_cone = i % 4 == 1,
+                                     .cone_min_depth = kFitDepth};
         const CellPoints fresh = place_cell_points(p.cell, p.topo, params);
         place_cell_points(p.cell, p.topo, params, reused);
         ASSERT_EQ(reused.count, fresh.count) << i;
@@ -195,6 +304,7 @@ TEST(PlaceCellPoints, ReusedOutputEqualsAFreshOneOnEveryCell) {
                   fresh.stats.projected_fallbacks) << i;
         EXPECT_EQ(reused.stats.diagonal_fallbacks,
                   fresh.stats.diagonal_fallbacks) << i;
+        EXPECT_EQ(reused.stats.cone_refits, fresh.stats.cone_refits) << i;
         multi += fresh.count > 1;
     }
     EXPECT_GT(multi, 1000);
