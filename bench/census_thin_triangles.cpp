@@ -13,8 +13,8 @@
 // samples that piece exactly (the trilinear field is linear along an
 // axis-parallel line, so its root there is a surface point): N − 1 lines per
 // axis per finest cell, through every finest cell of the box, keeping the
-// points at least D finest cells inside the box (default 0.02, the uniform
-// mesher's least depth for a cell vertex). A cone
+// points at least D finest cells inside the box (default 0.002, the least
+// depth of an apex the meshers move for its cone). A cone
 // triangle is *forced* thin when no sampled apex makes its chord's triangle
 // 10° or more: then no apex on the piece could, up to the sampling.
 //
@@ -181,7 +181,7 @@ int main(int argc, char** argv) {
     double tolerance = -1.0;
     std::string rest_tol;
     int sub = 0;
-    double min_depth = 0.02;
+    double min_depth = 0.002;
     std::vector<std::string> rest;
     for (int a = 1; a < argc; ++a) {
         const std::string s = argv[a];

@@ -70,7 +70,7 @@ FitLeafConeResult fit_leaf_cone(const OctreeGridSampler& grid, const octree::Cel
                                 const Eigen::Vector3d& start_index,
                                 const Eigen::Vector3d& normal_world,
                                 const FitLeafConeParams& params) {
-    const double fit = std::cos(kConeFitAngle * std::acos(-1.0) / 180.0);
+    const double fit = kConeFitCosine;
     const auto world = [&](const Eigen::Vector3d& x) { return grid.to_world(x); };
     FitLeafConeResult r;
     r.apex_index = start_index;
@@ -111,7 +111,9 @@ FitLeafConeResult fit_leaf_cone(const OctreeGridSampler& grid, const octree::Cel
                 r.after = w;
                 r.apex_index = x;
                 improved = true;
+                if (r.after.thin == 0) break;
             }
+            if (r.after.thin == 0) break;
         }
         r.moved |= improved;
         if (!improved) break;

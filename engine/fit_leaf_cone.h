@@ -12,7 +12,8 @@
 //! (PlacementParams::fit_cone) over a leaf: for up to kLeafConeFitRounds
 //! rounds, an axis-parallel line through each of kLeafConeFitSteps points
 //! from the current vertex toward each thin chord's midpoint, along the
-//! axis where the finest field changes fastest there. On such a line the
+//! axis where the finest field changes fastest there, stopping at the first
+//! cone with no thin triangle. On such a line the
 //! finest trilinear field is linear between grid planes, so each root is
 //! one division: the vertex stays exactly on the finest surface.
 

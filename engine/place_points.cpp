@@ -123,13 +123,13 @@ double depth_in_cell(const Eigen::Vector3d& p) {
 // chord sees it at a wider angle. Along an axis-parallel line the trilinear
 // field is linear, so each line holds at most one root, found by one
 // division; with one component in the cell, every root is that component's.
-// The first best candidate in that order wins, so the choice is a function
-// of the cell alone.
+// The first best candidate in that order wins, and the first with no thin
+// triangle ends the search, so the choice is a function of the cell alone.
 void fit_cone(const CellValues& t, const CellLoop& loop,
               const std::array<Eigen::Vector3d, 12>& rim, const Eigen::Vector3d& q,
               const PlacementParams& params, CellPoint& found, PlacementStats& stats) {
     const int n = loop.edge_count;
-    const double fit = std::cos(kConeFitAngle * std::acos(-1.0) / 180.0);
+    const double fit = kConeFitCosine;
     std::array<detail::ConeChord, 12> chord_store;
     for (int i = 0; i < n; ++i)
         chord_store[std::size_t(i)] =
@@ -175,7 +175,9 @@ void fit_cone(const CellValues& t, const CellLoop& loop,
                 found.t = p[axis];
                 found.p_local = p;
                 found.diagonal = -1;
+                if (best.thin == 0) break;
             }
+            if (best.thin == 0) break;
         }
         moved |= improved;
         if (!improved) break;

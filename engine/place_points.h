@@ -45,7 +45,9 @@
 
 #include <Eigen/Core>
 #include <array>
+#include <cmath>
 #include <cstdint>
+#include <numbers>
 
 #include "engine/cell_field.h"
 #include "engine/classify_cell.h"
@@ -65,7 +67,8 @@ struct PlacementParams {
     //! kConeFitAngle, axis-parallel lines through points between the
     //! centroid of the crossings and the cone's thin chords are tried, and
     //! the root whose cone has the fewest such triangles, then the largest
-    //! smallest angle, is kept (`cone_refits`, `is_cone_fit`). Each
+    //! smallest angle, is kept (the first with none ends the search;
+    //! `cone_refits`, `is_cone_fit`). Each
     //! candidate is an exact ray point at least `cone_min_depth` inside.
     bool fit_cone = false;
     double cone_min_depth = 0.0;  //!< cell units
@@ -73,8 +76,10 @@ struct PlacementParams {
     Eigen::Vector3d spacing = Eigen::Vector3d::Ones();
 };
 
-//! Smallest cone angle that the cone fit leaves alone (degrees).
+//! Smallest cone angle that the cone fit leaves alone (degrees), and its
+//! cosine.
 inline constexpr double kConeFitAngle = 10.0;
+inline const double kConeFitCosine = std::cos(kConeFitAngle * std::numbers::pi / 180.0);
 
 struct CellPoint {
     Eigen::Vector3d p_local = Eigen::Vector3d::Zero();  //!< cell-local [0,1]³
