@@ -17,6 +17,7 @@ add_library(isoray_engine
   adaptive_contour.cpp
   collapse_embedded.cpp
   fit_leaf_cone.cpp
+  extract.cpp
   # mesh quality scoring and method comparison (issue: scoring)
   score_quality.cpp
   read_polygon_soup.cpp

@@ -38,6 +38,9 @@
 //!      per face piece, between crossings on minimal edges); finest leaves
 //!      keep the uniform embedded mesh's faces; diamonds between a finest
 //!      and a coarse leaf split along their chord. No two faces cross.
+//!      Each coarse vertex then moves along its leaf's surface to where its
+//!      cone's triangles are best (fit_leaf_cone.h); the step 3 point is
+//!      kept for later rounds.
 //!    - Plain (`embedded = false`): every fine polygon with its vertices
 //!      replaced by their leaf's vertex; polygons that collapse to fewer than
 //!      three vertices vanish. This is the dual contour over the octree's

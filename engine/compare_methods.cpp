@@ -9,11 +9,9 @@
 #include <sstream>
 #include <system_error>
 
-#include "engine/adaptive_contour.h"
 #include "engine/atomic_file.h"
-#include "engine/baselines/marching_cubes.h"
-#include "engine/dual_contour.h"
 #include "engine/exceptions.h"
+#include "engine/extract.h"
 #include "engine/plot_report.h"
 #include "engine/write_mesh.h"
 
@@ -134,7 +132,9 @@ std::vector<MethodSpec> standard_methods() {
     std::vector<MethodSpec> m;
     m.push_back({"mc", "mc", std::nullopt,
                  [](const VolumeView& v, double iso, ExecutionPolicy policy) {
-                     return marching_cubes(v, {.isovalue = iso, .policy = policy})
+                     return extract(v, {.isovalue = iso,
+                                        .method = Method::MarchingCubes,
+                                        .policy = policy})
                          .mesh;
                  }});
     for (const auto& [name, placement] :
@@ -144,9 +144,10 @@ std::vector<MethodSpec> standard_methods() {
         m.push_back({name, "dual", std::nullopt,
                      [mode](const VolumeView& v, double iso,
                             ExecutionPolicy policy) {
-                         return dual_contour(v, {.isovalue = iso,
-                                                 .placement = mode,
-                                                 .policy = policy})
+                         return extract(v, {.isovalue = iso,
+                                            .method = Method::Dual,
+                                            .placement = mode,
+                                            .policy = policy})
                              .mesh;
                      }});
     }
@@ -164,9 +165,10 @@ std::vector<MethodSpec> adaptive_methods(const std::vector<double>& tolerances) 
         m.push_back({name.str(), "adaptive", tol,
                      [tol](const VolumeView& v, double iso,
                            ExecutionPolicy policy) {
-                         return adaptive_contour(v, {.isovalue = iso,
-                                                     .tolerance = tol,
-                                                     .policy = policy})
+                         return extract(v, {.isovalue = iso,
+                                            .method = Method::Adaptive,
+                                            .tolerance = tol,
+                                            .policy = policy})
                              .mesh;
                      }});
     }

@@ -19,6 +19,7 @@
 #include <memory>
 #include <numeric>
 #include <span>
+#include <utility>
 #include <vector>
 
 #ifdef ISORAY_WITH_TBB
@@ -113,6 +114,20 @@ T exclusive_scan(std::span<T> counts) {
         running += v;
     }
     return running;
+}
+
+//! \brief Runs `f()` on at most `threads` worker threads (0: as many as the
+//! process allows), in an arena of its own, so the cap holds for this call
+//! alone; returns what `f` returns.
+template <class F>
+decltype(auto) with_threads(int threads, F&& f) {
+#ifdef ISORAY_WITH_TBB
+    if (threads > 0) {
+        tbb::task_arena arena(threads);
+        return arena.execute(std::forward<F>(f));
+    }
+#endif
+    return std::forward<F>(f)();
 }
 
 //! \brief Limits the number of worker threads while alive (0 = no limit).

@@ -23,6 +23,7 @@
 #include <sstream>
 #include <thread>
 #include <string>
+#include <variant>
 #include <vector>
 
 #include "engine/adaptive_contour.h"
@@ -32,6 +33,7 @@
 #include "engine/configuration_table.h"
 #include "engine/dual_contour.h"
 #include "engine/exceptions.h"
+#include "engine/extract.h"
 #include "engine/read_volume.h"
 #include "engine/volume.h"
 #include "engine/write_mesh.h"
@@ -172,24 +174,25 @@ int run_mesh(const MeshOptions& o) {
                    : o.adaptive     ? "extracting (adaptive octree dual contouring)"
                                     : "extracting (exact dual contouring)");
     const auto t_extract = Clock::now();
-    if (o.method == "mc") {
-        isoray::MarchingCubesResult mc = isoray::marching_cubes(
-            view, {.isovalue = iso, .policy = isoray::ExecutionPolicy::Parallel});
-        mesh = std::move(mc.mesh);
-        active_cells = mc.stats.active_cells;
-    } else if (o.adaptive) {
-        isoray::AdaptiveContourResult ac = isoray::adaptive_contour(
-            view, {.isovalue = iso,
-                   .tolerance = *o.adaptive,
-                   .placement = placement,
-                   .faces = o.faces == "quads" ? isoray::FaceKind::Quads
-                                               : isoray::FaceKind::Triangles,
-                   .close_boundary = o.close_boundary,
-                   .embedded = !o.allow_crossings,
-                   .policy = isoray::ExecutionPolicy::Parallel});
-        mesh = std::move(ac.mesh);
-        active_cells = ac.stats.fine.active_cells;
-        const auto& s = ac.stats;
+    isoray::ExtractResult extracted = isoray::extract(
+        view, {.isovalue = iso,
+               .method = o.method == "mc" ? isoray::Method::MarchingCubes
+                         : o.adaptive     ? isoray::Method::Adaptive
+                                          : isoray::Method::Dual,
+               .tolerance = o.adaptive.value_or(0.0),
+               .placement = placement,
+               .faces = o.faces == "quads" ? isoray::FaceKind::Quads
+                                           : isoray::FaceKind::Triangles,
+               .close_boundary = o.close_boundary,
+               .embedded = !o.allow_crossings,
+               .policy = isoray::ExecutionPolicy::Parallel});
+    mesh = std::move(extracted.mesh);
+    if (const auto* mc = std::get_if<isoray::MarchingCubesStats>(&extracted.stats.detail)) {
+        active_cells = mc->active_cells;
+    } else if (const auto* ac =
+                   std::get_if<isoray::AdaptiveContourStats>(&extracted.stats.detail)) {
+        active_cells = ac->fine.active_cells;
+        const auto& s = *ac;
         method_stats = {{"placement", o.placement},
                         {"embedded", !o.allow_crossings},
                         {"tolerance_voxels", *o.adaptive},
@@ -216,17 +219,8 @@ int run_mesh(const MeshOptions& o) {
                           {"not_flat", s.octree.not_flat},
                           {"folds_or_unembedded", s.octree.forced}}}};
     } else {
-        isoray::DualContourResult dc = isoray::dual_contour(
-            view, {.isovalue = iso,
-                   .placement = placement,
-                   .faces = o.faces == "quads" ? isoray::FaceKind::Quads
-                                               : isoray::FaceKind::Triangles,
-                   .close_boundary = o.close_boundary,
-                   .embedded = !o.allow_crossings,
-                   .policy = isoray::ExecutionPolicy::Parallel});
-        mesh = std::move(dc.mesh);
-        active_cells = dc.stats.active_cells;
-        const auto& s = dc.stats;
+        const auto& s = std::get<isoray::DualContourStats>(extracted.stats.detail);
+        active_cells = s.active_cells;
         method_stats = {{"placement", o.placement},
                         {"embedded", !o.allow_crossings},
                         {"edge_points", s.edge_points},

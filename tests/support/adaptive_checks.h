@@ -69,7 +69,7 @@ inline std::vector<Eigen::Vector3d> edge_crossings(const VolumeView& v, double i
 // crossings lie exactly on the finest trilinear surface; the uniform mesh's
 // faces are chords between its vertices, up to `uniform_deviation` from it,
 // so the bound checked is what the adaptive mesh adds to that (see the
-// README's accuracy note).
+// accuracy note in docs/adaptive.md).
 inline TwoSided two_sided_distance(const VolumeView& v, double iso, bool close,
                                    const IndexedMesh& uniform,
                                    const IndexedMesh& adaptive) {
