@@ -325,8 +325,7 @@ AdaptiveContourResult adaptive_contour(const VolumeView& volume,
     t = Clock::now();
     FineSurface surface = index_fine_surface(
         volume, fine, params.isovalue, params.close_boundary);
-    // The index holds its own copy, a third of the size (10 MB on
-    // gen:gyroid:256).
+    // The index holds its own copy, a third of the size.
     fine.vertex_cell = decltype(fine.vertex_cell)();
     BuildOctreeParams bp;
     bp.isovalue = params.isovalue;
@@ -364,8 +363,8 @@ AdaptiveContourResult adaptive_contour(const VolumeView& volume,
     // Per leaf of the round's tree: its index in `coarse`, or kNoLeaf.
     std::vector<std::uint32_t> coarse_of_leaf;
     // A coarse leaf's representative is placed at the leaf's point; every
-    // other fine vertex keeps its fine point. Looked up, not copied (31 MB
-    // on gen:gyroid:256).
+    // other fine vertex keeps its fine point. Looked up, not copied (24
+    // bytes per fine vertex).
     // Embedded: a coarse leaf's vertex (the fine vertex collapse_embedded
     // chose) is at the leaf's point, every other vertex at its fine one.
     const auto embedded_position_of = [&](const std::vector<CoarseLeaf>& coarse,
@@ -637,8 +636,7 @@ AdaptiveContourResult adaptive_contour(const VolumeView& volume,
                               surface.lo, {}};
     // The output needs only the fine points and the last round's leaves:
     // the index and the fine faces go before it is assembled, where the
-    // peak would otherwise be (about 180 MB of index on gen:gyroid:256,
-    // by massif).
+    // peak would otherwise be (docs/performance.md, "Memory").
     // (Move-assigning empties frees; `= {}` would keep the capacity.)
     surface = FineSurface();
     fine.mesh.quads = decltype(fine.mesh.quads)();

@@ -115,8 +115,7 @@ FineSurface index_fine_surface(const VolumeView& volume,
 
     // Cells in vertex order (each cell's vertices are consecutive), then
     // sorted by Morton code. The large arrays here are advised for huge
-    // pages (see huge_pages.h: a first touch of a 4 KiB page costs ~11 µs
-    // on the benchmark VM); at most one cell per vertex.
+    // pages (see huge_pages.h); at most one cell per vertex.
     detail::reserve_on_huge_pages(s.cells, nv);
     for (std::size_t v = 0; v < nv;) {
         const std::int64_t id = fine.vertex_cell[v];
@@ -219,7 +218,7 @@ FineSurface index_fine_surface(const VolumeView& volume,
     });
     // Edge crossings, then the cell's vertices: count → scan → fill. The
     // crossings are found twice (three samples each) rather than held
-    // between the passes (72 bytes per cell, 92 MB on gen:gyroid:256).
+    // between the passes (72 bytes per cell).
     const auto for_each_crossing = [&](const FineCell& cell, auto&& f) {
         const long x = cell.x, y = cell.y, z = cell.z;
         const double t0 = sample(x, y, z) - isovalue;

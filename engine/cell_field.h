@@ -6,7 +6,7 @@
 //! Cell-local coordinates (u, v, w) ∈ [0, 1]³ follow engine/cube.h: corner
 //! V_k sits at cube::kCornerOffset[k]. All values here are *relative to the
 //! isovalue*: T_k = f(V_k) − iso, in field units (Sreevalsan-Nair, Linsen &
-//! Hamann, JVRB 2007, Eq. 1; paper.md §1.1–1.2).
+//! Hamann, JVRB 2007, Eq. 1).
 
 #include <Eigen/Core>
 #include <array>
@@ -50,7 +50,7 @@ inline CellValues relative_values(const CellCorners& c) {
 }
 
 //! Monomial form f − iso = a0 + a1u + a2v + a3w + a4uv + a5vw + a6uw + a7uvw
-//! (paper.md §3.4 naming).
+//! (the coefficient names of the body-saddle formulas in classify_cell.h).
 struct TrilinearMonomials {
     std::array<double, 8> a{};
 };

@@ -115,7 +115,8 @@ Eigen::Vector3d polish_critical_point(const TrilinearMonomials& m, Eigen::Vector
     return p;
 }
 
-// Body critical points (paper.md §3.4), polished by Newton on ∇f = 0.
+// Body critical points (classify_cell.h, step 3), polished by Newton on
+// ∇f = 0.
 int body_critical_points(const TrilinearMonomials& m,
                          std::array<Eigen::Vector3d, 2>& out) {
     const auto& a = m.a;
@@ -299,7 +300,8 @@ bool has_opposite_pair(std::uint8_t faces) {
     return false;
 }
 
-// Name from class, face decisions and links (paper.md §3.5 defining tests).
+// Name from class, face decisions and links (the defining tests of the
+// 31 configurations, configuration_table.h).
 void name_configuration(CellTopology& topo) {
     const int k = std::popcount(unsigned(topo.sign_case));
     const std::uint8_t joined_pos = topo.faces_joining_positive;
@@ -385,8 +387,8 @@ int region_at_value(const CellTopology& topology, const CellValues& values,
     return corner < 0 ? -1 : topology.corner_region[corner];
 }
 
-// centre_value and centre_region of a classified cell (paper P6 roots the
-// region tree there). trilinear() at the centre is the mean of T; using it
+// centre_value and centre_region of a classified cell (P6 of
+// docs/method.md roots the region tree there). trilinear() at the centre is the mean of T; using it
 // (not a separate sum) keeps the centre sign identical to what region_at
 // sees.
 void set_centre(const CellValues& t, CellTopology& topo) {

@@ -4,7 +4,7 @@
 //! case, symmetry classes, face and interior tests, regions, surface
 //! components and their boundary loops, and the configuration among the 31
 //! (Sreevalsan-Nair, Linsen & Hamann, JVRB 2007 §3–4; Nielson 2003's three
-//! levels; paper.md §2–3).
+//! levels).
 //!
 //! **Levels.**
 //! 1. Vertex signs: corner k is positive iff value_k ≥ iso.
@@ -14,7 +14,7 @@
 //!    positive pair is joined across the face iff P ≥ N (⇔ saddle value
 //!    γ ≥ iso). P and N are products of the same doubles in both cells that
 //!    share the face, so neighbours always agree.
-//! 3. Interior test (body saddles, paper.md §3.4): the trilinear field has
+//! 3. Interior test (body saddles): the trilinear field has
 //!    at most two body critical points, S± = shift point ∓ a7·X·(1/β1, 1/β2,
 //!    1/β3); for a7 = 0 at most one, from a 3×3 linear system. A saddle whose
 //!    Hessian determinant is > 0 has two *positive* lobes (f ≈ v + λx² − …),
@@ -30,7 +30,7 @@
 //!    beyond v along the segment), reaches a corner beyond v in each lobe;
 //!    at iso those two corners are connected through S. (At iso itself the
 //!    saddle's neighbourhood is one ball and cannot tell the lobes apart.)
-//!    DeVella's necklace test alone (paper.md §3.4) is *not* used.
+//!    DeVella's necklace test alone is *not* used.
 //!
 //! **Degeneracy policy** (symbolic perturbation iso → iso − 0⁺, i.e. every
 //! value equal to iso counts as positive, consistently):
@@ -47,7 +47,7 @@
 //! - the centre on the surface (mean of T == 0) is a positive point.
 //!
 //! **Components and loops.** Regions (connected sign sets, each holding ≥ 1
-//! corner, paper P5 (i)) and components form a tree: every component
+//! corner, P5 (i) of docs/method.md) and components form a tree: every component
 //! separates exactly two regions, so a component is identified by its
 //! (positive region, negative region) pair and there are regions − 1 of them.
 //! Each cut edge (corners of opposite sign) is crossed by exactly one
@@ -93,7 +93,7 @@ struct CellComponent {
     std::uint16_t edge_mask = 0;                 //!< bit e: crosses edge e
 };
 
-//! A body critical point of the trilinear field (paper.md §3.4).
+//! A body critical point of the trilinear field (step 3 above).
 struct BodySaddle {
     Eigen::Vector3d position = Eigen::Vector3d::Zero();  //!< cell-local
     double value = 0.0;              //!< f − iso there, field units
@@ -123,8 +123,9 @@ struct CellTopology {
     //! An interior saddle qualified but its lobes could not be evaluated
     //! robustly (flat Hessian direction); no connection was made.
     bool is_interior_unresolved = false;
-    //! The face/link pattern is not one of the 31 (paper.md §3.5 never saw
-    //! it in trilinear data); `configuration` then names the nearest rule.
+    //! The face/link pattern is not one of the 31 (no trilinear field gives
+    //! one; counted so tests assert 0); `configuration` then names the
+    //! nearest rule.
     bool is_unexpected_pattern = false;
 
     std::uint8_t region_count = 0;

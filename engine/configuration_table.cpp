@@ -57,7 +57,8 @@ constexpr cube::SignCase mask(std::initializer_list<int> corners) {
     return cube::SignCase(m);
 }
 
-// paper.md §3.2 representatives for classes 0–13; 14 is the mirror image
+// One representative positive set per sign class 0–13 (the classic
+// Marching Cubes classes, Lorensen & Cline 1987); 14 is the mirror image
 // (x → 1 − x) of 11's {0,1,2,6}.
 constexpr std::array<cube::SignCase, 15> kRepresentatives = {
     mask({}),           mask({0}),          mask({0, 1}),

@@ -69,9 +69,8 @@ constexpr std::array<int, 4> face_edges(int f) {
 }
 
 //! face_edges(f) for every face, for hot loops: a call with a run-time f
-//! searches the edge list unless the compiler folds it (GCC stopped doing
-//! so in the mesher's fill pass when the pass grew: 15 M instructions on
-//! brainsmall).
+//! searches the edge list unless the compiler folds it, and GCC stopped
+//! folding it in the mesher's fill pass when the pass grew.
 inline constexpr std::array<std::array<int, 4>, 6> kFaceEdges = [] {
     std::array<std::array<int, 4>, 6> t{};
     for (int f = 0; f < 6; ++f) t[std::size_t(f)] = face_edges(f);

@@ -32,8 +32,8 @@ namespace {
 
 // Cells per block edge of DualContourStats' block census.
 constexpr long kBlock = 8;
-// Active cells handed to one task: the fill pass costs ~1 µs per cell
-// (gyroid 256³, 1 thread), so a task is a few hundred µs.
+// Active cells handed to one task: enough fill work per task (a few
+// hundred cells) to dwarf TBB's scheduling cost per task.
 constexpr std::size_t kCellGrain = 256;
 // Sample or cell rows (or blocks) handed to one task in the sweeps.
 constexpr std::size_t kRowGrain = 16;

@@ -177,8 +177,8 @@ struct DualContourResult {
 //! extract again and again (an isovalue slider, animation frames, a
 //! benchmark's repetitions).
 //!
-//! Why: a first write to a fresh 4 KiB page is a page fault, ~11 µs on the
-//! benchmark VM, and every call allocates its buffers afresh (the large
+//! Why: a first write to a fresh 4 KiB page is a page fault (its cost on
+//! the benchmark VM is in docs/performance.md), and every call allocates its buffers afresh (the large
 //! ones come from mmap and go back to the kernel when freed). A call given
 //! a workspace takes its internal buffers from it and leaves them there,
 //! emptied, and writes its mesh into the buffers of the last result handed

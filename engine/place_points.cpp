@@ -273,7 +273,7 @@ DiagonalChoice choose_diagonal_points(const CellValues& t, const CellTopology& t
         }
     }
 
-    // 3. Paper P6: one crossing per non-central region → its parent component.
+    // 3. P6 (docs/method.md): one crossing per non-central region → its parent component.
     std::array<int, kMaxComponents>& chosen = out.chosen;
     chosen.fill(-1);
     for (int r = 0; r < topo.region_count; ++r) {

@@ -2,8 +2,7 @@
 //! \file
 //! \brief Points exactly on the trilinear isosurface of one cell, found by
 //! intersecting rays with it — no Hermite data, no normals
-//! (Sreevalsan-Nair, Linsen & Hamann, GRAPP 2006 / JVRB 2007; paper.md
-//! P5–P7 and §7 items 6–8).
+//! (Sreevalsan-Nair, Linsen & Hamann, GRAPP 2006 / JVRB 2007).
 //!
 //! **Mode `Diagonal` (the paper's).** The four main diagonals are split at
 //! the centre into eight half-diagonals; each is solved with solve_cubic
@@ -15,10 +14,10 @@
 //!   the region tree at the centre's region; for every other region R take
 //!   its lowest corner V and the crossing on the half-diagonal V → centre
 //!   nearest to V — it lies on the component between R and its parent
-//!   (paper P6). If rounding ever breaks P6, the component takes any of its
+//!   (P6 of docs/method.md). If rounding ever breaks P6, the component takes any of its
 //!   crossings instead (counted in `p6_fallbacks`).
 //! - Multi-loop components (tubes of the ⊙ configurations) get the *ring*
-//!   of all their diagonal crossings (paper P7), with loop = -1: which loop a
+//!   of all their diagonal crossings (P7 of docs/method.md), with loop = -1: which loop a
 //!   ring point belongs to is not defined — the ring is the tube's
 //!   cross-section and the mesher joins each loop's fan to it.
 //! - A tangential double root (a ray touching the surface) is two crossings
@@ -131,7 +130,7 @@ void place_cell_points(const CellCorners& cell, const CellTopology& topology,
                        const PlacementParams& params, CellPoints& out);
 
 //! All crossings of the four main diagonals with the surface, each with
-//! its component (for tests of paper P5 and for the ring).
+//! its component (for tests of P5 (docs/method.md) and for the ring).
 struct DiagonalCrossings {
     std::uint8_t count = 0;
     std::array<CellPoint, 12> crossings{};

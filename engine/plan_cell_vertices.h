@@ -7,7 +7,7 @@
 //! Dual contouring joins, around every cut grid edge, one vertex from each of
 //! the four cells sharing it (Ju et al. 2002). With one vertex per boundary
 //! loop (Nielson's dual marching cubes, Schaefer–Ju–Warren 2007) this is a
-//! manifold for disk-like loops, but (paper.md §4) not for
+//! manifold for disk-like loops, but not for
 //! - a component with several loops (tunnels 4.1.2, 6.1.2, 7.4.2, 10.1.2,
 //!   12.1.2, 13.5.2 and the multi-loop sheet of 13.4): one vertex per loop
 //!   caps the tube with two disks, one vertex per component pinches it;

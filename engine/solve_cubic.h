@@ -2,7 +2,7 @@
 //! \file
 //! \brief Real roots of the cubic that the trilinear field restricts to along
 //! a line segment, in particular along the four main diagonals of a cell
-//! (Sreevalsan-Nair, Linsen & Hamann, GRAPP 2006 Eq. 4; paper.md §1.4–1.5).
+//! (Sreevalsan-Nair, Linsen & Hamann, GRAPP 2006 Eq. 4).
 //!
 //! **Form.** A segment r(t) = A + t(B − A), t ∈ [0, 1], turns f − iso into
 //!   p(t) = S0 (1−t)³ + S1 t(1−t)² + S2 t²(1−t) + S3 t³,
@@ -20,7 +20,7 @@
 //! - a simple root is reported once;
 //! - a tangency touching zero from below (local maximum p = 0) is reported
 //!   twice at the same t, one from above (local minimum p = 0) not at all —
-//!   the count parity always matches the end signs (paper P2);
+//!   the count parity always matches the end signs (P2 of docs/method.md);
 //! - a root exactly at an end is reported iff the perturbed sign changes
 //!   inside: p(lo) = 0 with p decreasing gives a root at lo.
 //! Degree drops (G3 = 0: the a7 = 0 case of all four diagonals; G3 = G2 = 0;
@@ -67,7 +67,7 @@ enum class CubicMethod : std::uint8_t {
     //! (bisection whenever a Newton step leaves the bracket or stalls).
     //! Sign-exact by construction; the default.
     Isolation,
-    //! The paper's Cardano/Nickalls closed form (paper.md §1.5 Table 1) and
+    //! The paper's Cardano/Nickalls closed form (GRAPP 2006, Table 1) and
     //! two Newton polish steps, roots filtered to [lo, hi]. Kept for
     //! measurement: near tangencies its count can disagree with the sign
     //! convention above.

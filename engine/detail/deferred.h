@@ -4,9 +4,9 @@
 //! common path never needs (the diagonal crossings of a cell, ~1.2 KB).
 //!
 //! Why not std::optional: GCC 12 zero-fills an empty optional's whole
-//! storage (`rep stos` of 149 words for the crossings); the uniform mesher
-//! paid that twice per active cell for objects it almost never built
-//! (callgrind on gen:gyroid:96: ~300 of ~6100 instructions per cell).
+//! storage (`rep stos` of 149 words for the crossings), and the uniform
+//! mesher paid that twice per active cell for objects it almost never
+//! built (docs/performance.md, "Small costs behind code choices").
 
 #include <memory>
 #include <new>

@@ -5,12 +5,9 @@
 //! VM; with `always` they come anyway).
 //!
 //! Why: the first write to each 4 KiB page of a fresh buffer is a page
-//! fault. On the 2-core VM the benchmarks run on, a fault costs ~11 µs
-//! (200 MiB touched in 560 ms; in 2 MiB pages 12–90 ms once the memory has
-//! been used before). `isoray mesh --in gen:gyroid:256` took 51.6 k minor
-//! faults before its buffers (volume, active cells, vertices, faces, quad
-//! split) were advised and 6.2 k after; its extraction time went from
-//! 1.02 s to 0.59–0.68 s at the same peak RSS (176 MB).
+//! fault, and on the benchmark VM faults cost more than much of the work
+//! done on those pages; 2 MiB pages take one fault each instead of 512
+//! (figures in docs/performance.md, "Small costs behind code choices").
 //! The advice changes neither contents nor layout: where it is refused
 //! (other systems, THP `never`, small buffers) nothing else happens.
 

@@ -2,9 +2,9 @@
 //! \file
 //! \brief The sign test "sample ≥ iso" in the sample's own type.
 //!
-//! The sweeps that find active cells compare every sample; converting each
-//! one to double first cost the uniform mesher ~0.5 % of its instructions
-//! (callgrind on gen:gyroid:96). `threshold` is the least T whose double is
+//! The sweeps that find active cells compare every sample, so converting
+//! each one to double first is a measurable share of the uniform mesher
+//! (docs/performance.md, "Small costs behind code choices"). `threshold` is the least T whose double is
 //! ≥ iso, so v ≥ threshold ⇔ double(v) ≥ iso exactly, for every T; `none`
 //! when no T qualifies (an integer type and iso above its range).
 

@@ -98,7 +98,7 @@ TEST(ConfigurationTable, ClassesAreInvariantUnderSymmetriesAndComplement) {
 }
 
 TEST(ConfigurationTable, AmbiguousFaceCountsMatchThePaper) {
-    // paper.md §3.2: 0 ambiguous faces for classes 1,2,4,5,8,9,11; 1 for 3,6;
+    // The MC classes: 0 ambiguous faces for classes 1,2,4,5,8,9,11; 1 for 3,6;
     // 2 for 10,12; 3 for 7; 6 for 13.
     const std::map<int, int> expected = {{0, 0}, {1, 0}, {2, 0},  {3, 1},  {4, 0},
                                          {5, 0}, {6, 1}, {7, 3},  {8, 0},  {9, 0},
@@ -208,8 +208,8 @@ TEST(ClassifyCellCensus, NamesAreInvariantUnderAll48SymmetriesAndComplement) {
 }
 
 // 13.4 is one disk bounded by a single 12-edge loop through every edge —
-// derived from the face pairings, not the "several loops" guessed in
-// paper.md §4 from lattice experiments.
+// derived from the face pairings, not the "several loops" that lattice
+// experiments suggest.
 TEST(ClassifyCellCensus, TunnelComponentsHaveTwoLoopsAnd13Point4IsOneTwelveEdgeLoop) {
     for (const auto& rep : kRepresentatives) {
         const CellTopology topo = classify(rep.t);
@@ -261,7 +261,7 @@ TEST(ClassifyCellOracle, TwentyThousandRandomCellsMatchTheLattice) {
 
 void expect_consistent(const CellTopology& topo, const CellValues& t) {
     SCOPED_TRACE(testing::describe(t));
-    // A tree of regions: components = regions − 1 (paper P6).
+    // A tree of regions: components = regions − 1 (P6 of docs/method.md).
     if (topo.region_count > 0) {
         EXPECT_EQ(topo.component_count + 1, topo.region_count);
     }

@@ -1,6 +1,7 @@
 // Ray-intersection point placement: exactness, containment, component
 // membership (checked against the lattice oracle), one point per disk
-// component (paper P6), rings for tubes (P7), diagonal completeness (P5).
+// component (P6 of docs/method.md), rings for tubes (P7), diagonal
+// completeness (P5).
 #include "engine/place_points.h"
 
 #include <gtest/gtest.h>
@@ -31,7 +32,7 @@ Placed make(const CellValues& t) {
 }
 
 TEST(DiagonalCrossings, EveryComponentIsHitByAMainDiagonal) {
-    // Paper P5 — a 100 % invariant.
+    // P5 (ii) of docs/method.md — a 100 % invariant.
     std::mt19937_64 rng(61);
     for (long long i = 0; i < 100000; ++i) {
         const CellValues t = testing::random_cell(rng, i);
@@ -335,7 +336,7 @@ TEST(PlaceCellPoints, IntegerTieCellsGiveExactPointsWithoutFallbacks) {
 }
 
 TEST(PlaceCellPoints, TunnelRepresentativeRingIsAroundTheTube) {
-    // 4.1.2 with V0, V6 positive: paper P7 — the three diagonals not joining
+    // 4.1.2 with V0, V6 positive: P7 — the three diagonals not joining
     // the positive corners cross the tube twice each; here the V0–V6
     // diagonal also leaves and re-enters the tube, so the ring has 8 points.
     const CellValues t = {8, -2, -6, -1, -2, -3, 7, -1};

@@ -1,4 +1,5 @@
-// Properties of the diagonal cubic and its root solver (paper.md §1.4–1.5).
+// Properties of the diagonal cubic and its root solver (GRAPP 2006, Eq. 4
+// and Table 1).
 #include "engine/solve_cubic.h"
 
 #include <gtest/gtest.h>
@@ -44,7 +45,7 @@ TEST(DiagonalCubic, PaperTableCoefficientsForV0V6) {
     for (int n = 0; n < 1000; ++n) {
         const CellValues t = random_cell(rng);
         const CubicPowerForm p = to_power_form(diagonal_cubic(t, 0));
-        // paper.md §1.4, row V0→V6.
+        // The diagonal V0→V6 (GRAPP 2006, Eq. 4).
         EXPECT_NEAR(p.g[3],
                     -t[0] + t[1] - t[2] + t[3] + t[4] - t[5] + t[6] - t[7],
                     1e-14);
@@ -181,7 +182,7 @@ TEST(SolveCubic, EndValueOverridesDecideTheParity) {
 
 // The exactness contract: |f(p) − iso| ≤ 1e-12 · max|T| at every root, with
 // f evaluated by the trilinear interpolant at the 3-D point (not by the
-// cubic), and root counts matching the end signs' parity (paper P2).
+// cubic), and root counts matching the end signs' parity (P2 of docs/method.md).
 TEST(SolveCubic, DiagonalRootsAreExactToDoublePrecision) {
     std::mt19937_64 rng(4);
     std::uniform_real_distribution<double> mag(-3.0, 3.0);

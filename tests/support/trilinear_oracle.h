@@ -125,7 +125,7 @@ public:
             }
             r.corner_region[c] = id;
         }
-        // Every lattice region must hold a corner (paper P5 (i)).
+        // Every lattice region must hold a corner (P5 (i) of docs/method.md).
         for (int x = 0; x < int(runs_.size()); ++x)
             if (std::find(roots_.begin(), roots_.end(), find(x)) == roots_.end()) {
                 r.is_artefact = true;
