@@ -12,6 +12,7 @@
 #include "engine/cell_field.h"
 #include "engine/collapse_embedded.h"
 #include "engine/cube.h"
+#include "engine/detail/cone_score.h"
 #include "engine/detail/huge_pages.h"
 #include "engine/detail/tie_depth.h"
 #include "engine/exceptions.h"
@@ -33,9 +34,6 @@ constexpr std::size_t kVertexGrain = 8192;
 // splits every folded leaf, so the folds move to finer leaves (the finest
 // level has none to fix).
 constexpr int kMaxRounds = 8;
-// Least depth of a coarse vertex moved for its cone, in finest cells (and
-// at least twice the float32 margin), as for the uniform mesher's cells.
-constexpr double kConeMinDepth = 0.002;
 
 // One per coarse leaf holding surface, and a round's array is built while
 // the last round's is alive: fields ordered so that only the tail pads.
@@ -476,7 +474,7 @@ AdaptiveContourResult adaptive_contour(const VolumeView& volume,
             for (const auto& r : cl.rim) ++rim_begin[r[0] + 1];
             for (std::size_t l = 0; l < tree.leaf_count(); ++l)
                 rim_begin[l + 1] += rim_begin[l];
-            const double fit_depth = std::max(kConeMinDepth, 2.0 * margin);
+            const double fit_depth = std::max(detail::kConeMinDepth, 2.0 * margin);
             std::vector<std::uint8_t> refit(coarse.size(), 0);
             parallel_for(params.policy, coarse.size(), kLeafGrain,
                          [&](std::size_t b, std::size_t e) {

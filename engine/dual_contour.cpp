@@ -18,6 +18,7 @@
 
 #include "engine/classify_cell.h"
 #include "engine/detail/deferred.h"
+#include "engine/detail/cone_score.h"
 #include "engine/detail/huge_pages.h"
 #include "engine/detail/sample_sign.h"
 #include "engine/detail/tie_depth.h"
@@ -365,11 +366,6 @@ double depth_inside(const Eigen::Vector3d& p) {
 // vertex on a face, edge or corner (ties, tangencies) would coincide with
 // its neighbour's.
 constexpr double kMinDepth = 0.02;
-// Least depth of a cell vertex moved for its cone (PlacementParams::
-// fit_cone; cell units), below kMinDepth: the embedded mesh's vertex sits
-// inside its own cone, which no neighbour's vertex can reach, so it only
-// needs to stay clear of float32 rounding (twice tie_depth_ as well).
-constexpr double kConeMinDepth = 0.002;
 // A vertex closer than this to its cell's boundary (cell units) is taken as
 // lying on it (a tie), and is re-placed on the perturbed surface.
 constexpr double kTieDepth = 1e-9;
@@ -1674,7 +1670,7 @@ private:
                           {.mode = params_.placement,
                            .cell = 0,
                            .fit_cone = params_.embedded,
-                           .cone_min_depth = std::max(kConeMinDepth, 2.0 * tie_depth_),
+                           .cone_min_depth = std::max(detail::kConeMinDepth, 2.0 * tie_depth_),
                            .spacing = view_.geometry.spacing_world},
                           pts);
         st.placement_fallbacks += std::size_t(pts.stats.projected_fallbacks +

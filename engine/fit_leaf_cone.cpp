@@ -91,7 +91,7 @@ FitLeafConeResult fit_leaf_cone(const OctreeGridSampler& grid, const octree::Cel
         return true;
     };
     if (!acceptable(start_index)) return r;
-    for (int round = 0; round < kLeafConeFitRounds && r.after.thin > 0; ++round) {
+    for (int round = 0; round < detail::kConeFitRounds && r.after.thin > 0; ++round) {
         const Eigen::Vector3d centre = r.apex_index;
         const Eigen::Vector3d apex = world(centre);
         bool improved = false;
@@ -100,7 +100,7 @@ FitLeafConeResult fit_leaf_cone(const OctreeGridSampler& grid, const octree::Cel
                                               (c.q - apex).squaredNorm(), c.length2) <= fit)
                 continue;
             const Eigen::Vector3d mid = grid.to_index(0.5 * (c.p + c.q));
-            for (double s : kLeafConeFitSteps) {
+            for (double s : detail::kConeFitSteps) {
                 Eigen::Vector3d x;
                 if (!root_on_axis_line(grid, params.isovalue, m, size,
                                        centre + s * (mid - centre), x))

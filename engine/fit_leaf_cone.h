@@ -9,8 +9,8 @@
 //! move along the leaf's surface piece to where the cone's triangles are
 //! best: the fewest under kConeFitAngle, then the largest smallest angle
 //! (detail::ConeScore). The search is the uniform mesher's cone fit
-//! (PlacementParams::fit_cone) over a leaf: for up to kLeafConeFitRounds
-//! rounds, an axis-parallel line through each of kLeafConeFitSteps points
+//! (PlacementParams::fit_cone) over a leaf: for up to detail::kConeFitRounds
+//! rounds, an axis-parallel line through each of detail::kConeFitSteps points
 //! from the current vertex toward each thin chord's midpoint, along the
 //! axis where the finest field changes fastest there, stopping at the first
 //! cone with no thin triangle. On such a line the
@@ -28,9 +28,6 @@
 
 namespace isoray {
 
-inline constexpr int kLeafConeFitRounds = 3;
-//! Where the lines start, as fractions of the way to a chord's midpoint.
-inline constexpr std::array<double, 5> kLeafConeFitSteps = {0.3, 0.5, 0.7, 0.85, 0.95};
 
 struct FitLeafConeParams {
     double isovalue = 0.0;  //!< field units

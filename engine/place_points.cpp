@@ -105,10 +105,6 @@ Eigen::Vector3d loop_rim(const CellValues& t, const CellLoop& loop,
     return q / double(loop.edge_count);
 }
 
-constexpr int kConeFitRounds = 3;
-// Where fit_cone's lines start, as fractions of the way from the centre to
-// a chord's midpoint.
-constexpr std::array<double, 5> kConeFitSteps = {0.3, 0.5, 0.7, 0.85, 0.95};
 
 double depth_in_cell(const Eigen::Vector3d& p) {
     double d = 1.0;
@@ -140,7 +136,7 @@ void fit_cone(const CellValues& t, const CellLoop& loop,
     if (best.thin == 0) return;
     bool moved = false;
     const TrilinearMonomials m = trilinear_monomials(t);
-    for (int round = 0; round < kConeFitRounds && best.thin > 0; ++round) {
+    for (int round = 0; round < detail::kConeFitRounds && best.thin > 0; ++round) {
         const Eigen::Vector3d centre = round == 0 ? q : found.p_local;
         const Eigen::Vector3d apex = found.p_local.cwiseProduct(params.spacing);
         bool improved = false;
@@ -151,7 +147,7 @@ void fit_cone(const CellValues& t, const CellLoop& loop,
                 continue;
             const Eigen::Vector3d mid =
                 0.5 * (rim[std::size_t(i)] + rim[std::size_t((i + 1) % n)]);
-            for (double s : kConeFitSteps) {
+            for (double s : detail::kConeFitSteps) {
                 const Eigen::Vector3d from = centre + s * (mid - centre);
                 // The axis along which f changes fastest there: its line
                 // meets the surface nearest `from`.

@@ -7,12 +7,23 @@
 
 #include <Eigen/Core>
 #include <algorithm>
+#include <array>
 #include <climits>
 #include <cmath>
 #include <span>
 #include <utility>
 
 namespace isoray::detail {
+
+//! The apex search of both meshers: its rounds, where its lines start (as
+//! fractions of the way from the centre to a thin chord's midpoint), and
+//! the least depth of a moved apex inside its cell or leaf (finest cells;
+//! the callers also keep it twice the float32 margin in). Other vertices
+//! keep 0.02 from the boundary; an apex only needs to stay inside its own
+//! cone, which no other vertex reaches.
+inline constexpr int kConeFitRounds = 3;
+inline constexpr std::array<double, 5> kConeFitSteps = {0.3, 0.5, 0.7, 0.85, 0.95};
+inline constexpr double kConeMinDepth = 0.002;
 
 //! Cosine of a triangle's smallest angle from its squared side lengths: the
 //! angle facing the shortest side, by the law of cosines; 1 when a side at
