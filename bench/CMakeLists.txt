@@ -25,3 +25,10 @@ target_link_libraries(isoray_census_self_intersections PRIVATE isoray::engine
 add_executable(isoray_census_thin_triangles census_thin_triangles.cpp)
 target_link_libraries(isoray_census_thin_triangles PRIVATE isoray::engine
   isoray_warnings)
+
+# Refactoring guard: a hash per mesh over every extract option (see the
+# file's comment; scripts/mesh-hashes.sh); not run by CI.
+add_executable(isoray_mesh_hashes mesh_hashes.cpp)
+target_link_libraries(isoray_mesh_hashes PRIVATE isoray::engine isoray_warnings)
+target_compile_definitions(isoray_mesh_hashes PRIVATE
+  ISORAY_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")

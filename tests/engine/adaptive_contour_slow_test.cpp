@@ -61,48 +61,49 @@ TEST(AdaptiveContourTopology, TwentyFourRandomFields) {
     }
 }
 
-TEST(AdaptiveContourTable, FiveVolumesFourTolerances) {
-    struct Input {
-        std::string spec;
-        double iso;
-    };
-    std::vector<Input> inputs = {{"gen:sphere:128", 0.0},
-                                 {"gen:torus:128", 0.0},
-                                 {"gen:marschner-lobb:64", 0.5}};
-    for (const char* name : {"nut.nhdr", "brainsmall.nhdr"})
-        inputs.push_back({test::shared(name).string(), 0.0});
+// One test per volume so ctest spreads the table over the cores.
+class AdaptiveContourTable : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(AdaptiveContourTable, CleanWithUniformTopologyWithinFourTolerances) {
+    std::string spec = GetParam();
+    if (spec.rfind("gen:", 0) != 0) spec = test::shared(spec).string();
+    const LoadedVolume lv = read_volume(spec, {});
+    const VolumeView v = lv.volume.view();
+    const double iso = lv.suggested_isovalue ? *lv.suggested_isovalue
+                       : spec == "gen:marschner-lobb:64" ? 0.5
+                                                         : 0.0;
+    // The uniform mesh the adaptive one coarsens (both embedded).
+    const IndexedMesh u =
+        dual_contour(v, {.isovalue = iso, .close_boundary = true}).mesh;
     std::printf("| volume | tol | triangles | ratio | fine→adaptive (excess) | "
                 "adaptive→fine | uniform deviation |\n");
-    for (Input& in : inputs) {
-        const LoadedVolume lv = read_volume(in.spec, {});
-        const VolumeView v = lv.volume.view();
-        if (lv.suggested_isovalue) in.iso = *lv.suggested_isovalue;
-        // The uniform mesh the adaptive one coarsens (both embedded).
-        const IndexedMesh u =
-            dual_contour(v, {.isovalue = in.iso, .close_boundary = true}).mesh;
-        for (double tol : {0.1, 0.25, 0.5, 1.0}) {
-            SCOPED_TRACE(in.spec + " tol " + std::to_string(tol));
-            const AdaptiveContourResult a = adaptive_contour(
-                v, {.isovalue = in.iso, .tolerance = tol, .close_boundary = true});
-            test::expect_clean_closed(a.mesh);
-            EXPECT_EQ(test::euler_characteristic(a.mesh),
-                      test::euler_characteristic(u));
-            EXPECT_EQ(test::connected_components(a.mesh),
-                      test::connected_components(u));
-            EXPECT_EQ(a.stats.pinched_faces, 0u);
-            const test::TwoSided d =
-                test::two_sided_distance(v, in.iso, true, u, a.mesh);
-            EXPECT_LE(d.fine_to_adaptive, tol);
-            EXPECT_LE(d.adaptive_to_fine, tol);
-            std::printf("| %s | %.2f | %zu | %.3f | %.3f | %.3f | %.3f |\n",
-                        lv.source.c_str(), tol, a.mesh.triangles.size(),
-                        double(a.mesh.triangles.size()) /
-                            double(u.triangles.size()),
-                        d.fine_to_adaptive, d.adaptive_to_fine,
-                        d.uniform_deviation);
-        }
+    for (double tol : {0.1, 0.25, 0.5, 1.0}) {
+        SCOPED_TRACE(spec + " tol " + std::to_string(tol));
+        const AdaptiveContourResult a = adaptive_contour(
+            v, {.isovalue = iso, .tolerance = tol, .close_boundary = true});
+        test::expect_clean_closed(a.mesh);
+        EXPECT_EQ(test::euler_characteristic(a.mesh),
+                  test::euler_characteristic(u));
+        EXPECT_EQ(test::connected_components(a.mesh),
+                  test::connected_components(u));
+        EXPECT_EQ(a.stats.pinched_faces, 0u);
+        const test::TwoSided d =
+            test::two_sided_distance(v, iso, true, u, a.mesh);
+        EXPECT_LE(d.fine_to_adaptive, tol);
+        EXPECT_LE(d.adaptive_to_fine, tol);
+        std::printf("| %s | %.2f | %zu | %.3f | %.3f | %.3f | %.3f |\n",
+                    lv.source.c_str(), tol, a.mesh.triangles.size(),
+                    double(a.mesh.triangles.size()) /
+                        double(u.triangles.size()),
+                    d.fine_to_adaptive, d.adaptive_to_fine,
+                    d.uniform_deviation);
     }
 }
+
+INSTANTIATE_TEST_SUITE_P(FiveVolumes, AdaptiveContourTable,
+                         ::testing::Values("gen:sphere:128", "gen:torus:128",
+                                           "gen:marschner-lobb:64", "nut.nhdr",
+                                           "brainsmall.nhdr"));
 
 }  // namespace
 }  // namespace isoray

@@ -74,7 +74,9 @@ inline TwoSided two_sided_distance(const VolumeView& v, double iso, bool close,
                                    const IndexedMesh& uniform,
                                    const IndexedMesh& adaptive) {
     const IndexedMesh u = in_voxels(uniform, v), a = in_voxels(adaptive, v);
-    const MeshDistance to_a(a, 2.0), to_u(u, 2.0);
+    // Half-voxel buckets: a uniform mesh has about one triangle per voxel,
+    // so the 27 buckets searched around a point hold a few dozen triangles.
+    const MeshDistance to_a(a, 0.5), to_u(u, 0.5);
     TwoSided d;
     for (const auto& p : u.points_world)
         d.fine_to_adaptive = std::max(d.fine_to_adaptive, to_a(p));
