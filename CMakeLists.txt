@@ -41,10 +41,14 @@ if(ISORAY_BUILD_FUZZ)
   add_subdirectory(tests/fuzz)
 endif()
 
-# Install + export so that `find_package(isoray)` gives isoray::engine.
+# Install + export: `find_package(isoray)` gives isoray::engine (all
+# layers); `find_package(isoray COMPONENTS core)` only isoray::core and
+# what it needs (cmake/isorayConfig.cmake.in).
 include(CMakePackageConfigHelpers)
-install(EXPORT isorayTargets NAMESPACE isoray::
-        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/isoray)
+foreach(layer Core Io Quality)
+  install(EXPORT isoray${layer}Targets NAMESPACE isoray::
+          DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/isoray)
+endforeach()
 configure_package_config_file(cmake/isorayConfig.cmake.in
   ${CMAKE_CURRENT_BINARY_DIR}/isorayConfig.cmake
   INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/isoray)
@@ -52,5 +56,7 @@ write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/isorayConfigVersion
   COMPATIBILITY SameMinorVersion)
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/isorayConfig.cmake
               ${CMAKE_CURRENT_BINARY_DIR}/isorayConfigVersion.cmake
-              cmake/Dependencies.cmake
+              cmake/DependenciesCore.cmake
+              cmake/DependenciesIo.cmake
+              cmake/DependenciesQuality.cmake
         DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/isoray)

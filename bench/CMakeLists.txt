@@ -18,7 +18,7 @@ add_subdirectory(peers)
 # file's comment); not run by CI.
 add_executable(isoray_census_self_intersections census_self_intersections.cpp)
 target_link_libraries(isoray_census_self_intersections PRIVATE isoray::engine
-  isoray_warnings)
+  CGAL::CGAL isoray_warnings)
 
 # Diagnostic: where the embedded mesh's thin triangles come from and how
 # many no cone apex could avoid (see the file's comment); not run by CI.

@@ -25,8 +25,8 @@
 #include <exception>
 
 #include "bench/bench_inputs.h"
-#include "engine/adaptive_contour.h"
-#include "engine/dual_contour.h"
+#include "engine/adaptive/adaptive_contour.h"
+#include "engine/uniform/dual_contour.h"
 #include "octree/parallel.h"
 
 namespace isoray {

@@ -14,8 +14,8 @@
 #include <string>
 #include <utility>
 
-#include "engine/generate_volume.h"
-#include "engine/read_volume.h"
+#include "engine/volume/generate_volume.h"
+#include "engine/io/read_volume.h"
 
 namespace isoray::bench {
 

@@ -25,12 +25,12 @@
 #include <string>
 #include <vector>
 
-#include "engine/classify_cell.h"
-#include "engine/cube.h"
-#include "engine/dual_contour.h"
-#include "engine/read_volume.h"
-#include "engine/score_quality.h"
-#include "engine/triangulate_cells.h"
+#include "engine/cell/classify_cell.h"
+#include "engine/cell/cube.h"
+#include "engine/uniform/dual_contour.h"
+#include "engine/io/read_volume.h"
+#include "engine/quality/score_quality.h"
+#include "engine/uniform/triangulate_cells.h"
 
 namespace {
 

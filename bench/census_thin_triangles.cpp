@@ -33,11 +33,11 @@
 #include <unordered_map>
 #include <vector>
 
-#include "engine/adaptive_contour.h"
-#include "engine/cell_field.h"
-#include "engine/dual_contour.h"
-#include "engine/read_volume.h"
-#include "engine/split_quads.h"
+#include "engine/adaptive/adaptive_contour.h"
+#include "engine/cell/cell_field.h"
+#include "engine/uniform/dual_contour.h"
+#include "engine/io/read_volume.h"
+#include "engine/mesh/split_quads.h"
 
 namespace {
 

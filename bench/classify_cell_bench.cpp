@@ -6,9 +6,9 @@
 #include <random>
 #include <vector>
 
-#include "engine/classify_cell.h"
-#include "engine/place_points.h"
-#include "engine/solve_cubic.h"
+#include "engine/cell/classify_cell.h"
+#include "engine/cell/place_points.h"
+#include "engine/cell/solve_cubic.h"
 
 namespace isoray {
 namespace {

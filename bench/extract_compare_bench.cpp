@@ -50,7 +50,7 @@
 #include <utility>
 
 #include "engine/baselines/marching_cubes.h"
-#include "engine/dual_contour.h"
+#include "engine/uniform/dual_contour.h"
 #include "bench/bench_inputs.h"
 #include "octree/parallel.h"
 

@@ -21,7 +21,7 @@
 #include <vector>
 
 #include "engine/extract.h"
-#include "engine/read_volume.h"
+#include "engine/io/read_volume.h"
 
 namespace {
 

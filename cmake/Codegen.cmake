@@ -12,4 +12,4 @@
 add_library(isoray_codegen INTERFACE)
 target_compile_options(isoray_codegen INTERFACE
   $<$<CXX_COMPILER_ID:GNU>:-fno-semantic-interposition>)
-install(TARGETS isoray_codegen EXPORT isorayTargets)
+install(TARGETS isoray_codegen EXPORT isorayCoreTargets)

@@ -9,10 +9,10 @@ if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
 endif()
 add_compile_options(-fsanitize=fuzzer-no-link,address,undefined
   -fno-sanitize-recover=undefined -fno-omit-frame-pointer
-  # engine/configuration_table.cpp builds its 256-case table in a constexpr
+  # engine/cell/configuration_table.cpp builds its 256-case table in a constexpr
   # evaluation longer than clang's default limit of 2^20 steps (GCC's limit
   # is larger).
   -fconstexpr-steps=16777216)
 add_link_options(-fsanitize=address,undefined)
-# engine/read_volume.cpp then tells LeakSanitizer of Teem's gzip leak.
+# engine/io/read_volume.cpp then tells LeakSanitizer of Teem's gzip leak.
 add_compile_definitions(ISORAY_LSAN_TEEM_HOOK)

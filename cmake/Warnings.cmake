@@ -15,10 +15,10 @@ if(ISORAY_SANITIZE)
     -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined
     $<$<CONFIG:Debug>:-O1> $<$<CONFIG:Debug>:-Wno-maybe-uninitialized>)
   target_link_options(isoray_warnings INTERFACE -fsanitize=address,undefined)
-  # engine/read_volume.cpp then tells LeakSanitizer of Teem's gzip leak.
+  # engine/io/read_volume.cpp then tells LeakSanitizer of Teem's gzip leak.
   target_compile_definitions(isoray_warnings INTERFACE ISORAY_LSAN_TEEM_HOOK)
 endif()
-install(TARGETS isoray_warnings EXPORT isorayTargets)
+install(TARGETS isoray_warnings EXPORT isorayCoreTargets)
 
 # ThreadSanitizer only sees the synchronisation of code built with it: link a
 # oneTBB built with -fsanitize=thread too (scripts/tsan.sh builds one), or

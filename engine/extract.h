@@ -20,12 +20,12 @@
 #include <cstdint>
 #include <variant>
 
-#include "engine/adaptive_contour.h"
+#include "engine/adaptive/adaptive_contour.h"
 #include "engine/baselines/marching_cubes.h"
-#include "engine/dual_contour.h"
-#include "engine/indexed_mesh.h"
-#include "engine/place_points.h"
-#include "engine/volume.h"
+#include "engine/uniform/dual_contour.h"
+#include "engine/mesh/indexed_mesh.h"
+#include "engine/cell/place_points.h"
+#include "engine/volume/volume.h"
 #include "octree/parallel.h"
 
 namespace isoray {

@@ -20,7 +20,7 @@ if(ISORAY_WITH_TBB)
   target_link_libraries(isoray_octree PUBLIC TBB::tbb)
   target_compile_definitions(isoray_octree PUBLIC ISORAY_WITH_TBB)
 endif()
-install(TARGETS isoray_octree EXPORT isorayTargets
+install(TARGETS isoray_octree EXPORT isorayCoreTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(DIRECTORY ./ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/isoray/octree

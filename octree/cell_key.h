@@ -14,7 +14,7 @@
 //! * **Child / corner numbering.** Child k (and corner k) of a cell has offset
 //!   (k & 1, (k >> 1) & 1, (k >> 2) & 1) in (x, y, z). This is the bit order of
 //!   `morton_encode`, so child k's Morton code is parent·8 + k. (The engine's
-//!   Marching Cubes corner labelling in `engine/cube.h` is a different,
+//!   Marching Cubes corner labelling in `engine/cell/cube.h` is a different,
 //!   cyclic order; `octree/` never uses it.)
 //! * **Edges.** The 12 edges of a cell are numbered 4·axis + ob + 2·oc, where
 //!   the edge runs along `axis` and sits at offset ob on axis (axis+1)%3 and

@@ -49,11 +49,11 @@
 #include <utility>
 #include <vector>
 
-#include "engine/adaptive_contour.h"
+#include "engine/adaptive/adaptive_contour.h"
 #include "engine/baselines/marching_cubes.h"
-#include "engine/dual_contour.h"
-#include "engine/read_volume.h"
-#include "engine/volume.h"
+#include "engine/uniform/dual_contour.h"
+#include "engine/io/read_volume.h"
+#include "engine/volume/volume.h"
 #include "octree/parallel.h"
 #include "vtk_smp.h"
 

@@ -11,7 +11,7 @@
 #include "engine/baselines/marching_cubes_table.h"
 #include "engine/detail/huge_pages.h"
 #include "engine/detail/tie_depth.h"
-#include "engine/cube.h"
+#include "engine/cell/cube.h"
 
 namespace isoray {
 namespace {

@@ -31,8 +31,8 @@
 
 #include <cstddef>
 
-#include "engine/indexed_mesh.h"
-#include "engine/volume.h"
+#include "engine/mesh/indexed_mesh.h"
+#include "engine/volume/volume.h"
 #include "octree/parallel.h"
 
 namespace isoray {

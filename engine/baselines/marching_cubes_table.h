@@ -1,7 +1,7 @@
 #pragma once
 //! \file
 //! \brief The Marching Cubes case table, generated from the cube definition
-//! in `engine/cube.h` (no hand-typed rows).
+//! in `engine/cell/cube.h` (no hand-typed rows).
 //!
 //! **Structure (Lorensen & Cline 1987, "Marching Cubes: A High Resolution 3D
 //! Surface Construction Algorithm").** A cell's 8 corner signs form an 8-bit
@@ -48,7 +48,7 @@
 #include <array>
 #include <cstdint>
 
-#include "engine/cube.h"
+#include "engine/cell/cube.h"
 
 namespace isoray {
 

@@ -9,7 +9,7 @@
 #include <Eigen/Core>
 #include <algorithm>
 
-#include "engine/volume.h"
+#include "engine/volume/volume.h"
 
 namespace isoray::detail {
 

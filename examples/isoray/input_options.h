@@ -6,8 +6,8 @@
 #include <string>
 #include <vector>
 
-#include "engine/read_volume.h"
-#include "engine/volume.h"
+#include "engine/io/read_volume.h"
+#include "engine/volume/volume.h"
 
 namespace isoray::cli {
 

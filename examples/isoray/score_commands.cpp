@@ -17,14 +17,14 @@
 #include <string>
 #include <vector>
 
-#include "engine/atomic_file.h"
-#include "engine/compare_methods.h"
+#include "engine/io/atomic_file.h"
+#include "engine/quality/compare_methods.h"
 #include "engine/exceptions.h"
-#include "engine/generate_volume.h"
-#include "engine/read_polygon_soup.h"
-#include "engine/read_volume.h"
-#include "engine/score_quality.h"
-#include "engine/volume.h"
+#include "engine/volume/generate_volume.h"
+#include "engine/io/read_polygon_soup.h"
+#include "engine/io/read_volume.h"
+#include "engine/quality/score_quality.h"
+#include "engine/volume/volume.h"
 #include "octree/parallel.h"
 
 namespace isoray::cli {

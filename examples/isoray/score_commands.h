@@ -1,6 +1,6 @@
 #pragma once
 // `isoray score` and `isoray compare`: mesh quality scoring and method
-// comparison (engine/score_quality.h, engine/compare_methods.h).
+// comparison (engine/quality/score_quality.h, engine/quality/compare_methods.h).
 //
 //   isoray score MESH [--in VOLUME [raw options]] [--iso V] [--json FILE]
 //                     [--no-self-intersections] [--threads N]

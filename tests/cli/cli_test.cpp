@@ -15,9 +15,9 @@
 #include <string>
 #include <utility>
 
-#include "engine/read_polygon_soup.h"
-#include "engine/score_quality.h"
-#include "engine/write_mesh.h"
+#include "engine/io/read_polygon_soup.h"
+#include "engine/quality/score_quality.h"
+#include "engine/io/write_mesh.h"
 #include "tests/support/dual_checks.h"
 #include "tests/support/written_mesh_checks.h"
 

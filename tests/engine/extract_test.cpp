@@ -11,8 +11,8 @@
 #include <vector>
 
 #include "engine/exceptions.h"
-#include "engine/generate_volume.h"
-#include "engine/read_volume.h"
+#include "engine/volume/generate_volume.h"
+#include "engine/io/read_volume.h"
 
 namespace isoray {
 namespace {

@@ -9,7 +9,7 @@
 #include <cstdint>
 #include <string>
 
-#include "engine/generate_volume.h"
+#include "engine/volume/generate_volume.h"
 #include "tests/fuzz/fuzz_support.h"
 
 namespace {

@@ -35,11 +35,11 @@
 #include <cstring>
 #include <vector>
 
-#include "engine/adaptive_contour.h"
+#include "engine/adaptive/adaptive_contour.h"
 #include "engine/baselines/marching_cubes.h"
 #include "engine/detail/tie_depth.h"
-#include "engine/dual_contour.h"
-#include "engine/score_quality.h"
+#include "engine/uniform/dual_contour.h"
+#include "engine/quality/score_quality.h"
 #include "tests/fuzz/fuzz_support.h"
 #include "tests/support/cell_graph_topology.h"
 #include "tests/support/crossing_checks.h"

@@ -9,7 +9,7 @@
 #include <string>
 #include <string_view>
 
-#include "engine/read_polygon_soup.h"
+#include "engine/io/read_polygon_soup.h"
 #include "tests/fuzz/fuzz_support.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data,

@@ -5,9 +5,9 @@
 // dual_contour's.
 #include <utility>
 
-#include "engine/dual_contour.h"
+#include "engine/uniform/dual_contour.h"
 #include "engine/extract.h"
-#include "engine/generate_volume.h"
+#include "engine/volume/generate_volume.h"
 
 int main() {
     const isoray::GeneratedVolume g = isoray::generate_volume("gen:sphere:16");

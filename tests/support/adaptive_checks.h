@@ -7,9 +7,9 @@
 
 #include <string>
 
-#include "engine/adaptive_contour.h"
-#include "engine/dual_contour.h"
-#include "engine/generate_volume.h"
+#include "engine/adaptive/adaptive_contour.h"
+#include "engine/uniform/dual_contour.h"
+#include "engine/volume/generate_volume.h"
 #include "tests/support/mesh_checks.h"
 #include "tests/support/mesh_distance.h"
 #include "tests/support/volume_helpers.h"

@@ -10,8 +10,8 @@
 
 #include <cmath>
 
-#include "engine/adaptive_contour.h"
-#include "engine/dual_contour.h"
+#include "engine/adaptive/adaptive_contour.h"
+#include "engine/uniform/dual_contour.h"
 #include "octree/cell_key.h"
 #include "tests/support/adaptive_checks.h"
 #include "tests/support/crossing_checks.h"

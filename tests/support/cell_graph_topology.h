@@ -22,8 +22,8 @@
 #include <numeric>
 #include <vector>
 
-#include "engine/classify_cell.h"
-#include "engine/volume.h"
+#include "engine/cell/classify_cell.h"
+#include "engine/volume/volume.h"
 
 namespace isoray::test {
 

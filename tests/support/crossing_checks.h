@@ -8,8 +8,8 @@
 #include <cstddef>
 
 #include "engine/detail/tie_depth.h"
-#include "engine/indexed_mesh.h"
-#include "engine/score_quality.h"
+#include "engine/mesh/indexed_mesh.h"
+#include "engine/quality/score_quality.h"
 
 namespace isoray::test {
 

@@ -8,7 +8,7 @@
 #include <filesystem>
 #include <string>
 
-#include "engine/dual_contour.h"
+#include "engine/uniform/dual_contour.h"
 #include "tests/support/cell_graph_topology.h"
 #include "tests/support/mesh_checks.h"
 #include "tests/support/volume_helpers.h"

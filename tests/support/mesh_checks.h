@@ -20,7 +20,7 @@
 #include <utility>
 #include <vector>
 
-#include "engine/indexed_mesh.h"
+#include "engine/mesh/indexed_mesh.h"
 
 namespace isoray::test {
 

@@ -11,7 +11,7 @@
 #include <limits>
 #include <vector>
 
-#include "engine/indexed_mesh.h"
+#include "engine/mesh/indexed_mesh.h"
 
 namespace isoray::test {
 

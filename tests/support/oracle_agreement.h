@@ -9,7 +9,7 @@
 #include <sstream>
 #include <string>
 
-#include "engine/classify_cell.h"
+#include "engine/cell/classify_cell.h"
 #include "tests/support/random_cells.h"
 #include "tests/support/trilinear_oracle.h"
 

@@ -8,7 +8,7 @@
 #include <cmath>
 #include <random>
 
-#include "engine/cell_field.h"
+#include "engine/cell/cell_field.h"
 
 namespace isoray::testing {
 

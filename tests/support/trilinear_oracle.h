@@ -6,7 +6,7 @@
 //! which corners they hold, and which regions touch (= the components).
 //!
 //! Independent of the code under test: it shares only the corner numbering
-//! of engine/cube.h, evaluates the field from its own formula and finds
+//! of engine/cell/cube.h, evaluates the field from its own formula and finds
 //! critical points with its own Newton search. A finite lattice cannot
 //! decide cells whose face or body saddle values lie within `band`·max|T| of
 //! iso (the necks there are thinner than the spacing), so those are reported
@@ -19,7 +19,7 @@
 #include <utility>
 #include <vector>
 
-#include "engine/cube.h"
+#include "engine/cell/cube.h"
 
 namespace isoray::oracle {
 

@@ -24,7 +24,7 @@
 #include <optional>
 #include <vector>
 
-#include "engine/volume.h"
+#include "engine/volume/volume.h"
 
 namespace isoray::test {
 

@@ -5,7 +5,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "engine/volume.h"
+#include "engine/volume/volume.h"
 
 namespace isoray::test {
 

@@ -10,8 +10,8 @@
 #include <filesystem>
 #include <utility>
 
-#include "engine/read_polygon_soup.h"
-#include "engine/write_mesh.h"
+#include "engine/io/read_polygon_soup.h"
+#include "engine/io/write_mesh.h"
 #include "tests/support/mesh_checks.h"
 #include "tests/support/temp_dir.h"
 
