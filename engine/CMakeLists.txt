@@ -41,6 +41,12 @@ add_library(isoray_core
   mesh/triangles_intersect.cpp
   uniform/plan_cell_vertices.cpp
   uniform/dual_contour.cpp
+  uniform/find_active_cells.cpp
+  uniform/plan_cells.cpp
+  uniform/count_faces.cpp
+  uniform/place_cell.cpp
+  uniform/fill_mesh.cpp
+  uniform/finish_mesh.cpp
   uniform/triangulate_cells.cpp
   adaptive/build_octree.cpp
   adaptive/collapse_embedded.cpp
