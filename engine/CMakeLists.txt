@@ -44,7 +44,8 @@ add_library(isoray_core
   uniform/find_active_cells.cpp
   uniform/plan_cells.cpp
   uniform/count_faces.cpp
-  uniform/place_cell.cpp
+  uniform/place_cell_vertices.cpp
+  uniform/untangle_pillows.cpp
   uniform/fill_mesh.cpp
   uniform/finish_mesh.cpp
   uniform/triangulate_cells.cpp

@@ -9,6 +9,7 @@
 //! Hamann, JVRB 2007, Eq. 1).
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <array>
 #include <cmath>
 
@@ -25,6 +26,14 @@ struct CellCorners {
 
 //! Corner values minus the isovalue, T_k = value_k − iso (field units).
 using CellValues = std::array<double, 8>;
+
+//! Distance of a cell-local point (cell units, [0, 1]³) to the cell's
+//! boundary: 0 on a face, 0.5 at the centre.
+inline double depth_in_cell(const Eigen::Vector3d& p) {
+    double d = 1.0;
+    for (int a = 0; a < 3; ++a) d = std::min({d, p[a], 1.0 - p[a]});
+    return d;
+}
 
 //! Smallest |T| kept as it is (field units). A corner closer to iso than
 //! this without equalling it (iso = 1e-300 or 5e-324 on integer data) is

@@ -106,12 +106,6 @@ Eigen::Vector3d loop_rim(const CellValues& t, const CellLoop& loop,
 }
 
 
-double depth_in_cell(const Eigen::Vector3d& p) {
-    double d = 1.0;
-    for (int a = 0; a < 3; ++a) d = std::min({d, p[a], 1.0 - p[a]});
-    return d;
-}
-
 // PlacementParams::fit_cone, a local search. Each round starts from a
 // centre (the centroid q, then the best point so far) and tries an
 // axis-parallel line through points on the segments from the centre toward

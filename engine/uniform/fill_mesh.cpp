@@ -6,7 +6,7 @@
 namespace isoray::detail {
 
 // Embedded meshes: the crossings of the cut edges c owns.
-void Mesher::write_edge_points(const ActiveCell& c, const CellWork& w,
+void Mesher::write_edge_points(const ActiveCell& c, const PlannedCell& w,
                                IndexedMesh& mesh, Stats& st) {
     std::size_t at = std::size_t(c.first_vertex) + c.vertex_count;
     for (unsigned left = owned_edge_points(c); left != 0; left &= left - 1) {
@@ -58,8 +58,8 @@ Stats Mesher::fill(DualContourResult& out) {
         params_.policy, chunks_.size(), 1, Stats{},
         [&](std::size_t b, std::size_t e) {
             Stats st;
-            CellWork w;
-            CellPlacement placed;
+            PlannedCell w;
+            CellVertexPositions placed;
             const auto& pos = placed.pos;
             const auto& is_tie = placed.is_tie;
             const auto& sign_only = sign_determined_summaries();
@@ -100,7 +100,7 @@ Stats Mesher::fill(DualContourResult& out) {
                         suspect_[at] =
                             is_tie[std::size_t(v)]
                                 ? kTieVertex
-                                : std::uint8_t(depth_inside(
+                                : std::uint8_t(depth_in_cell(
                                                    pos[std::size_t(v)]) <
                                                kWeldDepth);
                         if (params_.record_vertex_cells)

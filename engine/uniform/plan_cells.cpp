@@ -7,7 +7,7 @@ namespace isoray::detail {
 
 // `kept`: the topology the plan pass found for this cell, if any (then
 // it is not classified again).
-void Mesher::classify(const ActiveCell& c, CellWork& w,
+void Mesher::classify(const ActiveCell& c, PlannedCell& w,
                       const CellTopology* kept) const {
     load(c.i, c.j, c.k, w.corners);
     w.values = relative_values(w.corners);
@@ -29,7 +29,7 @@ void Mesher::plan_cells(DualContourStats& stats) {
         params_.policy, cells_.size(), kCellGrain, Stats{},
         [&](std::size_t b, std::size_t e) {
             Stats st;
-            CellWork w;
+            PlannedCell w;
             std::size_t vertices = 0;
             bool several = false;
             const auto& sign_only = sign_determined_summaries();
@@ -127,7 +127,7 @@ const std::array<Mesher::SignOnlySummary, 256>& Mesher::sign_determined_summarie
         std::array<SignOnlySummary, 256> out{};
         for (int sc = 1; sc < 255; ++sc) {
             if (!sign_determines_topology(cube::SignCase(sc))) continue;
-            CellWork w;
+            PlannedCell w;
             for (int q = 0; q < 8; ++q)
                 w.corners.value[std::size_t(q)] = ((sc >> q) & 1) ? 1 : -1;
             w.corners.isovalue = 0.0;
@@ -148,7 +148,7 @@ const std::array<Mesher::SignOnlySummary, 256>& Mesher::sign_determined_summarie
     return table;
 }
 
-void Mesher::summarize(const CellWork& w, ActiveCell& c) {
+void Mesher::summarize(const PlannedCell& w, ActiveCell& c) {
     c.vertex_count = w.plan.vertex_count;
     c.inner_count = w.plan.triangle_count;
     c.sign_case = w.topo.sign_case;

@@ -32,6 +32,7 @@
 #include "engine/detail/sample_sign.h"
 #include "engine/detail/tie_depth.h"
 #include "engine/exceptions.h"
+#include "engine/uniform/place_cell_vertices.h"
 #include "engine/uniform/plan_cell_vertices.h"
 #include "engine/cell/solve_cubic.h"
 #include "engine/mesh/split_quads.h"
@@ -355,223 +356,12 @@ constexpr std::array<std::uint8_t, 256> build_owned_cut_edge_count() {
 }
 constexpr auto kOwnedCutEdgeCount = build_owned_cut_edge_count();
 
-// The root of f on segment a → b whose two sides are the regions of
-// component `comp`, nearest the segment's middle.
-inline bool root_on_component(const CellValues& t, const TrilinearMonomials& m,
-                       const CellTopology& topo, int comp,
-                       const Eigen::Vector3d& a, const Eigen::Vector3d& b,
-                       Eigen::Vector3d& out) {
-    const CubicRoots roots = solve_cubic(segment_cubic(m, a, b), {});
-    const CellComponent& cc = topo.components[std::size_t(comp)];
-    double best = std::numeric_limits<double>::infinity();
-    bool found = false;
-    for (int r = 0; r < roots.count; ++r) {
-        const double tr = roots.t[std::size_t(r)];
-        const double lo = r == 0 ? 0.0 : roots.t[std::size_t(r - 1)];
-        const double hi =
-            r + 1 == roots.count ? 1.0 : roots.t[std::size_t(r + 1)];
-        if (!(lo < tr && tr < hi)) continue;  // double root: no clean sides
-        const int ra = region_at(topo, t, a + 0.5 * (lo + tr) * (b - a));
-        const int rb = region_at(topo, t, a + 0.5 * (tr + hi) * (b - a));
-        const bool matches =
-            (ra == cc.positive_region && rb == cc.negative_region) ||
-            (rb == cc.positive_region && ra == cc.negative_region);
-        if (matches && std::abs(tr - 0.5) < best) {
-            best = std::abs(tr - 0.5);
-            out = a + tr * (b - a);
-            found = true;
-        }
-    }
-    return found;
-}
-
-// root_on_component on cut edge e shrunk toward the cell centre by the
-// fraction h (a segment parallel to e).
-inline bool root_on_shrunk_edge(const CellValues& t, const TrilinearMonomials& m,
-                         const CellTopology& topo, int comp, int e, double h,
-                         Eigen::Vector3d& out) {
-    const Eigen::Vector3d centre(0.5, 0.5, 0.5);
-    const Eigen::Vector3d p0 = corner_position(cube::kEdgeCorners[std::size_t(e)][0]);
-    const Eigen::Vector3d p1 = corner_position(cube::kEdgeCorners[std::size_t(e)][1]);
-    return root_on_component(t, m, topo, comp, p0 + h * (centre - p0),
-                             p1 + h * (centre - p1), out);
-}
-
-// Distance of a cell-local point to the cell's boundary (cell units).
-inline double depth_inside(const Eigen::Vector3d& p) {
-    double d = 1.0;
-    for (int a = 0; a < 3; ++a) d = std::min({d, p[a], 1.0 - p[a]});
-    return d;
-}
-
-// Points closer than this to the cell boundary (cell units) are moved: a
-// vertex on a face, edge or corner (ties, tangencies) would coincide with
-// its neighbour's.
-constexpr double kMinDepth = 0.02;
-// A vertex closer than this to its cell's boundary (cell units) is taken as
-// lying on it (a tie), and is re-placed on the perturbed surface.
-constexpr double kTieDepth = 1e-9;
 // Vertices of two cells can share a world position only where both lie on
 // the cells' common boundary, up to the rounding of cell index + local
 // position and of the index → world map (~1e-10 cell units for indices
 // below 2^20, as for kMinSeparation): a vertex deeper than this (cell
 // units, 10⁴ times that) is never a weld candidate.
 constexpr double kWeldDepth = 1e-6;
-// Smallest distance (cell units) between two vertices of one cell: far
-// above double rounding at any grid coordinate (cell indices < 2^20 leave
-// ~1e-10 of relative precision), far below any feature worth keeping.
-constexpr double kMinSeparation = 1e-9;
-// Perturbation of the isovalue for ties, relative to the cell's max|T|: the
-// first and the largest tried (see Mesher::place).
-constexpr double kTieOffset = 1e-8;
-constexpr double kTieOffsetMax = 1e-3;
-// Float32 steps that no three vertices of a tie cell may come closer to
-// one line than (a rounded corner moves less than one step).
-constexpr double kTieLineSteps = 4;
-
-// Whether a corner lies below iso by less than the largest tie
-// perturbation (relative values, kTieOffsetMax·max|T|).
-inline bool near_tie_below(const CellValues& t) {
-    const double band = kTieOffsetMax * value_scale(t);
-    return std::any_of(t.begin(), t.end(),
-                       [&](double x) { return x < 0.0 && x > -band; });
-}
-// Whether a corner is within kNearTie·max|T| of iso without equalling it:
-// the surface then passes closer to that corner than is worth resolving
-// exactly (a vertex there is treated as a tie vertex when shallow).
-constexpr double kNearTie = 1e-9;
-inline bool near_tie(const CellValues& t) {
-    const double band = kNearTie * value_scale(t);
-    return std::any_of(t.begin(), t.end(),
-                       [&](double x) { return x != 0.0 && std::abs(x) < band; });
-}
-
-// Distance of a corner of triangle (a, b, c) to the line through the other
-// two, taken at the longest side (twice the area over it), in the points'
-// units.
-inline double triangle_height(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
-                       const Eigen::Vector3d& c) {
-    const Eigen::Vector3d ab = b - a, ac = c - a, bc = c - b;
-    const double longest = std::max({ab.norm(), ac.norm(), bc.norm()});
-    return longest > 0 ? ab.cross(ac).norm() / longest : 0.0;
-}
-
-// Triples of a cell's vertices of one component that lie on one line
-// (height below kMinSeparation, cell units): at a tie the exact surface can
-// hold straight segments, and a fan or pillow over vertices on one would be
-// flat. (Vertices of different components share no face.)
-using VertexTriple = std::array<std::int8_t, 3>;
-constexpr int kMaxLineTriples = 8;
-inline int collinear_triples(const std::array<Eigen::Vector3d, kMaxCellVertices>& p,
-                      const CellVertexPlan& plan,
-                      std::array<VertexTriple, kMaxLineTriples>& out) {
-    const int n = plan.vertex_count;
-    const auto component = [&](int v) {
-        return plan.vertices[std::size_t(v)].component;
-    };
-    int found = 0;
-    for (int a = 0; a < n; ++a)
-        for (int b = a + 1; b < n; ++b)
-            for (int c = b + 1; c < n; ++c)
-                if (component(a) == component(b) && component(b) == component(c) &&
-                    triangle_height(p[std::size_t(a)], p[std::size_t(b)],
-                                    p[std::size_t(c)]) < kMinSeparation &&
-                    found < kMaxLineTriples)
-                    out[std::size_t(found++)] = {std::int8_t(a), std::int8_t(b),
-                                                 std::int8_t(c)};
-    return found;
-}
-
-// Candidate points of component `comp`: for each of its cut edges, the
-// edge shrunk toward the cell centre by each fraction h of `shrink` is a
-// segment parallel to it; every root there with the component's two regions
-// on its sides is passed to `visit(y)`, edges in order, then h in order.
-template <class Visit>
-inline void for_each_component_point(const CellValues& t, const TrilinearMonomials& m,
-                              const CellTopology& topo, int comp,
-                              std::initializer_list<double> shrink,
-                              Visit&& visit) {
-    for (int e = 0; e < 12; ++e) {
-        if (!((topo.components[std::size_t(comp)].edge_mask >> e) & 1)) continue;
-        for (double h : shrink) {
-            Eigen::Vector3d y = Eigen::Vector3d::Zero();  // written on success
-            if (root_on_shrunk_edge(t, m, topo, comp, e, h, y)) visit(y);
-        }
-    }
-}
-
-// The deepest point of component `comp` among the roots on segments
-// parallel to its cut edges, shrunk toward the cell centre by h; `p` is
-// replaced only if a deeper point is found.
-//
-// The result is the first deepest candidate in for_each_component_point's
-// order (edges, then h), but the candidates are visited h first: a root on
-// the segment of shrink h lies h/2 from the two faces along its edge, so
-// once a candidate deeper than h/2 is found no smaller h can win and those
-// solves are skipped (most moved vertices stop after the h = 0.5 pass).
-inline void move_inside(const CellValues& t, const TrilinearMonomials& m,
-                 const CellTopology& topo, int comp, Eigen::Vector3d& p) {
-    if (depth_inside(p) >= kMinDepth) return;
-    constexpr std::array<double, 4> kShrink = {0.5, 0.35, 0.2, 0.1};
-    // h/2 with room for the rounding of 1 − h/2 (cell units).
-    constexpr double kBoundSlack = 1e-12;
-    const std::uint16_t edges = topo.components[std::size_t(comp)].edge_mask;
-    double best = depth_inside(p);
-    int best_order = -1;  // e·4 + shrink index of the chosen candidate
-    for (int h = 0; h < int(kShrink.size()); ++h) {
-        const double shrink = kShrink[std::size_t(h)];
-        if (0.5 * shrink + kBoundSlack < best) break;
-        for (int e = 0; e < 12; ++e) {
-            if (!((edges >> e) & 1)) continue;
-            Eigen::Vector3d y = Eigen::Vector3d::Zero();  // written on success
-            if (!root_on_shrunk_edge(t, m, topo, comp, e, shrink, y)) continue;
-            const double d = depth_inside(y);
-            const int order = e * int(kShrink.size()) + h;
-            if (d > best || (d == best && best_order >= 0 && order < best_order))
-                best = d, p = y, best_order = order;
-        }
-    }
-}
-
-// A tie piece can be a sliver along a cell edge or face, thinner than
-// move_inside's shrinks reach. Moves p, a point of component `comp` closer
-// than `depth` (cell units) to the cell's boundary, to the deepest root on
-// the cut edges `edges` shrunk by 256, 64, 16 or 4 times `depth` (a root
-// there lies at least half that from the faces along its edge), stopping at
-// the first shrink that reaches `depth`.
-inline void deepen_in_sliver(const CellValues& t, const TrilinearMonomials& m,
-                      const CellTopology& topo, int comp, std::uint16_t edges,
-                      double depth, Eigen::Vector3d& p) {
-    double best = depth_inside(p);
-    for (double k : {256.0, 64.0, 16.0, 4.0}) {
-        if (best >= depth) return;
-        const double shrink = k * depth;
-        if (shrink > 0.5) continue;
-        for (int e = 0; e < 12; ++e) {
-            if (!((edges >> e) & 1)) continue;
-            Eigen::Vector3d y = Eigen::Vector3d::Zero();  // written on success
-            if (!root_on_shrunk_edge(t, m, topo, comp, e, shrink, y)) continue;
-            const double d = depth_inside(y);
-            if (d > best) best = d, p = y;
-        }
-    }
-}
-
-struct CellWork {
-    CellCorners corners;
-    CellValues values{};
-    CellTopology topo;
-    CellVertexPlan plan;
-};
-
-// A cell's placed vertices (cell-local), which of them are tie vertices,
-// and the points they were chosen from. The fill pass keeps one per task
-// and reuses it cell after cell (CellPoints alone is 1.5 KB).
-struct CellPlacement {
-    std::array<Eigen::Vector3d, kMaxCellVertices> pos{};
-    std::array<bool, kMaxCellVertices> is_tie{};
-    CellPoints points;
-};
 
 struct Stats {
     std::size_t tunnel_cells = 0, split_components = 0, inner_triangles = 0,
@@ -719,7 +509,7 @@ private:
         std::array<Cursor, 9> cursor_{};
     };
 
-    void classify(const ActiveCell& c, CellWork& w,
+    void classify(const ActiveCell& c, PlannedCell& w,
                   const CellTopology* kept = nullptr) const;
 
     void plan_cells(DualContourStats& stats);
@@ -753,7 +543,7 @@ private:
     };
     static const std::array<SignOnlySummary, 256>& sign_determined_summaries();
 
-    static void summarize(const CellWork& w, ActiveCell& c);
+    static void summarize(const PlannedCell& w, ActiveCell& c);
 
     // Crossings on the volume's box: one vertex per cut grid edge lying on
     // a box face, in increasing edge-key order.
@@ -1028,30 +818,11 @@ private:
                                               double(c.k)) + p);
     }
 
-    void place(const CellWork& w, CellPlacement& out, Stats& st) const;
 
-    void place_exact(const CellWork& w,
-                     std::array<Eigen::Vector3d, kMaxCellVertices>& pos,
-                     std::array<bool, kMaxCellVertices>& failed,
-                     CellPoints& pts, Stats& st) const;
 
-    static double worst_fan_shape(const CellTopology& topo, const CellLoop& loop,
-                                  const CellVertexPlan& plan,
-                                  const std::array<Eigen::Vector3d,
-                                                   kMaxCellVertices>& pos,
-                                  const Eigen::Vector3d& c);
 
-    void reshape_fans(const CellWork& w, const TrilinearMonomials& m,
-                      std::array<Eigen::Vector3d, kMaxCellVertices>& pos) const;
 
-    static double inner_face_agreement(const CellWork& w,
-                                       const TrilinearMonomials& m,
-                                       const std::array<Eigen::Vector3d,
-                                                        kMaxCellVertices>& pos,
-                                       int component);
 
-    void unfold_inner_faces(CellWork& w,
-                            std::array<Eigen::Vector3d, kMaxCellVertices>& pos) const;
 
     bool tube_across(const ActiveCell& c, int f) const;
 
@@ -1060,22 +831,22 @@ private:
     // Pillow triangles plus one chord triangle per cut edge.
     static constexpr int kMaxCellTriangles = kMaxInnerTriangles + 12;
 
-    bool pillows_cross(const ActiveCell& c, const CellWork& w,
+    bool pillows_cross(const ActiveCell& c, const PlannedCell& w,
                        const std::array<Eigen::Vector3d, kMaxCellVertices>& pos,
                        const std::array<Eigen::Vector3d, 12>& crossing) const;
 
-    bool untangle_pillows(const ActiveCell& c, CellWork& w,
+    bool untangle_pillows(const ActiveCell& c, PlannedCell& w,
                           std::array<Eigen::Vector3d, kMaxCellVertices>& pos,
                           const std::array<Eigen::Vector3d, 12>& crossing,
                           int& moved_to_ties) const;
 
-    void place_cell(const ActiveCell& c, CellWork& w, CellPlacement& out,
+    void place_cell(const ActiveCell& c, PlannedCell& w, CellVertexPositions& out,
                     Stats& st) const;
 
     Eigen::Vector3d edge_crossing(const CellValues& t, int e,
                                   bool& clamped) const;
 
-    void write_edge_points(const ActiveCell& c, const CellWork& w,
+    void write_edge_points(const ActiveCell& c, const PlannedCell& w,
                            IndexedMesh& mesh, Stats& st);
 
     Stats fill(DualContourResult& out);
