@@ -3,8 +3,8 @@
 //
 // `Adaptive/contour`, args (shape, res, tol_percent, threads): tol_percent
 // is the tolerance in hundredths of a voxel. Each iteration runs the
-// uniform mesher (dual_contour, projected placement, triangles) outside the
-// timer and then adaptive_contour inside it, both timed with steady_clock,
+// uniform mesher (extract, Method::Dual: projected placement, triangles) outside the
+// timer and then Method::Adaptive inside it, both timed with steady_clock,
 // so `ratio_to_uniform` (adaptive wall time / uniform wall time, sums over
 // the iterations) compares two runs made side by side under the same load.
 // Counters: triangles and `triangle_ratio` (adaptive / uniform), and the
@@ -23,11 +23,10 @@
 
 #include <chrono>
 #include <exception>
+#include <variant>
 
 #include "bench/bench_inputs.h"
-#include "engine/adaptive/adaptive_contour.h"
-#include "engine/uniform/dual_contour.h"
-#include "octree/parallel.h"
+#include "engine/extract.h"
 
 namespace isoray {
 namespace {
@@ -42,10 +41,11 @@ void BM_Adaptive(benchmark::State& state) {
     const bench::Input* in = bench::input_or_skip(state, shape, res);
     if (!in) return;
     const VolumeView view = in->volume.view();
-    const ThreadLimit limit(threads);
-    const DualContourParams uniform{.isovalue = in->isovalue};
-    const AdaptiveContourParams adaptive{.isovalue = in->isovalue,
-                                         .tolerance = tol};
+    const ExtractParams uniform{.isovalue = in->isovalue, .threads = threads};
+    const ExtractParams adaptive{.isovalue = in->isovalue,
+                                 .method = Method::Adaptive,
+                                 .tolerance = tol,
+                                 .threads = threads};
     std::size_t triangles = 0, uniform_triangles = 0, leaves = 0;
     double own = 0, reference = 0;
     AdaptiveContourStats::Seconds stage{};
@@ -53,7 +53,7 @@ void BM_Adaptive(benchmark::State& state) {
         state.PauseTiming();
         auto t0 = std::chrono::steady_clock::now();
         {
-            const DualContourResult r = dual_contour(view, uniform);
+            const ExtractResult r = extract(view, uniform);
             uniform_triangles = r.mesh.triangles.size();
             benchmark::DoNotOptimize(r.mesh.triangles.data());
         }
@@ -61,13 +61,14 @@ void BM_Adaptive(benchmark::State& state) {
         state.ResumeTiming();
         t0 = std::chrono::steady_clock::now();
         {
-            const AdaptiveContourResult r = adaptive_contour(view, adaptive);
+            const ExtractResult r = extract(view, adaptive);
+            const auto& a = std::get<AdaptiveContourStats>(r.stats.detail);
             triangles = r.mesh.triangles.size();
-            leaves = r.stats.octree.leaves;
-            stage.fine_mesh += r.stats.seconds.fine_mesh;
-            stage.build_octree += r.stats.seconds.build_octree;
-            stage.place += r.stats.seconds.place;
-            stage.connect += r.stats.seconds.connect;
+            leaves = a.octree.leaves;
+            stage.fine_mesh += a.seconds.fine_mesh;
+            stage.build_octree += a.seconds.build_octree;
+            stage.place += a.seconds.place;
+            stage.connect += a.seconds.connect;
             benchmark::DoNotOptimize(r.mesh.triangles.data());
         }
         own += seconds_since(t0);
@@ -92,11 +93,13 @@ void BM_AdaptiveEmbedded(benchmark::State& state) {
     const int shape = int(state.range(0));
     const int res = int(state.range(1));
     const double tol = double(state.range(2)) / 100.0;
-    const ThreadLimit limit(int(state.range(3)));
     const bench::Input* in = bench::input_or_skip(state, shape, res);
     if (!in) return;
     const VolumeView view = in->volume.view();
-    AdaptiveContourParams params{.isovalue = in->isovalue, .tolerance = tol};
+    ExtractParams params{.isovalue = in->isovalue,
+                         .method = Method::Adaptive,
+                         .tolerance = tol,
+                         .threads = int(state.range(3))};
     std::size_t triangles = 0, plain_triangles = 0;
     double own = 0, reference = 0;
     for (auto _ : state) {
@@ -104,7 +107,7 @@ void BM_AdaptiveEmbedded(benchmark::State& state) {
         auto t0 = std::chrono::steady_clock::now();
         params.embedded = false;
         {
-            const AdaptiveContourResult r = adaptive_contour(view, params);
+            const ExtractResult r = extract(view, params);
             plain_triangles = r.mesh.triangles.size();
             benchmark::DoNotOptimize(r.mesh.triangles.data());
         }
@@ -113,7 +116,7 @@ void BM_AdaptiveEmbedded(benchmark::State& state) {
         t0 = std::chrono::steady_clock::now();
         params.embedded = true;
         {
-            const AdaptiveContourResult r = adaptive_contour(view, params);
+            const ExtractResult r = extract(view, params);
             triangles = r.mesh.triangles.size();
             benchmark::DoNotOptimize(r.mesh.triangles.data());
         }

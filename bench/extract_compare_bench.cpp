@@ -1,10 +1,11 @@
-// Extraction on the same inputs: Marching Cubes (the uniform baseline) and
-// uniform dual contouring with either vertex placement, at 1 and 2 threads.
+// Extraction on the same inputs, every row through isoray::extract (the call
+// users make): Marching Cubes (the uniform baseline) and uniform dual
+// contouring with either vertex placement, at 1 and 2 threads.
 //
 // Benchmarks `Extract/mc`, `Extract/dual_projected` (the default, embedded
 // mesh, as all dual rows but the plain references below),
 // `Extract/dual_diagonal` and `Extract/dual_workspace` (projected, with a
-// DualContourWorkspace whose result is recycled every iteration, as a
+// ExtractWorkspace whose result is recycled every iteration, as a
 // caller extracting again and again would), args (shape, res, threads):
 // res is the samples per axis of a generator (ignored, 0, for the NRRD
 // files), threads the TBB worker limit. Counters: cells per second
@@ -24,7 +25,7 @@
 // steady_clock; the ratio is of the sums over the iterations, so both sides
 // see the same load of a shared machine. `mc_ref_ms` is that MC time per
 // iteration, `mc_ref_page_faults` its page faults. `Extract/dual_workspace`
-// interleaves a plain dual_contour call (projected) the same way instead:
+// interleaves the same call without a workspace the same way instead:
 // `ratio_to_plain`, `plain_ref_ms`, `plain_ref_page_faults`.
 //
 // As in marching_cubes_bench.cpp, each iteration allocates its output
@@ -46,12 +47,12 @@
 #include <cstdint>
 #include <exception>
 #include <map>
+#include <optional>
 #include <string>
 #include <utility>
 
-#include "engine/baselines/marching_cubes.h"
-#include "engine/uniform/dual_contour.h"
 #include "bench/bench_inputs.h"
+#include "engine/extract.h"
 #include "octree/parallel.h"
 
 namespace isoray {
@@ -68,93 +69,61 @@ using bench::minor_page_faults;
 using bench::seconds_since;
 
 
-enum class Method {
-    Mc,
-    DualProjected,
-    DualDiagonal,
-    DualWorkspace,
-    DualEmbedded,
-    DualEmbeddedWarm
+// One benchmark row: what it times and what it interleaves as reference
+// (the same call path, isoray::extract, on both sides).
+struct Case {
+    ExtractParams own;
+    std::optional<ExtractParams> reference;
+    const char* reference_name = "";
+    // Both sides with a recycled ExtractWorkspace (steady state of a caller
+    // extracting again and again), or only the timed side.
+    bool own_warm = false, reference_warm = false;
 };
 
-bool is_embedded_comparison(Method m) {
-    return m == Method::DualEmbedded || m == Method::DualEmbeddedWarm;
-}
-
-void BM_Extract(benchmark::State& state, Method method) {
+void BM_Extract(benchmark::State& state, Case c) {
     const int shape = int(state.range(0));
     const int res = int(state.range(1));
     const int threads = int(state.range(2));
     const Input* in = input_or_skip(state, shape, res);
     if (!in) return;
     const VolumeView view = in->volume.view();
-    const ThreadLimit limit(threads);
-    const DualContourParams dual{
-        .isovalue = in->isovalue,
-        .placement = method == Method::DualDiagonal ? PlacementMode::Diagonal
-                                                    : PlacementMode::Projected,
-        .faces = FaceKind::Triangles,
-        .close_boundary = false,
-        .policy = ExecutionPolicy::Parallel};
-    // The plain dual mesh (faces may cross), the embedded rows' reference.
-    DualContourParams plain = dual;
-    plain.embedded = false;
-    const MarchingCubesParams mc{.isovalue = in->isovalue};
+    c.own.isovalue = in->isovalue;
+    c.own.threads = threads;
+    if (c.reference) {
+        c.reference->isovalue = in->isovalue;
+        c.reference->threads = threads;
+    }
     std::size_t triangles = 0, vertices = 0;
     double own_seconds = 0.0, ref_seconds = 0.0;
     long own_faults = 0, ref_faults = 0;
-    // Steady state of a caller extracting again and again: the workspace
-    // has served one call already (a 256³ input runs one iteration per
-    // repetition, which would otherwise time the first, cold call).
-    DualContourWorkspace workspace, plain_workspace;
-    if (method == Method::DualWorkspace || method == Method::DualEmbeddedWarm)
-        workspace.recycle(dual_contour(view, dual, workspace));
-    if (method == Method::DualEmbeddedWarm)
-        plain_workspace.recycle(dual_contour(view, plain, plain_workspace));
+    // A warm workspace has served one call already (a 256³ input runs one
+    // iteration per repetition, which would otherwise time the first, cold
+    // call).
+    ExtractWorkspace own_ws, ref_ws;
+    if (c.own_warm) own_ws.recycle(extract(view, c.own, own_ws));
+    if (c.reference_warm) ref_ws.recycle(extract(view, *c.reference, ref_ws));
+    const auto run = [&](const ExtractParams& p, bool warm, ExtractWorkspace& ws) {
+        ExtractResult r = warm ? extract(view, p, ws) : extract(view, p);
+        benchmark::DoNotOptimize(r.mesh.triangles.data());
+        benchmark::ClobberMemory();
+        triangles = r.mesh.triangles.size();
+        vertices = r.mesh.points_world.size();
+        if (warm) ws.recycle(std::move(r));
+    };
     for (auto _ : state) {
-        if (method != Method::Mc) {
-            // The reference run (MC, or the plain dual call for the
-            // workspace), outside the benchmark's timer.
+        if (c.reference) {
+            // The reference run, outside the benchmark's timer.
             state.PauseTiming();
             const long f0 = minor_page_faults();
             const auto t0 = std::chrono::steady_clock::now();
-            if (method == Method::DualEmbeddedWarm) {
-                DualContourResult r = dual_contour(view, plain, plain_workspace);
-                benchmark::DoNotOptimize(r.mesh.triangles.data());
-                benchmark::ClobberMemory();
-                plain_workspace.recycle(std::move(r));
-            } else {
-                const IndexedMesh mesh =
-                    method == Method::DualWorkspace ? dual_contour(view, dual).mesh
-                    : method == Method::DualEmbedded
-                        ? dual_contour(view, plain).mesh
-                        : marching_cubes(view, mc).mesh;
-                benchmark::DoNotOptimize(mesh.triangles.data());
-                benchmark::ClobberMemory();
-            }
+            run(*c.reference, c.reference_warm, ref_ws);
             ref_seconds += seconds_since(t0);
             ref_faults += minor_page_faults() - f0;
             state.ResumeTiming();
         }
         const long f0 = minor_page_faults();
         const auto t0 = std::chrono::steady_clock::now();
-        if (method == Method::DualWorkspace ||
-            method == Method::DualEmbeddedWarm) {
-            DualContourResult r = dual_contour(view, dual, workspace);
-            triangles = r.mesh.triangles.size();
-            vertices = r.mesh.points_world.size();
-            benchmark::DoNotOptimize(r.mesh.triangles.data());
-            benchmark::ClobberMemory();
-            workspace.recycle(std::move(r));
-        } else {
-            const IndexedMesh mesh = method == Method::Mc
-                                         ? marching_cubes(view, mc).mesh
-                                         : dual_contour(view, dual).mesh;
-            triangles = mesh.triangles.size();
-            vertices = mesh.points_world.size();
-            benchmark::DoNotOptimize(mesh.triangles.data());
-            benchmark::ClobberMemory();
-        }
+        run(c.own, c.own_warm, own_ws);
         own_seconds += seconds_since(t0);
         own_faults += minor_page_faults() - f0;
     }
@@ -164,11 +133,8 @@ void BM_Extract(benchmark::State& state, Method method) {
     state.counters["triangles"] = double(triangles);
     state.counters["vertices"] = double(vertices);
     state.counters["page_faults"] = double(own_faults) / iterations;
-    if (method != Method::Mc) {
-        const std::string ref =
-            method == Method::DualWorkspace || is_embedded_comparison(method)
-                ? "plain"
-                : "mc";
+    if (c.reference) {
+        const std::string ref = c.reference_name;
         state.counters["ratio_to_" + ref] = own_seconds / ref_seconds;
         state.counters[ref + "_ref_ms"] = ref_seconds / iterations * 1e3;
         state.counters[ref + "_ref_page_faults"] =
@@ -187,15 +153,26 @@ void extract_args(benchmark::internal::Benchmark* b) {
 }
 
 void register_extract_benchmarks() {
-    const std::pair<const char*, Method> methods[] = {
-        {"Extract/mc", Method::Mc},
-        {"Extract/dual_projected", Method::DualProjected},
-        {"Extract/dual_diagonal", Method::DualDiagonal},
-        {"Extract/dual_workspace", Method::DualWorkspace},
-        {"Extract/dual_embedded", Method::DualEmbedded},
-        {"Extract/dual_embedded_warm", Method::DualEmbeddedWarm}};
-    for (const auto& [name, method] : methods)
-        benchmark::RegisterBenchmark(name, BM_Extract, method)
+    const ExtractParams mc{.method = Method::MarchingCubes};
+    const ExtractParams dual{.method = Method::Dual};  // embedded, projected
+    ExtractParams diagonal = dual;
+    diagonal.placement = PlacementMode::Diagonal;
+    ExtractParams plain = dual;
+    plain.embedded = false;
+    // name, timed side, reference (or none), warm timed / reference side
+    const auto row = [](ExtractParams own, std::optional<ExtractParams> ref,
+                        const char* ref_name, bool own_warm, bool ref_warm) {
+        return Case{own, ref, ref_name, own_warm, ref_warm};
+    };
+    const std::pair<const char*, Case> methods[] = {
+        {"Extract/mc", row(mc, std::nullopt, "", false, false)},
+        {"Extract/dual_projected", row(dual, mc, "mc", false, false)},
+        {"Extract/dual_diagonal", row(diagonal, mc, "mc", false, false)},
+        {"Extract/dual_workspace", row(dual, dual, "plain", true, false)},
+        {"Extract/dual_embedded", row(dual, plain, "plain", false, false)},
+        {"Extract/dual_embedded_warm", row(dual, plain, "plain", true, true)}};
+    for (const auto& [name, c] : methods)
+        benchmark::RegisterBenchmark(name, BM_Extract, c)
             ->ArgNames({"shape", "res", "threads"})
             ->Apply(extract_args)
             ->Unit(benchmark::kMillisecond)

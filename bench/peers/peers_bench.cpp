@@ -49,9 +49,7 @@
 #include <utility>
 #include <vector>
 
-#include "engine/adaptive/adaptive_contour.h"
-#include "engine/baselines/marching_cubes.h"
-#include "engine/uniform/dual_contour.h"
+#include "engine/extract.h"
 #include "engine/io/read_volume.h"
 #include "engine/volume/volume.h"
 #include "octree/parallel.h"
@@ -184,25 +182,27 @@ void bench_input(const std::string& spec, std::vector<Row>& rows) {
         };
         std::size_t triangles = 0;
 
+        // Every isoray row through isoray::extract, the call users make.
+        const isoray::ExtractParams dual{.isovalue = iso};
+        const isoray::ExtractParams adaptive{
+            .isovalue = iso, .method = isoray::Method::Adaptive, .tolerance = 0.5};
+        const isoray::ExtractParams mc{.isovalue = iso,
+                                       .method = isoray::Method::MarchingCubes};
         double ms = median_ms(
-            [&] { return isoray::dual_contour(view, {.isovalue = iso}); },
-            [&](isoray::DualContourResult r) { triangles = triangles_of(r.mesh); });
+            [&] { return isoray::extract(view, dual); },
+            [&](isoray::ExtractResult r) { triangles = triangles_of(r.mesh); });
         add("isoray dual (uniform)", ms, triangles);
 
-        // The same with a DualContourWorkspace whose result is recycled
+        // The same with an ExtractWorkspace whose result is recycled
         // after each run, as a caller extracting again and again would; one
         // call before the clock fills it (the steady state, not the first
         // call).
         {
-            isoray::DualContourWorkspace workspace;
-            workspace.recycle(
-                isoray::dual_contour(view, {.isovalue = iso}, workspace));
+            isoray::ExtractWorkspace workspace;
+            workspace.recycle(isoray::extract(view, dual, workspace));
             ms = median_ms(
-                [&] {
-                    return isoray::dual_contour(view, {.isovalue = iso},
-                                                workspace);
-                },
-                [&](isoray::DualContourResult r) {
+                [&] { return isoray::extract(view, dual, workspace); },
+                [&](isoray::ExtractResult r) {
                     triangles = triangles_of(r.mesh);
                     workspace.recycle(std::move(r));
                 });
@@ -210,18 +210,13 @@ void bench_input(const std::string& spec, std::vector<Row>& rows) {
         }
 
         ms = median_ms(
-            [&] {
-                return isoray::adaptive_contour(
-                    view, {.isovalue = iso, .tolerance = 0.5});
-            },
-            [&](isoray::AdaptiveContourResult r) {
-                triangles = triangles_of(r.mesh);
-            });
+            [&] { return isoray::extract(view, adaptive); },
+            [&](isoray::ExtractResult r) { triangles = triangles_of(r.mesh); });
         add("isoray adaptive TOL 0.5", ms, triangles);
 
         ms = median_ms(
-            [&] { return isoray::marching_cubes(view, {.isovalue = iso}); },
-            [&](isoray::MarchingCubesResult r) { triangles = triangles_of(r.mesh); });
+            [&] { return isoray::extract(view, mc); },
+            [&](isoray::ExtractResult r) { triangles = triangles_of(r.mesh); });
         add("isoray MC", ms, triangles);
 
         ms = median_ms(

@@ -1,5 +1,7 @@
 #include "engine/adaptive/build_octree.h"
 
+#include "engine/detail/union_find.h"
+
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <array>
@@ -444,14 +446,8 @@ private:
         };
         // Union-find over the cells of K; per thread and reused (the
         // predicate runs concurrently, mostly on a few dozen cells).
-        thread_local std::vector<std::uint32_t> parent;
-        parent.resize(e - b);
-        for (std::size_t i = 0; i < parent.size(); ++i)
-            parent[i] = std::uint32_t(i);
-        const auto find = [&](std::uint32_t x) {
-            while (parent[x] != x) x = parent[x] = parent[parent[x]];
-            return x;
-        };
+        thread_local detail::UnionFind sets;
+        sets.reset(e - b);
         long crossings = 0, arcs = 0;
         std::uint32_t neighbours[16];
         for (std::size_t c = b; c < e; ++c) {
@@ -481,14 +477,12 @@ private:
                     ++arcs;
                 } else if (neighbours[i] > u) {
                     ++arcs;
-                    const std::uint32_t ra = find(std::uint32_t(c - b)),
-                                        rb = find(std::uint32_t(wl));
-                    if (ra != rb) parent[std::max(ra, rb)] = std::min(ra, rb);
+                    sets.unite(std::uint32_t(c - b), std::uint32_t(wl));
                 }
             }
         }
-        for (std::size_t i = 0; i < parent.size(); ++i)
-            if (find(std::uint32_t(i)) != 0) return false;
+        for (std::size_t i = 0; i < e - b; ++i)
+            if (sets.find(std::uint32_t(i)) != 0) return false;
         const long disks = long(e - b);
         return crossings - arcs + disks == 1;
     }

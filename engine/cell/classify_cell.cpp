@@ -1,5 +1,7 @@
 #include "engine/cell/classify_cell.h"
 
+#include "engine/detail/union_find.h"
+
 #include <Eigen/LU>
 #include <Eigen/Eigenvalues>
 #include <algorithm>
@@ -40,18 +42,8 @@ double snap_saddle_value(const CellValues& t, double v) {
 // coefficient counts as a quadratic field in body_critical_points.
 constexpr double kNearQuadratic = 1e-30;
 
-// Union–find over the 8 corners; tiny, so plain arrays.
-struct CornerSets {
-    std::array<std::int8_t, 8> parent{0, 1, 2, 3, 4, 5, 6, 7};
-    int find(int k) {
-        while (parent[k] != k) k = parent[k] = parent[parent[k]];
-        return k;
-    }
-    void join(int a, int b) {
-        a = find(a), b = find(b);
-        if (a != b) parent[std::max(a, b)] = std::int8_t(std::min(a, b));
-    }
-};
+// Union–find over the 8 corners.
+using CornerSets = detail::SmallUnionFind<8>;
 
 // Asymptotic decider of a face (or slice) with values in cyclic order
 // q0, q1, q2, q3, already known to be ambiguous: is the positive pair joined?
@@ -224,7 +216,7 @@ bool link_through_interior(const CellValues& t, const TrilinearMonomials& m,
             continue;
         }
         if (sets.find(ca) == sets.find(cb)) continue;
-        sets.join(ca, cb);
+        sets.unite(ca, cb);
         s.joins = true;
         (positive ? topo.has_positive_interior_link
                   : topo.has_negative_interior_link) = true;
@@ -427,7 +419,7 @@ CellTopology classify_general(const CellCorners& cell,
     for (int e = 0; e < 12; ++e) {
         const int a = cube::kEdgeCorners[e][0], b = cube::kEdgeCorners[e][1];
         if (is_positive(t[a]) == is_positive(t[b]))
-            sets.join(a, b);
+            sets.unite(a, b);
         else
             topo.cut_edges |= std::uint16_t(1u << e);
     }
@@ -441,9 +433,9 @@ CellTopology classify_general(const CellCorners& cell,
         if (join_pos) topo.faces_joining_positive |= std::uint8_t(1u << f);
         // The diagonal pair of the joined sign: (c0, c2) if c0 has it.
         if (is_positive(t[c[0]]) == join_pos)
-            sets.join(c[0], c[2]);
+            sets.unite(c[0], c[2]);
         else
-            sets.join(c[1], c[3]);
+            sets.unite(c[1], c[3]);
     }
 
     // 3. Interior connections through body saddles. A saddle joins two
@@ -526,7 +518,7 @@ const std::array<SignTemplate, 256>& sign_templates() {
             CornerSets sets;
             for (int e = 0; e < 12; ++e) {
                 const int a = cube::kEdgeCorners[e][0], b = cube::kEdgeCorners[e][1];
-                if (((sc >> a) & 1) == ((sc >> b) & 1)) sets.join(a, b);
+                if (((sc >> a) & 1) == ((sc >> b) & 1)) sets.unite(a, b);
             }
             int groups = 0;
             for (int k = 0; k < 8; ++k) groups += sets.find(k) == k;

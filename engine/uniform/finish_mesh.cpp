@@ -3,6 +3,8 @@
 
 #include "engine/uniform/detail/mesher.h"
 
+#include "engine/detail/union_find.h"
+
 namespace isoray::detail {
 
 // Embedded meshes: each diamond quad (X, p1, Y, p0) of the fill splits
@@ -162,26 +164,17 @@ std::size_t Mesher::count_tie_only_components(const IndexedMesh& mesh) {
     if (std::find(suspect_.begin(), suspect_.end(), kTieVertex) ==
         suspect_.end())
         return 0;
-    std::vector<std::uint32_t> parent(mesh.points_world.size());
-    for (std::size_t i = 0; i < parent.size(); ++i)
-        parent[i] = std::uint32_t(i);
-    const auto find = [&](std::uint32_t x) {
-        while (parent[x] != x) x = parent[x] = parent[parent[x]];
-        return x;
-    };
-    const auto join = [&](std::uint32_t a, std::uint32_t b) {
-        a = find(a), b = find(b);
-        if (a != b) parent[std::max(a, b)] = std::min(a, b);
-    };
-    for (const auto& t : mesh.triangles) join(t[0], t[1]), join(t[1], t[2]);
+    const std::size_t n = mesh.points_world.size();
+    UnionFind sets(n);
+    for (const auto& t : mesh.triangles) sets.unite(t[0], t[1]), sets.unite(t[1], t[2]);
     for (const auto& q : mesh.quads)
-        join(q[0], q[1]), join(q[1], q[2]), join(q[2], q[3]);
-    std::vector<std::uint8_t> has_exact(parent.size(), 0);
-    for (std::size_t i = 0; i < parent.size(); ++i)
-        if (suspect_[i] != kTieVertex) has_exact[find(std::uint32_t(i))] = 1;
+        sets.unite(q[0], q[1]), sets.unite(q[1], q[2]), sets.unite(q[2], q[3]);
+    std::vector<std::uint8_t> has_exact(n, 0);
+    for (std::size_t i = 0; i < n; ++i)
+        if (suspect_[i] != kTieVertex) has_exact[sets.find(std::uint32_t(i))] = 1;
     std::size_t count = 0;
-    for (std::size_t i = 0; i < parent.size(); ++i)
-        count += find(std::uint32_t(i)) == i && !has_exact[i] &&
+    for (std::size_t i = 0; i < n; ++i)
+        count += sets.find(std::uint32_t(i)) == i && !has_exact[i] &&
                  suspect_[i] == kTieVertex;
     return count;
 }
