@@ -27,6 +27,7 @@
 
 #include "engine/cell/classify_cell.h"
 #include "engine/cell/cube.h"
+#include "engine/uniform/detail/fine_mesh.h"
 #include "engine/uniform/dual_contour.h"
 #include "engine/io/read_volume.h"
 #include "engine/quality/score_quality.h"
@@ -37,10 +38,10 @@ namespace {
 using namespace isoray;
 
 struct FaceInfo {
-    std::set<std::int64_t> cells;  // kNoCell for a box crossing
+    std::set<std::int64_t> cells;  // detail::kNoCell for a box crossing
 };
 
-std::vector<FaceInfo> face_infos(const DualContourResult& r) {
+std::vector<FaceInfo> face_infos(const detail::FineMesh& r) {
     std::vector<FaceInfo> out;
     const auto add = [&](const auto& face) {
         FaceInfo f;
@@ -53,7 +54,7 @@ std::vector<FaceInfo> face_infos(const DualContourResult& r) {
 }
 
 std::string kind(const FaceInfo& f) {
-    if (f.cells.count(kNoCell)) return "box";
+    if (f.cells.count(detail::kNoCell)) return "box";
     return f.cells.size() == 1 ? "inner" : "dual";
 }
 
@@ -62,7 +63,7 @@ long cell_gap(const FaceInfo& a, const FaceInfo& b, const Eigen::Vector3i& n) {
     long best = 1L << 30;
     for (std::int64_t c : a.cells)
         for (std::int64_t d : b.cells) {
-            if (c == kNoCell || d == kNoCell) continue;
+            if (c == detail::kNoCell || d == detail::kNoCell) continue;
             const long ci = c % n.x(), cj = c / n.x() % n.y(), ck = c / n.x() / n.y();
             const long di = d % n.x(), dj = d / n.x() % n.y(), dk = d / n.x() / n.y();
             best = std::min(best, std::max({std::labs(ci - di), std::labs(cj - dj),
@@ -73,7 +74,7 @@ long cell_gap(const FaceInfo& a, const FaceInfo& b, const Eigen::Vector3i& n) {
 
 std::string configuration_of(const VolumeView& v, double iso, std::int64_t c,
                              const Eigen::Vector3i& n) {
-    if (c == kNoCell) return "box";
+    if (c == detail::kNoCell) return "box";
     const int i = int(c % n.x()), j = int(c / n.x() % n.y()), k = int(c / n.x() / n.y());
     CellCorners corners;
     corners.isovalue = iso;
@@ -98,9 +99,9 @@ void census(const std::string& spec, double iso, PlacementMode placement,
             FaceKind faces, bool embedded) {
     const LoadedVolume in = read_volume(spec);
     const VolumeView v = in.volume.view();
-    const DualContourResult r = dual_contour(
+    const detail::FineMesh r = detail::dual_contour_with_cells(
         v, {.isovalue = iso, .placement = placement, .faces = faces,
-            .embedded = embedded, .record_vertex_cells = true});
+            .embedded = embedded});
     const QualityReport q = score_quality(r.mesh, {});
     const std::vector<FaceInfo> info = face_infos(r);
     const Eigen::Vector3i n = v.dims() - Eigen::Vector3i::Ones();
@@ -126,7 +127,7 @@ void census(const std::string& spec, double iso, PlacementMode placement,
             std::set<std::string> names;
             for (const FaceInfo* f : {&fa, &fb})
                 for (std::int64_t c : f->cells)
-                    if (c != kNoCell) names.insert(configuration_of(v, iso, c, n));
+                    if (c != detail::kNoCell) names.insert(configuration_of(v, iso, c, n));
             std::string key = "cells of the pair:";
             for (const auto& x : names) key += " " + x;
             ++by_config[key];

@@ -35,6 +35,7 @@
 
 #include "engine/adaptive/adaptive_contour.h"
 #include "engine/cell/cell_field.h"
+#include "engine/uniform/detail/fine_mesh.h"
 #include "engine/uniform/dual_contour.h"
 #include "engine/io/read_volume.h"
 #include "engine/mesh/split_quads.h"
@@ -203,18 +204,17 @@ int main(int argc, char** argv) {
         DualContourParams p;
         p.isovalue = iso;
         p.placement = placement;
-        p.record_vertex_cells = true;
-        const auto r = dual_contour(volume, p);
+        const auto r = detail::dual_contour_with_cells(volume, p);
         std::vector<bool> crossing(r.mesh.points_world.size());
         std::unordered_map<std::int64_t, int> per_cell;
         for (std::size_t v = 0; v < crossing.size(); ++v) {
-            crossing[v] = r.vertex_edge[v] != kNoEdge;
-            if (!crossing[v] && r.vertex_cell[v] != kNoCell) ++per_cell[r.vertex_cell[v]];
+            crossing[v] = r.vertex_edge[v] != detail::kNoEdge;
+            if (!crossing[v] && r.vertex_cell[v] != detail::kNoCell) ++per_cell[r.vertex_cell[v]];
         }
         const int nx = volume.dims().x() - 1, ny = volume.dims().y() - 1;
         auto cones = gather(r.mesh, crossing, [&](std::uint32_t v, Cone& c) {
             const std::int64_t cell = r.vertex_cell[v];
-            if (cell == kNoCell || per_cell[cell] != 1) return false;
+            if (cell == detail::kNoCell || per_cell[cell] != 1) return false;
             c.min = {int(cell % nx), int(cell / nx % ny), int(cell / nx / ny)};
             c.max = {c.min[0] + 1, c.min[1] + 1, c.min[2] + 1};
             return true;

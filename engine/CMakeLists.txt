@@ -49,6 +49,7 @@ add_library(isoray_core
   uniform/fill_mesh.cpp
   uniform/finish_mesh.cpp
   uniform/triangulate_cells.cpp
+  adaptive/index_fine_surface.cpp
   adaptive/build_octree.cpp
   adaptive/collapse_embedded.cpp
   adaptive/fit_leaf_cone.cpp

@@ -1,5 +1,9 @@
 #include "engine/adaptive/adaptive_contour.h"
 
+#include "engine/adaptive/index_fine_surface.h"
+
+#include "engine/uniform/detail/fine_mesh.h"
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -305,19 +309,18 @@ AdaptiveContourResult adaptive_contour(const VolumeView& volume,
     // surface piece per cell, quads around cut edges); an embedded mesh is
     // the embedded fine mesh collapsed (collapse_embedded.h).
     dp.embedded = false;
-    dp.record_vertex_cells = true;
     dp.policy = params.policy;
     using Clock = std::chrono::steady_clock;
     const auto since = [](Clock::time_point t) {
         return std::chrono::duration<double>(Clock::now() - t).count();
     };
     auto t = Clock::now();
-    DualContourResult fine = dual_contour(volume, dp);
-    DualContourResult emb;
+    detail::FineMesh fine = detail::dual_contour_with_cells(volume, dp);
+    detail::FineMesh emb;
     if (params.embedded) {
         DualContourParams ep = dp;
         ep.embedded = true;
-        emb = dual_contour(volume, ep);
+        emb = detail::dual_contour_with_cells(volume, ep);
     }
     const double fine_seconds = since(t);
     t = Clock::now();

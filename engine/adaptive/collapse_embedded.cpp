@@ -49,7 +49,7 @@ public:
                                         std::uint32_t(z)});
         return l ? std::uint32_t(l->index) : kOutside;
     }
-    // DualContourResult::vertex_cell of cell p, or −2 outside the grid.
+    // FineMesh::vertex_cell of cell p, or −2 outside the grid.
     std::int64_t cell_id(const long* p) const {
         for (int a = 0; a < 3; ++a)
             if (p[a] < 0 || p[a] >= n_[a]) return -2;

@@ -80,7 +80,7 @@ struct CollapseEmbeddedResult {
 
 inline constexpr std::uint32_t kNoCollapseLeaf = 0xffffffffu;
 
-//! Collapses `fine` (dual_contour with embedded, record_vertex_cells and
+//! Collapses `fine` (detail::dual_contour_with_cells with embedded and
 //! FaceKind::Quads; `vertex_cell`, `vertex_edge` its result's) onto the
 //! leaves of `tree` (over the same cell grid). `coarse[l]` is 1 for the
 //! leaves above the finest level that hold surface: each gets one vertex

@@ -21,7 +21,7 @@
 #include <array>
 #include <span>
 
-#include "engine/adaptive/build_octree.h"
+#include "engine/adaptive/index_fine_surface.h"
 #include "engine/detail/cone_score.h"
 #include "engine/cell/place_points.h"
 #include "octree/cell_key.h"

@@ -7,7 +7,7 @@
 
 namespace isoray::detail {
 
-DualContourResult Mesher::run() {
+FineMesh Mesher::run() {
     if (ws_) {
         move_emptied(sign_bits_, ws_->sign_bits);
         move_emptied(row_offset_, ws_->row_offset);
@@ -19,7 +19,7 @@ DualContourResult Mesher::run() {
         move_emptied(suspect_, ws_->suspect);
         move_emptied(vertex_cell_, ws_->vertex_cell);
     }
-    DualContourResult out;
+    FineMesh out;
     auto& seconds = out.stats.seconds;
     auto t = std::chrono::steady_clock::now();
     const auto lap = [&t] {
@@ -51,23 +51,24 @@ namespace isoray {
 
 namespace {
 
-DualContourResult run_mesher(const VolumeView& volume,
-                             const DualContourParams& params,
-                             DualContourWorkspace::Buffers* ws) {
+detail::FineMesh run_mesher(const VolumeView& volume,
+                            const DualContourParams& params,
+                            DualContourWorkspace::Buffers* ws, bool record_cells) {
     const auto& d = volume.dims();
     if (d.x() < 2 || d.y() < 2 || d.z() < 2)
         throw InvalidInput("dual_contour: every dimension needs at least 2 "
                            "samples");
     if (!std::isfinite(params.isovalue))
         throw InvalidInput("dual_contour: isovalue must be finite");
-    return detail::Mesher(volume, params, ws).run();
+    return detail::Mesher(volume, params, ws, record_cells).run();
 }
 
 }  // namespace
 
 DualContourResult dual_contour(const VolumeView& volume,
                                const DualContourParams& params) {
-    return run_mesher(volume, params, nullptr);
+    // The base of the FineMesh: vertex_cell and vertex_edge were not filled.
+    return std::move(run_mesher(volume, params, nullptr, false));
 }
 
 DualContourResult dual_contour(const VolumeView& volume,
@@ -75,7 +76,12 @@ DualContourResult dual_contour(const VolumeView& volume,
                                DualContourWorkspace& workspace) {
     if (!workspace.buffers_)
         workspace.buffers_ = std::make_unique<DualContourWorkspace::Buffers>();
-    return run_mesher(volume, params, workspace.buffers_.get());
+    return std::move(run_mesher(volume, params, workspace.buffers_.get(), false));
+}
+
+detail::FineMesh detail::dual_contour_with_cells(const VolumeView& volume,
+                                                 const DualContourParams& params) {
+    return run_mesher(volume, params, nullptr, true);
 }
 
 DualContourWorkspace::DualContourWorkspace() = default;
@@ -94,7 +100,6 @@ void DualContourWorkspace::recycle(DualContourResult&& result) {
     keep(buffers_->points, result.mesh.points_world);
     keep(buffers_->triangles, result.mesh.triangles);
     keep(buffers_->quads, result.mesh.quads);
-    keep(buffers_->vertex_cell, result.vertex_cell);
     result = DualContourResult();
 }
 

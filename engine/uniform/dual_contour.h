@@ -80,8 +80,6 @@ struct DualContourParams {
     //! loop's edge crossings), so no two faces cross; vertices are the cells'
     //! exact points and the exact crossings of the cut edges.
     bool embedded = true;
-    //! Fill DualContourResult::vertex_cell (for adaptive_contour).
-    bool record_vertex_cells = false;
     ExecutionPolicy policy = ExecutionPolicy::Parallel;
 };
 
@@ -152,25 +150,9 @@ struct DualContourStats {
     } seconds;
 };
 
-//! `DualContourResult::vertex_cell` of a crossing on the volume's box.
-inline constexpr std::int64_t kNoCell = -1;
-//! `DualContourResult::vertex_edge` of a cell's vertex.
-inline constexpr std::int64_t kNoEdge = -1;
-
 struct DualContourResult {
     IndexedMesh mesh;
     DualContourStats stats;
-    //! With `record_vertex_cells`: per vertex, the cell it belongs to, as
-    //! (i − lo) + n_x·((j − lo) + n_y·(k − lo)) over the cell grid (n = dims
-    //! − 1 cells per axis and lo = 0; with close_boundary n = dims + 1 and
-    //! lo = −1), or kNoCell for a box crossing. Empty otherwise.
-    std::vector<std::int64_t> vertex_cell;
-    //! With `record_vertex_cells` in an embedded mesh: per vertex that is a
-    //! crossing (of an interior cut edge, or on the box), its grid edge as
-    //! ((z·(n_y + 1) + y)·(n_x + 1) + x)·3 + axis for the edge from grid
-    //! point (x, y, z) = (i − lo, j − lo, k − lo) along `axis` (n and lo as
-    //! for vertex_cell); kNoEdge for a cell's vertex. Empty otherwise.
-    std::vector<std::int64_t> vertex_edge;
 };
 
 //! \brief Memory kept between calls of dual_contour, for callers that
@@ -197,7 +179,7 @@ public:
     DualContourWorkspace(DualContourWorkspace&&) noexcept;
     DualContourWorkspace& operator=(DualContourWorkspace&&) noexcept;
 
-    //! Takes a finished result's buffers (mesh and vertex cells) for the
+    //! Takes a finished result's buffers (its mesh) for the
     //! next call's mesh, where they are larger than the ones kept already;
     //! `result` is left empty.
     void recycle(DualContourResult&& result);

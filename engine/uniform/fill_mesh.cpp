@@ -46,7 +46,7 @@ Stats Mesher::fill(DualContourResult& out) {
     detail::resize_on_huge_pages(mesh.quads, quad_total_);
     if (params_.embedded) detail::resize_on_huge_pages(diamonds_, quad_total_);
     detail::resize_on_huge_pages(suspect_, vertices);
-    if (params_.record_vertex_cells) {
+    if (record_cells_) {
         detail::resize_on_huge_pages(vertex_cell_, vertices);
         std::fill(vertex_cell_.begin(), vertex_cell_.end(), kNoCell);
         if (params_.embedded) vertex_edge_.assign(vertices, kNoEdge);
@@ -103,7 +103,7 @@ Stats Mesher::fill(DualContourResult& out) {
                                 : std::uint8_t(depth_in_cell(
                                                    pos[std::size_t(v)]) <
                                                kWeldDepth);
-                        if (params_.record_vertex_cells)
+                        if (record_cells_)
                             vertex_cell_[at] = cell_id(c);
                     }
                     std::size_t t = chunk.first_triangle + c.first_triangle;

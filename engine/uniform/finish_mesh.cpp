@@ -88,7 +88,7 @@ void Mesher::split_diamonds(IndexedMesh& mesh, DualContourStats& st) {
 }
 
 // Tie clean-up, welding, the quad split and the stats.
-void Mesher::finish(DualContourResult& out, const Stats& s) {
+void Mesher::finish(FineMesh& out, const Stats& s) {
     IndexedMesh& mesh = out.mesh;
     auto& st = out.stats;
     st.zero_volume_components = count_tie_only_components(mesh);

@@ -8,6 +8,7 @@
 
 
 #include "engine/uniform/dual_contour.h"
+#include "engine/uniform/detail/fine_mesh.h"
 
 #include <Eigen/Geometry>
 #include <algorithm>
@@ -391,9 +392,10 @@ struct Stats {
 class Mesher {
 public:
     // `ws`: the workspace's buffers, or null for a call without one.
+    // `record_cells`: fill FineMesh::vertex_cell (and vertex_edge).
     Mesher(const VolumeView& v, const DualContourParams& p,
-           DualContourWorkspace::Buffers* ws)
-        : view_(v), params_(p), ws_(ws) {
+           DualContourWorkspace::Buffers* ws, bool record_cells = false)
+        : view_(v), params_(p), ws_(ws), record_cells_(record_cells) {
         const auto& d = v.dims();
         sampler_.view = v;
         sampler_.nx = d.x();
@@ -412,7 +414,7 @@ public:
                             double(grid_.lo + grid_.ncz)));
     }
 
-    DualContourResult run();
+    FineMesh run();
 
 private:
     using Buffers = DualContourWorkspace::Buffers;
@@ -853,7 +855,7 @@ private:
 
     void split_diamonds(IndexedMesh& mesh, DualContourStats& st);
 
-    void finish(DualContourResult& out, const Stats& s);
+    void finish(FineMesh& out, const Stats& s);
 
     VolumeView view_;
     DualContourParams params_;
@@ -880,6 +882,7 @@ private:
     std::vector<std::int64_t> vertex_cell_;
     std::vector<std::int64_t> vertex_edge_;  // embedded, with vertex_cell_
     DualContourWorkspace::Buffers* ws_ = nullptr;
+    bool record_cells_ = false;
 
     // DualContourResult::vertex_edge of the edge from sample (i, j, k).
     std::int64_t edge_id(long i, long j, long k, int axis) const {

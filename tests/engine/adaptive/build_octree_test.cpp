@@ -3,6 +3,7 @@
 // a build from scratch with the split leaves forced gives.
 
 #include "engine/adaptive/build_octree.h"
+#include "engine/adaptive/index_fine_surface.h"
 
 #include <gtest/gtest.h>
 
@@ -160,8 +161,8 @@ TEST(RefineOctree, EqualsABuildWithTheSplitLeavesForced) {
                 dp.faces = FaceKind::Quads;
                 dp.close_boundary = closed;
                 dp.embedded = false;  // as adaptive_contour meshes
-                dp.record_vertex_cells = true;
-                const DualContourResult fine = dual_contour(g.volume.view(), dp);
+                const detail::FineMesh fine =
+                    detail::dual_contour_with_cells(g.volume.view(), dp);
                 const FineSurface s = index_fine_surface(
                     g.volume.view(), fine, dp.isovalue, closed);
                 BuildOctreeParams bp;

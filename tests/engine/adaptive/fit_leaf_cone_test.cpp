@@ -4,6 +4,7 @@
 // leaf box as float32 rounds the vertex. Planes cut the leaf (their rim is
 // exact), sampled as they are and quantized to integers (ties at samples).
 #include "engine/adaptive/fit_leaf_cone.h"
+#include "engine/adaptive/index_fine_surface.h"
 
 #include <gtest/gtest.h>
 

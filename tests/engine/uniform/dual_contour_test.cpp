@@ -2,6 +2,7 @@
 // trilinear interpolant and every vertex exactly on it.
 
 #include "engine/uniform/dual_contour.h"
+#include "engine/uniform/detail/fine_mesh.h"
 
 #include <gtest/gtest.h>
 
@@ -244,8 +245,10 @@ void check_active_cells(const Eigen::Vector3i& dims, std::uint64_t seed) {
                             }
                     cut_blocks += some && !every;
                 }
-        const DualContourResult r = dual_contour(
-            v, {.isovalue = iso, .close_boundary = close, .record_vertex_cells = true});
+        const detail::FineMesh r = detail::dual_contour_with_cells(
+            v, {.isovalue = iso, .close_boundary = close});
+        // The recorded cells come with dual_contour's own mesh.
+        EXPECT_TRUE(r.mesh == dual_contour(v, {.isovalue = iso, .close_boundary = close}).mesh);
         SCOPED_TRACE(testing::Message() << dims.transpose() << " close " << close
                                         << " iso " << iso);
         EXPECT_EQ(cells > 0, iso == 10.0);
@@ -253,7 +256,7 @@ void check_active_cells(const Eigen::Vector3i& dims, std::uint64_t seed) {
         EXPECT_EQ(r.stats.blocks, blocks);
         EXPECT_EQ(r.stats.active_blocks, cut_blocks);
         for (const std::int64_t c : r.vertex_cell) {
-            if (c == kNoCell) continue;
+            if (c == detail::kNoCell) continue;
             ASSERT_TRUE(active[std::size_t(c)]) << c;
         }
     }

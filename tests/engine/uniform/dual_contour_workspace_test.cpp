@@ -25,7 +25,7 @@ struct Case {
 };
 
 // Inputs of every size order (a case after a larger one finds buffers
-// holding the larger one's data), both face kinds, padding, vertex cells,
+// holding the larger one's data), both face kinds, padding,
 // ties, both placements, random fields and a real volume.
 std::vector<Case> cases() {
     std::vector<Case> out;
@@ -35,12 +35,11 @@ std::vector<Case> cases() {
     };
     add("gen:gyroid:40", 0.0, {});
     add("gen:sphere:24", 0.0, {.faces = FaceKind::Quads});
-    add("gen:random:12:seed=7:border=1", 0.5, {.record_vertex_cells = true});
+    add("gen:random:12:seed=7:border=1", 0.5, {});
     add("gen:gyroid:33", 0.1, {.close_boundary = true});
     add("gen:random:9:seed=3:border=1:levels=4", 0.5,
         {.placement = PlacementMode::Diagonal});
-    add("gen:torus:48", 0.0,
-        {.faces = FaceKind::Quads, .record_vertex_cells = true});
+    add("gen:torus:48", 0.0, {.faces = FaceKind::Quads});
     out.push_back({test::shared("nut.nhdr").string(), {}, true});
     add("gen:random:16:seed=11", 0.5,
         {.close_boundary = true, .policy = ExecutionPolicy::Sequential});
@@ -51,7 +50,6 @@ std::vector<Case> cases() {
 
 void expect_same_result(const DualContourResult& a, const DualContourResult& b) {
     EXPECT_TRUE(a.mesh == b.mesh);
-    EXPECT_EQ(a.vertex_cell, b.vertex_cell);
     EXPECT_EQ(a.stats.active_cells, b.stats.active_cells);
     EXPECT_EQ(a.stats.vertices, b.stats.vertices);
     EXPECT_EQ(a.stats.triangles, b.stats.triangles);
