@@ -1,6 +1,6 @@
 #pragma once
 //! \file
-//! \brief Stage 1b: bottom-up merging of sibling leaves into their parent
+//! \brief Octree construction, bottom-up: merging of sibling leaves into their parent
 //! while a predicate allows it.
 //!
 //! Level by level from the finest up, a parent cell whose children inside

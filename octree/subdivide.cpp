@@ -9,9 +9,10 @@
 namespace isoray::octree {
 namespace {
 
-// Cells per task. A predicate call costs from a few ns (MaxLevel) to a few
-// µs (engine field tests); 512 cells keep task overhead (~1 µs) small for
-// the cheap ones while leaving enough tasks for the coarse levels.
+// Cells per task: enough that task overhead stays small next to the
+// cheapest predicates (a level test) while leaving enough tasks for the
+// coarse levels (the costs are in docs/performance.md, "Small costs behind
+// code choices").
 constexpr std::size_t kCellGrain = 512;
 
 // One breadth-first level. Children of cell i are the contiguous run

@@ -1,6 +1,6 @@
 #pragma once
 //! \file
-//! \brief Stage 1a: top-down refinement of the root (or of chosen leaves of
+//! \brief Octree construction, top-down: refinement of the root (or of chosen leaves of
 //! a tree) while a predicate says so.
 //!
 //! Starting from the root, a cell is split into its (up to 8) children that

@@ -7,9 +7,9 @@
 //! 2007, which claims the extension to adaptive grids; octree connection
 //! after Ju, Losasso, Schaefer & Warren, SIGGRAPH 2002).
 //!
-//! Pipeline:
-//! 1. The uniform exact dual mesh (dual_contour, plain, quads kept, vertex
-//!    cells recorded) — the fine surface; see build_octree.h for why it is
+//! Stage 5 (adapt) of docs/method.md, in these steps:
+//! 1. The uniform exact dual mesh (dual_contour's, plain, quads kept, with
+//!    vertex cells: detail::dual_contour_with_cells) — the fine surface; see build_octree.h for why it is
 //!    the right reference for topology. An embedded mesh (the default) also
 //!    takes the uniform embedded mesh, whose faces it collapses.
 //! 2. build_octree: leaves as coarse as the topology rules and the

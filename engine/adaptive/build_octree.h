@@ -1,8 +1,8 @@
 #pragma once
 //! \file
-//! \brief Stage 1 of the adaptive mesher: the octree whose leaves are as
-//! coarse as the surface allows — coarse where it is a flat disk, finest
-//! where its topology is complex.
+//! \brief Stage 5 (adapt, docs/method.md), step 2 of adaptive_contour.h: the
+//! octree whose leaves are as coarse as the surface allows — coarse where it is
+//! a flat disk, finest where its topology is complex.
 //!
 //! The refinement works on the *fine surface*, the uniform exact dual mesh
 //! (dual_contour, quads kept, vertex cells recorded): its vertices lie

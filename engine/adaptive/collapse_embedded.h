@@ -1,8 +1,8 @@
 #pragma once
 //! \file
-//! \brief Step 4 of the adaptive mesher for embedded meshes: the uniform
-//! embedded mesh collapsed onto the octree's leaves, so that every face of
-//! a coarse leaf is a cone from its vertex to a chord on the leaf's
+//! \brief Stage 5 (adapt), step 4 of adaptive_contour.h for embedded meshes:
+//! the uniform embedded mesh collapsed onto the octree's leaves, so that every
+//! face of a coarse leaf is a cone from its vertex to a chord on the leaf's
 //! boundary (docs/self-intersections.md, "Adaptive meshes").
 //!
 //! The fine embedded mesh is cones too: each fine face's contour segment

@@ -1,10 +1,10 @@
 #pragma once
 //! \file
-//! \brief Step 1 of the octree build (build_octree.h): the uniform dual
-//! mesh indexed by octree cell — fine cells sorted by Morton code, each
-//! vertex's cell, the faces around each vertex, the exact surface points
-//! the flatness rule reads — and the sampler in octree index space.
-//! Internal to the adaptive mesher; its stages and tests read it.
+//! \brief Stage 5 (adapt), step 2 of adaptive_contour.h, first part: the
+//! uniform dual mesh indexed by octree cell — fine cells sorted by Morton code,
+//! each vertex's cell, the faces around each vertex, the exact surface points
+//! the flatness rule reads — and the sampler in octree index space. Internal to
+//! the adaptive mesher; its stages and tests read it.
 
 #include <Eigen/Core>
 #include <cstddef>

@@ -16,9 +16,10 @@
 namespace isoray {
 namespace {
 
-// Samples per task (the row grain is this over the row length): a task then
-// takes tens of µs, well above TBB's scheduling cost of about 1 µs, and a
-// 128³ volume still splits into 128 tasks for load balance.
+// Samples per task (the row grain is this over the row length): a task's
+// work then dwarfs TBB's scheduling cost per task (docs/performance.md,
+// "Small costs behind code choices"), and a 128³ volume still splits into
+// 128 tasks for load balance.
 constexpr std::size_t kSamplesPerTask = std::size_t{1} << 14;
 
 // The 4 grid rows a cell row (j, k) touches, as a 2-bit "column" index

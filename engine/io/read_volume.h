@@ -70,8 +70,8 @@ Volume read_raw(const std::filesystem::path& path, const RawParams& params);
 //! calls are safe (they run one at a time).
 //! \note Teem 1.12 does not close its zlib stream (nor free its clean-up
 //!       list) when gzip data end early or fail to decode:
-//!       each such failure leaks about 56 KB inside Teem, out of the
-//!       caller's reach.
+//!       each such failure leaks memory inside Teem, out of the caller's
+//!       reach (the amount is in docs/performance.md).
 //! \throw IoError if the header file or a detached data file it names is
 //!        missing, not a regular file (a directory, a FIFO) or unreadable.
 //! \throw InvalidInput for a file that is not NRRD, a malformed header, an

@@ -1,10 +1,11 @@
 #pragma once
 //! \file
-//! \brief Stage 5: mesh quality scoring — topology, triangle shape, accuracy
-//! against the volume's trilinear isosurface or an analytic field, and
-//! self-intersections. Works on any `IndexedMesh` (from an extractor or read
-//! from a PLY/OBJ/OFF file), including non-manifold polygon soups: every
-//! count is computed on the indexed faces, never on a half-edge structure.
+//! \brief Stage 7 (score, docs/method.md): mesh quality scoring — topology,
+//! triangle shape, accuracy against the volume's trilinear isosurface or an
+//! analytic field, and self-intersections. Works on any `IndexedMesh` (from an
+//! extractor or read from a PLY/OBJ/OFF file), including non-manifold polygon
+//! soups: every count is computed on the indexed faces, never on a half-edge
+//! structure.
 //!
 //! **Faces, edges, vertices.** A face is a triangle or a quad of the mesh
 //! (triangles first, then quads). Its edges are its cyclically consecutive

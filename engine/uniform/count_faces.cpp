@@ -1,4 +1,4 @@
-// Pass 3: the box (boundary) vertices, then each cell's face counts and their
+// Step 4 of dual_contour.h: the box (boundary) vertices, then each cell's face counts and their
 // prefix sums: where every cell writes.
 
 #include "engine/uniform/detail/mesher.h"

@@ -6,8 +6,12 @@
 //! al. 2002's dual quads; see plan_cell_vertices.h for how tunnels and
 //! doubly-crossed faces stay manifold).
 //!
-//! Pipeline, every pass data-parallel and lock-free, output bit-identical
-//! for any thread count:
+//! Stage 4 (mesh) of docs/method.md, in these steps, each data-parallel and
+//! lock-free, output bit-identical for any thread count (one source file
+//! per step: find_active_cells.cpp 1–2, plan_cells.cpp 3, count_faces.cpp
+//! 4, untangle_pillows.cpp with place_cell_vertices.cpp and fill_mesh.cpp
+//! 5, finish_mesh.cpp 6; the Mesher that runs them is in
+//! detail/mesher.h):
 //! 1. Every sample's sign, one bit each, in one straight read of the volume.
 //! 2. Active cells (corners of both signs) row by row, 64 cells per word
 //!    operation on the sign bits of the row's four sample lines: count →
@@ -28,6 +32,8 @@
 //!    leave its topology open takes the one step 3 kept for it instead:
 //!    its general classification is the expensive part, and such cells are
 //!    few (7 % of brainsmall's, none of a smooth analytic field's).
+//! 6. Clean-up: diamonds split (embedded), quads to triangles, coincident
+//!    tie vertices welded, the statistics.
 //!
 //! Faces, embedded (the default, `embedded`; docs/self-intersections.md):
 //! each owned cut edge's exact crossing is a vertex too (written by the
@@ -117,7 +123,7 @@ struct DualContourStats {
     //! the tested fields, a margin rather than a collapse on real volumes.
     std::size_t shallow_tie_vertices = 0;
     //! Vertices welded onto an equal one: ties (samples equal to iso) whose
-    //! surface piece in a cell has no interior point (see dual_contour.cpp).
+    //! surface piece in a cell has no interior point (see place_cell_vertices.cpp).
     std::size_t welded_vertices = 0;
     //! Pieces of the mesh whose positive side holds only samples equal to
     //! iso (e.g. one sample at iso among lower ones). Kept: under the tie
@@ -146,7 +152,7 @@ struct DualContourStats {
         double plan_cells = 0;   //!< step 3
         double count_faces = 0;  //!< step 4, with the box crossings
         double fill = 0;         //!< step 5
-        double finish = 0;       //!< welding, tie clean-up, quad split
+        double finish = 0;       //!< step 6
     } seconds;
 };
 
@@ -188,7 +194,7 @@ public:
     //! Frees every buffer.
     void release();
 
-    //! The buffers; defined (and used) by dual_contour.cpp only.
+    //! The buffers; defined in detail/mesher.h, used by the mesher only.
     struct Buffers;
 
 private:

@@ -1,4 +1,4 @@
-// Pass 5: every cell writes its vertices and faces at its offsets (count,
+// Step 5 of dual_contour.h: every cell writes its vertices and faces at its offsets (count,
 // prefix sum, fill: no locks).
 
 #include "engine/uniform/detail/mesher.h"

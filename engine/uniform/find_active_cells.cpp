@@ -1,5 +1,6 @@
-// Pass 1 of the uniform mesher: every sample's sign once, as bits, and from
-// them the active cells (corners of both signs) in row order.
+// Steps 1–2 of dual_contour.h (stage 4, mesh): every sample's sign once,
+// as bits, and from them the active cells (corners of both signs) in row
+// order.
 
 #include "engine/uniform/detail/mesher.h"
 

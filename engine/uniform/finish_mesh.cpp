@@ -1,4 +1,4 @@
-// Pass 6: the embedded mesh's diamonds split, quads to triangles, coincident
+// Step 6 of dual_contour.h: the embedded mesh's diamonds split, quads to triangles, coincident
 // vertices welded, the statistics.
 
 #include "engine/uniform/detail/mesher.h"

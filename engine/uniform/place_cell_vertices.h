@@ -1,6 +1,6 @@
 #pragma once
-// Per-cell vertex placement of the uniform mesher (pass 4 of dual_contour,
-// docs/method.md): the positions of a classified cell's planned vertices,
+// Per-cell vertex placement of the uniform mesher (step 5 of dual_contour.h;
+// stage 3, place, of docs/method.md, for the cells of stage 4): the positions of a classified cell's planned vertices,
 // exactly on the trilinear surface and strictly inside the cell, and the
 // tie ladder for cells whose exact surface piece has no interior point.
 // Internal to engine/uniform (namespace detail), with its own tests

@@ -1,4 +1,4 @@
-// Pass 2: per active cell, its topology (classify_cell) and vertex plan
+// Step 3 of dual_contour.h: per active cell, its topology (classify_cell) and vertex plan
 // (plan_cell_vertices), summarised in the cell's record for the face passes.
 
 #include "engine/uniform/detail/mesher.h"

@@ -1,4 +1,4 @@
-// Pass 4, per cell: its vertices placed (place_cell_vertices), then for
+// Step 5 of dual_contour.h, per cell: its vertices placed (place_cell_vertices), then for
 // embedded meshes the pillows checked against each other and untangled,
 // for plain meshes the inner faces unfolded.
 

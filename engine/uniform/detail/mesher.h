@@ -1,7 +1,7 @@
 #pragma once
 // Internal to the uniform mesher (engine/uniform/*.cpp): the Mesher class
-// that runs dual_contour's passes, one source file per pass
-// (docs/method.md numbers them), and what the passes share: the active-cell
+// that runs dual_contour's steps (dual_contour.h numbers them), one source
+// file per step, and what the passes share: the active-cell
 // record, the cube tables they index, the padded sampler, the workspace's
 // buffers. Not installed for users; tests include it only through the
 // stage headers.
