@@ -76,6 +76,10 @@ target_link_libraries(isoray_io
 
 add_library(isoray_quality
   quality/score_quality.cpp
+  quality/score_topology.cpp
+  quality/score_shape.cpp
+  quality/score_accuracy.cpp
+  quality/score_self_intersections.cpp
   quality/compare_methods.cpp
   quality/plot_report.cpp
 )

@@ -123,7 +123,7 @@ struct DualContourStats {
     //! the tested fields, a margin rather than a collapse on real volumes.
     std::size_t shallow_tie_vertices = 0;
     //! Vertices welded onto an equal one: ties (samples equal to iso) whose
-    //! surface piece in a cell has no interior point (see place_cell_vertices.cpp).
+    //! surface piece in a cell has no interior point (see finish_mesh.cpp).
     std::size_t welded_vertices = 0;
     //! Pieces of the mesh whose positive side holds only samples equal to
     //! iso (e.g. one sample at iso among lower ones). Kept: under the tie
