@@ -15,6 +15,7 @@
 #include <utility>
 
 #include "engine/volume/generate_volume.h"
+#include "engine/detail/stopwatch.h"
 #include "engine/io/read_volume.h"
 
 namespace isoray::bench {
@@ -83,10 +84,6 @@ inline long minor_page_faults() {
     return usage.ru_minflt;
 }
 
-inline double seconds_since(std::chrono::steady_clock::time_point start) {
-    return std::chrono::duration<double>(std::chrono::steady_clock::now() -
-                                         start)
-        .count();
-}
+using detail::seconds_since;  // steady clock, seconds
 
 }  // namespace isoray::bench

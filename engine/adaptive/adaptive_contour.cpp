@@ -1,6 +1,7 @@
 #include "engine/adaptive/adaptive_contour.h"
 
 #include "engine/adaptive/index_fine_surface.h"
+#include "engine/detail/stopwatch.h"
 
 #include "engine/uniform/detail/fine_mesh.h"
 
@@ -310,10 +311,8 @@ AdaptiveContourResult adaptive_contour(const VolumeView& volume,
     // the embedded fine mesh collapsed (collapse_embedded.h).
     dp.embedded = false;
     dp.policy = params.policy;
-    using Clock = std::chrono::steady_clock;
-    const auto since = [](Clock::time_point t) {
-        return std::chrono::duration<double>(Clock::now() - t).count();
-    };
+    using detail::Clock;
+    const auto since = [](Clock::time_point t0) { return detail::seconds_since(t0); };
     auto t = Clock::now();
     detail::FineMesh fine = detail::dual_contour_with_cells(volume, dp);
     detail::FineMesh emb;

@@ -23,14 +23,14 @@ constexpr std::size_t kIndexGrain = 4096;
 }  // namespace
 
 OctreeGridSampler::OctreeGridSampler(const VolumeView& v, int lo_)
-    : view(v), lo(lo_), outside(lo_ < 0 ? value_range(v).min : 0.0) {}
+    : view(v), lo(lo_), outside(lo_ < 0 ? value_range(v).min : 0.0) {
+    const auto& d = v.dims();
+    padded_ = {.view = v, .nx = d.x(), .ny = d.y(), .nz = d.z(), .padded = true,
+               .outside = outside};
+}
 
 double OctreeGridSampler::operator()(long x, long y, long z) const {
-    const long i = x + lo, j = y + lo, k = z + lo;
-    const auto& d = view.dims();
-    if (i < 0 || j < 0 || k < 0 || i >= d.x() || j >= d.y() || k >= d.z())
-        return outside;
-    return view.value(int(i), int(j), int(k));
+    return padded_(x + lo, y + lo, z + lo);
 }
 
 Eigen::Vector3d OctreeGridSampler::to_index(const Eigen::Vector3d& world) const {

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "engine/uniform/detail/fine_mesh.h"
+#include "engine/volume/padded_sampler.h"
 #include "engine/volume/volume.h"
 #include "octree/octree.h"
 
@@ -94,6 +95,9 @@ struct OctreeGridSampler {
     double operator()(long x, long y, long z) const;
     Eigen::Vector3d to_index(const Eigen::Vector3d& world) const;
     Eigen::Vector3d to_world(const Eigen::Vector3d& index) const;
+
+private:
+    detail::PaddedSampler padded_;  // in sample indices
 };
 
 //! Indexes `fine` (detail::dual_contour_with_cells with FaceKind::Quads)

@@ -1,4 +1,5 @@
 #include "engine/quality/compare_methods.h"
+#include "engine/detail/stopwatch.h"
 
 #include <algorithm>
 #include <chrono>
@@ -22,9 +23,7 @@ namespace {
 using Clock = std::chrono::steady_clock;
 using nlohmann::json;
 
-double seconds_since(Clock::time_point t0) {
-    return std::chrono::duration<double>(Clock::now() - t0).count();
-}
+using detail::seconds_since;
 
 json to_json(const Summary& s) {
     return {{"count", s.count}, {"min", s.min},       {"p1", s.p1},

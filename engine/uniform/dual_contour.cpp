@@ -1,6 +1,7 @@
 #include "engine/uniform/dual_contour.h"
 
 #include "engine/uniform/detail/mesher.h"
+#include "engine/detail/stopwatch.h"
 
 // The uniform mesher's entry points and its pass sequence (Mesher::run);
 // each pass is in its own file (engine/uniform/*.cpp, see detail/mesher.h).
@@ -21,13 +22,8 @@ FineMesh Mesher::run() {
     }
     FineMesh out;
     auto& seconds = out.stats.seconds;
-    auto t = std::chrono::steady_clock::now();
-    const auto lap = [&t] {
-        const auto now = std::chrono::steady_clock::now();
-        const double s = std::chrono::duration<double>(now - t).count();
-        t = now;
-        return s;
-    };
+    Stopwatch stopwatch;
+    const auto lap = [&stopwatch] { return stopwatch.lap(); };
     find_active_cells(out.stats);
     seconds.find_cells = lap();
     plan_cells(out.stats);

@@ -5,6 +5,7 @@
 // section's entry point.
 
 #include "engine/quality/score_quality.h"
+#include "engine/detail/stopwatch.h"
 
 #include "engine/detail/union_find.h"
 #include "engine/mesh/triangles_intersect.h"
@@ -38,7 +39,6 @@ namespace isoray::detail {
 
 using Eigen::Vector3d;
 using Tri = std::array<std::uint32_t, 3>;
-using Clock = std::chrono::steady_clock;
 
 using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
 using CPoint = Kernel::Point_3;
@@ -60,9 +60,6 @@ constexpr double kNewtonToleranceVoxels = 1e-9;
 constexpr double kFiniteDifferenceVoxels = 1e-5;
 constexpr int kMinAngleBins = 60;
 
-inline double seconds_since(Clock::time_point t0) {
-    return std::chrono::duration<double>(Clock::now() - t0).count();
-}
 
 inline CPoint to_cgal(const Vector3d& p) { return {p.x(), p.y(), p.z()}; }
 
