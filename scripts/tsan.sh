@@ -87,7 +87,8 @@ fi
 # Test binaries whose code under test runs no parallel stage: TSan has
 # nothing to find in them, and their oracle checks are its costliest runs.
 serial_binaries=(classify_cell_test place_points_test cell_census_test
-  solve_cubic_test marching_cubes_table_test trilinear_topology_test)
+  solve_cubic_test marching_cubes_table_test trilinear_topology_test
+  place_cell_vertices_test)
 # Tests of parallel stages whose time goes to serial checks of big meshes:
 # the other tests run the same stages, at the same thread counts.
 heavy_tests=(
@@ -99,6 +100,10 @@ heavy_tests=(
   AdaptiveContour.TwoSidedDistanceStaysWithinTolerance
   AdaptiveEmbedded.AnalyticSurfacesHaveNoCrossingFacesOpenOrClosed
   Ties.WrittenMeshesHoldNoDegenerateFace
+  Ties.NearCriticalIsovaluesGiveCleanClosedManifoldsWithTheirTopology
+  # extract against each per-method call over every option: the calls run
+  # under TSan in their own suites and in Extract's thread-count test.
+  Extract.EveryMethodAndOptionGivesThePerMethodMeshBitForBit
 )
 suites=$(for b in "${serial_binaries[@]}"; do
   "$build/tests/$b" --gtest_list_tests | sed -n 's/^\([A-Za-z0-9_]*\)\.$/\1/p'
