@@ -3,9 +3,13 @@
 // layout flags, turned into an isoray::ReadParams.
 
 #include <CLI/CLI.hpp>
+#include <cmath>
+#include <optional>
+#include <sstream>
 #include <string>
 #include <vector>
 
+#include "engine/exceptions.h"
 #include "engine/io/read_volume.h"
 #include "engine/volume/volume.h"
 
@@ -48,5 +52,27 @@ struct InputOptions {
         return read_volume(spec, p);
     }
 };
+
+//! The isovalue a command meshes or scores at: --iso, else the input's
+//! suggested one. Positive means value ≥ iso, so the surface is empty
+//! unless min < iso ≤ max; that is reported as bad data (exit 1), not
+//! written as an empty file.
+//! \throw UsageError without either, or for a non-finite --iso.
+//! \throw InvalidInput for an isovalue outside (min, max].
+inline double choose_isovalue(const std::optional<double>& iso_option,
+                              const LoadedVolume& in, const ValueRange& range) {
+    double iso = 0.0;
+    if (iso_option) iso = *iso_option;
+    else if (in.suggested_isovalue) iso = *in.suggested_isovalue;
+    else throw UsageError("--iso is required for this input (it suggests none)");
+    if (!std::isfinite(iso)) throw UsageError("--iso must be finite");
+    if (!(range.min < iso && iso <= range.max)) {
+        std::ostringstream s;
+        s << "isovalue " << iso << " is outside the data range (" << range.min
+          << ", " << range.max << "]: the surface would be empty";
+        throw InvalidInput(s.str());
+    }
+    return iso;
+}
 
 }  // namespace isoray::cli

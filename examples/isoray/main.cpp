@@ -116,20 +116,7 @@ std::string format_vec(const auto& v) {
 
 double choose_isovalue(const MeshOptions& o, const isoray::LoadedVolume& in,
                        const isoray::ValueRange& range) {
-    double iso = 0.0;
-    if (o.iso) iso = *o.iso;
-    else if (in.suggested_isovalue) iso = *in.suggested_isovalue;
-    else throw UsageError("--iso is required for this input (it suggests none)");
-    if (!std::isfinite(iso)) throw UsageError("--iso must be finite");
-    // Positive means value ≥ iso, so the surface is empty unless
-    // min < iso ≤ max. That is reported as an error, not an empty file.
-    if (!(range.min < iso && iso <= range.max)) {
-        std::ostringstream s;
-        s << "isovalue " << iso << " is outside the data range (" << range.min
-          << ", " << range.max << "]: the surface would be empty";
-        throw InvalidInput(s.str());
-    }
-    return iso;
+    return isoray::cli::choose_isovalue(o.iso, in, range);
 }
 
 isoray::PlacementMode parse_placement(const std::string& p) {

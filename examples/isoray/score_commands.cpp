@@ -45,19 +45,7 @@ struct VolumeFlags : InputOptions {
     }
 
     double isovalue(const LoadedVolume& in) const {
-        double v = 0.0;
-        if (iso) v = *iso;
-        else if (in.suggested_isovalue) v = *in.suggested_isovalue;
-        else throw UsageError("--iso is required for this input (it suggests none)");
-        if (!std::isfinite(v)) throw UsageError("--iso must be finite");
-        const ValueRange r = value_range(in.volume.view());
-        if (!(r.min < v && v <= r.max)) {
-            std::ostringstream s;
-            s << "isovalue " << v << " is outside the data range (" << r.min
-              << ", " << r.max << "]: the surface would be empty";
-            throw InvalidInput(s.str());
-        }
-        return v;
+        return choose_isovalue(iso, in, value_range(in.volume.view()));
     }
 };
 
