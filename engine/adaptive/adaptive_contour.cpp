@@ -1,6 +1,7 @@
 #include "engine/adaptive/adaptive_contour.h"
 
 #include "engine/adaptive/index_fine_surface.h"
+#include "engine/mesh/compact_vertices.h"
 #include "engine/detail/stopwatch.h"
 
 #include "engine/uniform/detail/fine_mesh.h"
@@ -74,26 +75,14 @@ void assemble(std::vector<std::array<std::uint32_t, 3>>&& tris,
               std::vector<std::array<std::uint32_t, 4>>&& quads, std::size_t n,
               const Position& position, const Leaf& leaf,
               const AdaptiveContourParams& params, AdaptiveContourResult& out) {
-    std::vector<std::uint32_t> index;
-    detail::assign_on_huge_pages(index, n, kNoLeaf);
-    for (const auto& t : tris)
-        for (auto x : t) index[x] = 0;
-    for (const auto& q : quads)
-        for (auto x : q) index[x] = 0;
-    const auto kept = std::size_t(std::count(index.begin(), index.end(), 0u));
+    const std::vector<std::uint32_t> kept = compact_vertices(n, tris, quads);
     IndexedMesh& mesh = out.mesh;
-    detail::reserve_on_huge_pages(mesh.points_world, kept);
-    detail::reserve_on_huge_pages(out.vertex_leaf, kept);
-    for (std::size_t v = 0; v < n; ++v)
-        if (index[v] == 0) {
-            index[v] = std::uint32_t(mesh.points_world.size());
-            mesh.points_world.push_back(position(std::uint32_t(v)));
-            out.vertex_leaf.push_back(leaf(std::uint32_t(v)));
-        }
-    for (auto& t : tris)
-        for (auto& x : t) x = index[x];
-    for (auto& q : quads)
-        for (auto& x : q) x = index[x];
+    detail::reserve_on_huge_pages(mesh.points_world, kept.size());
+    detail::reserve_on_huge_pages(out.vertex_leaf, kept.size());
+    for (const std::uint32_t v : kept) {
+        mesh.points_world.push_back(position(v));
+        out.vertex_leaf.push_back(leaf(v));
+    }
     mesh.triangles = std::move(tris);
     mesh.quads = std::move(quads);
     if (params.faces == FaceKind::Triangles) split_quads(mesh, params.policy);

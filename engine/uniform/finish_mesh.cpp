@@ -4,6 +4,7 @@
 #include "engine/uniform/detail/mesher.h"
 
 #include "engine/detail/union_find.h"
+#include "engine/mesh/compact_vertices.h"
 
 namespace isoray::detail {
 
@@ -125,29 +126,19 @@ void Mesher::compact(IndexedMesh& mesh,
                      std::vector<std::array<std::uint32_t, 4>>& quads,
                      std::vector<std::uint8_t>* flags) {
     const auto& P = mesh.points_world;
-    std::vector<std::uint32_t> remap(P.size(), 0);
-    std::vector<std::uint8_t> used(P.size(), 0);
-    for (const auto& t : tris)
-        for (auto x : t) used[x] = 1;
-    for (const auto& q : quads)
-        for (auto x : q) used[x] = 1;
+    const std::vector<std::uint32_t> kept = compact_vertices(P.size(), tris, quads);
     std::vector<Eigen::Vector3d> points;
     std::vector<std::uint8_t> kept_flags;
     std::vector<std::int64_t> kept_cells, kept_edges;
-    for (std::size_t i = 0; i < P.size(); ++i)
-        if (used[i]) {
-            remap[i] = std::uint32_t(points.size());
-            points.push_back(P[i]);
-            if (flags) kept_flags.push_back((*flags)[i]);
-            if (!vertex_cell_.empty()) kept_cells.push_back(vertex_cell_[i]);
-            if (!vertex_edge_.empty()) kept_edges.push_back(vertex_edge_[i]);
-        }
+    points.reserve(kept.size());
+    for (const std::uint32_t i : kept) {
+        points.push_back(P[i]);
+        if (flags) kept_flags.push_back((*flags)[i]);
+        if (!vertex_cell_.empty()) kept_cells.push_back(vertex_cell_[i]);
+        if (!vertex_edge_.empty()) kept_edges.push_back(vertex_edge_[i]);
+    }
     if (!vertex_cell_.empty()) vertex_cell_ = std::move(kept_cells);
     if (!vertex_edge_.empty()) vertex_edge_ = std::move(kept_edges);
-    for (auto& t : tris)
-        for (auto& x : t) x = remap[x];
-    for (auto& q : quads)
-        for (auto& x : q) x = remap[x];
     mesh.points_world = std::move(points);
     mesh.triangles = std::move(tris);
     mesh.quads = std::move(quads);
