@@ -301,7 +301,6 @@ AdaptiveContourResult adaptive_contour(const VolumeView& volume,
     dp.embedded = false;
     dp.policy = params.policy;
     using detail::Clock;
-    const auto since = [](Clock::time_point t0) { return detail::seconds_since(t0); };
     auto t = Clock::now();
     detail::FineMesh fine = detail::dual_contour_with_cells(volume, dp);
     detail::FineMesh emb;
@@ -310,7 +309,7 @@ AdaptiveContourResult adaptive_contour(const VolumeView& volume,
         ep.embedded = true;
         emb = detail::dual_contour_with_cells(volume, ep);
     }
-    const double fine_seconds = since(t);
+    const double fine_seconds = detail::seconds_since(t);
     t = Clock::now();
     FineSurface surface = index_fine_surface(
         volume, fine, params.isovalue, params.close_boundary);
@@ -385,7 +384,7 @@ AdaptiveContourResult adaptive_contour(const VolumeView& volume,
             built.emplace(refine_octree(volume, surface, fine.mesh,
                                         std::move(*built), folded_leaves, bp));
         st.octree = built->stats;
-        st.seconds.build_octree += since(t);
+        st.seconds.build_octree += detail::seconds_since(t);
         t = Clock::now();
         const octree::Octree& tree = built->tree;
         const int depth = tree.depth();
@@ -446,7 +445,7 @@ AdaptiveContourResult adaptive_contour(const VolumeView& volume,
             st.projected_fallbacks += c.is_projected_fallback;
         }
         st.coarse_vertices = coarse.size();
-        st.seconds.place += since(t);
+        st.seconds.place += detail::seconds_since(t);
         t = Clock::now();
 
         if (params.embedded) {
@@ -529,7 +528,7 @@ AdaptiveContourResult adaptive_contour(const VolumeView& volume,
                     folded_leaves.push_back(placed_keys[k]);
             }
             placed = std::move(coarse);
-            st.seconds.connect += since(t);
+            st.seconds.connect += detail::seconds_since(t);
             t = Clock::now();
             if (folded_leaves.empty()) {
                 st.folded_leaves = n_folded;
@@ -611,7 +610,7 @@ AdaptiveContourResult adaptive_contour(const VolumeView& volume,
         }
         placed = std::move(coarse);
         const std::size_t n_folded = folded_leaves.size();
-        st.seconds.connect += since(t);
+        st.seconds.connect += detail::seconds_since(t);
         t = Clock::now();
         if (n_folded == 0 || round + 1 == kMaxRounds) {
             st.folded_leaves = n_folded;
@@ -646,7 +645,7 @@ AdaptiveContourResult adaptive_contour(const VolumeView& volume,
             [&](std::uint32_t v) { return position_of(placed, v); },
             [&](std::uint32_t v) { return leaf_of[v]; }, params, out);
     }
-    out.stats.seconds.connect += since(t);
+    out.stats.seconds.connect += detail::seconds_since(t);
     return out;
 }
 

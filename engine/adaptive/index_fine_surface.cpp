@@ -23,10 +23,10 @@ constexpr std::size_t kIndexGrain = 4096;
 }  // namespace
 
 OctreeGridSampler::OctreeGridSampler(const VolumeView& v, int lo_)
-    : view(v), lo(lo_), outside(lo_ < 0 ? value_range(v).min : 0.0) {
+    : view(v), lo(lo_) {
     const auto& d = v.dims();
     padded_ = {.view = v, .nx = d.x(), .ny = d.y(), .nz = d.z(), .padded = true,
-               .outside = outside};
+               .outside = lo_ < 0 ? value_range(v).min : 0.0};
 }
 
 double OctreeGridSampler::operator()(long x, long y, long z) const {

@@ -89,7 +89,6 @@ inline constexpr std::uint32_t kNoFineCell = 0xffffffffu;
 struct OctreeGridSampler {
     VolumeView view;
     int lo = 0;
-    double outside = 0.0;
 
     OctreeGridSampler(const VolumeView& v, int lo_);
     double operator()(long x, long y, long z) const;

@@ -23,19 +23,18 @@ FineMesh Mesher::run() {
     FineMesh out;
     auto& seconds = out.stats.seconds;
     Stopwatch stopwatch;
-    const auto lap = [&stopwatch] { return stopwatch.lap(); };
     find_active_cells(out.stats);
-    seconds.find_cells = lap();
+    seconds.find_cells = stopwatch.lap();
     plan_cells(out.stats);
-    seconds.plan_cells = lap();
+    seconds.plan_cells = stopwatch.lap();
     collect_boundary_vertices();
     put_back(sign_bits_, slot(&Buffers::sign_bits));  // its last reader
     count_faces();
-    seconds.count_faces = lap();
+    seconds.count_faces = stopwatch.lap();
     const Stats cell_stats = fill(out);
-    seconds.fill = lap();
+    seconds.fill = stopwatch.lap();
     finish(out, cell_stats);
-    seconds.finish = lap();
+    seconds.finish = stopwatch.lap();
     put_back(boundary_keys_, slot(&Buffers::boundary_keys));
     put_back(suspect_, slot(&Buffers::suspect));
     return out;

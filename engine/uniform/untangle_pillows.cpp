@@ -237,11 +237,7 @@ void Mesher::place_cell(const ActiveCell& c, PlannedCell& w, CellVertexPositions
                          .tie_depth = tie_depth_,
                          .spacing = view_.geometry.spacing_world},
                         out, placed);
-    st.attachment_fallbacks += placed.attachment_fallbacks;
-    st.placement_fallbacks += placed.placement_fallbacks;
-    st.tie_vertices += placed.tie_vertices;
-    st.shallow_tie_vertices += placed.shallow_tie_vertices;
-    st.cone_refits += placed.cone_refits;
+    st += placed;
     auto& pos = out.pos;
     const auto& is_tie = out.is_tie;
     if (params_.embedded) {

@@ -134,7 +134,6 @@ inline void for_each_face(const IndexedMesh& m, const F& f) {
     for (const auto& q : m.quads) f(i++, std::span<const std::uint32_t>(q));
 }
 
-using detail::UnionFind;
 
 // --- topology ---------------------------------------------------------------
 

@@ -347,6 +347,15 @@ struct Stats {
         cone_refits += o.cone_refits;
         return *this;
     }
+    // The per-cell placement's counters (place_cell_vertices.h).
+    Stats& operator+=(const PlaceCellVerticesStats& o) {
+        attachment_fallbacks += o.attachment_fallbacks;
+        placement_fallbacks += o.placement_fallbacks;
+        tie_vertices += o.tie_vertices;
+        shallow_tie_vertices += o.shallow_tie_vertices;
+        cone_refits += o.cone_refits;
+        return *this;
+    }
 };
 
 class Mesher {
