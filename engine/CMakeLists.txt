@@ -52,7 +52,10 @@ add_library(isoray_core
   adaptive/index_fine_surface.cpp
   adaptive/build_octree.cpp
   adaptive/collapse_embedded.cpp
+  adaptive/place_leaf_vertices.cpp
+  adaptive/collapse_fine_faces.cpp
   adaptive/fit_leaf_cone.cpp
+  adaptive/find_leaves_to_split.cpp
   adaptive/adaptive_contour.cpp
   baselines/marching_cubes_table.cpp
   baselines/marching_cubes.cpp

@@ -14,11 +14,11 @@
 //!    takes the uniform embedded mesh, whose faces it collapses.
 //! 2. build_octree: leaves as coarse as the topology rules and the
 //!    tolerance allow.
-//! 3. One vertex per coarse leaf holding surface, by ray intersection with
-//!    the **finest piecewise-trilinear field**, walking the fine cells a ray
-//!    crosses and solving each fine cell's cubic (solve_cubic), so the point
-//!    is on the surface (|f − iso| within the solver's bound) and inside the
-//!    leaf:
+//! 3. place_leaf_vertices: one vertex per coarse leaf holding surface, by
+//!    ray intersection with the **finest piecewise-trilinear field**,
+//!    walking the fine cells a ray crosses and solving each fine cell's
+//!    cubic (solve_cubic), so the point is on the surface (|f − iso| within
+//!    the solver's bound) and inside the leaf:
 //!    - `Diagonal` (the paper's rays): the leaf's four main diagonals, each
 //!      the chain of the diagonals of the fine cells it crosses (end signs
 //!      from the corner samples); of all crossings the one nearest the mean
@@ -39,11 +39,11 @@
 //!      keep the uniform embedded mesh's faces; diamonds between a finest
 //!      and a coarse leaf split along their chord. No two faces cross.
 //!      Each coarse vertex then moves along its leaf's surface to where its
-//!      cone's triangles are best (fit_leaf_cone.h); the step 3 point is
+//!      cone's triangles are best (fit_leaf_cones); the step 3 point is
 //!      kept for later rounds.
-//!    - Plain (`embedded = false`): every fine polygon with its vertices
-//!      replaced by their leaf's vertex; polygons that collapse to fewer than
-//!      three vertices vanish. This is the dual contour over the octree's
+//!    - Plain (`embedded = false`, collapse_fine_faces.h): every fine
+//!      polygon with its vertices replaced by their leaf's vertex; polygons
+//!      that collapse to fewer than three vertices vanish. This is the dual contour over the octree's
 //!      minimal edges: a fine crossing inside a coarse leaf, or inside the
 //!      face between two leaves, collapses; one on a minimal edge becomes
 //!      the polygon of the (three or four) leaves around it, so leaves of
@@ -51,15 +51,16 @@
 //!      (tested against for_each_minimal_edge). A leaf with several vertices
 //!      owns each crossing by the fine plan.
 //!    Both are crack-free across any mix of levels.
-//! 5. A coarse vertex one of whose faces faces against the leaf's surface
-//!    normal (a fold) has its leaf split (refine_octree: only the cells
-//!    below it are asked the rules again, the tree a rebuild with those
-//!    leaves forced would give) and steps 3–4 are redone, until there is
+//! 5. find_leaves_to_split: a coarse vertex one of whose faces faces
+//!    against the leaf's surface normal (a fold) has its leaf split
+//!    (refine_octree: only the cells below it are asked the rules again,
+//!    the tree a rebuild with those leaves forced would give) and steps 3–4 are redone, until there is
 //!    none (at most 8 rounds). An embedded mesh also splits, in as many
 //!    rounds as it takes, every leaf whose cone step 4 could not make
 //!    embedded: a vertex within float32 reach of its leaf's boundary, or a
 //!    rim that is not one cycle (the leaf rules exclude it; none seen).
-//! 6. Triangles mode splits the remaining quads by split_quads.
+//! 6. The output: the vertices the last round's faces use, in fine order;
+//!    triangles mode splits the remaining quads by split_quads.
 //!
 //! With tolerance 0 no surface cell is coarse and the result is the
 //! uniform mesh (plain: bit for bit; embedded: bit for bit in quads, the

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <vector>
 
 #include <Eigen/Geometry>
 
@@ -13,6 +14,10 @@
 
 namespace isoray {
 namespace {
+
+// Coarse leaves handed to one task, as for placement (place_leaf_vertices.cpp):
+// each fit scores many cones, so 64 leaves outweigh a task's scheduling cost.
+constexpr std::size_t kConeLeafGrain = 64;
 
 // The root of the finest field nearest `from` on the axis-parallel line
 // through it inside the leaf box [m, m + size]³, along the axis of the
@@ -119,6 +124,38 @@ FitLeafConeResult fit_leaf_cone(const OctreeGridSampler& grid, const octree::Cel
         if (!improved) break;
     }
     return r;
+}
+
+std::size_t fit_leaf_cones(const OctreeGridSampler& grid, const octree::Octree& tree,
+                           const CollapseEmbeddedResult& collapsed,
+                           const IndexedMesh& embedded_fine,
+                           std::span<CoarseLeaf> leaves,
+                           const FitLeafConesParams& params) {
+    // Each leaf's rim entries, CSR by leaf.
+    std::vector<std::uint32_t> rim_begin(tree.leaf_count() + 1, 0);
+    for (const auto& r : collapsed.rim) ++rim_begin[r[0] + 1];
+    for (std::size_t l = 0; l < tree.leaf_count(); ++l)
+        rim_begin[l + 1] += rim_begin[l];
+    const auto& P = embedded_fine.points_world;
+    std::vector<std::uint8_t> moved(leaves.size(), 0);
+    parallel_for(params.policy, leaves.size(), kConeLeafGrain,
+                 [&](std::size_t b, std::size_t e) {
+        std::vector<detail::ConeChord> chords;
+        for (std::size_t k = b; k < e; ++k) {
+            const std::uint32_t l = leaves[k].leaf;
+            chords.clear();
+            for (std::uint32_t i = rim_begin[l]; i < rim_begin[l + 1]; ++i)
+                chords.push_back(detail::cone_chord(P[collapsed.rim[i][1]],
+                                                    P[collapsed.rim[i][2]]));
+            const FitLeafConeResult f = fit_leaf_cone(
+                grid, tree.leaves()[l], tree.depth(), chords,
+                leaves[k].position_index, leaves[k].normal_world,
+                {.isovalue = params.isovalue, .min_depth = params.min_depth});
+            leaves[k].apex_index = f.apex_index;
+            moved[k] = f.moved;
+        }
+    });
+    return std::size_t(std::count(moved.begin(), moved.end(), 1));
 }
 
 }  // namespace isoray

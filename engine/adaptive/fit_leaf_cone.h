@@ -21,10 +21,14 @@
 #include <array>
 #include <span>
 
+#include "engine/adaptive/collapse_embedded.h"
 #include "engine/adaptive/index_fine_surface.h"
+#include "engine/adaptive/place_leaf_vertices.h"
 #include "engine/detail/cone_score.h"
 #include "engine/cell/place_points.h"
 #include "octree/cell_key.h"
+#include "octree/octree.h"
+#include "octree/parallel.h"
 
 namespace isoray {
 
@@ -52,5 +56,22 @@ FitLeafConeResult fit_leaf_cone(const OctreeGridSampler& grid, const octree::Cel
                                 const Eigen::Vector3d& start_index,
                                 const Eigen::Vector3d& normal_world,
                                 const FitLeafConeParams& params);
+
+struct FitLeafConesParams {
+    double isovalue = 0.0;   //!< field units
+    double min_depth = 0.0;  //!< as in FitLeafConeParams
+    ExecutionPolicy policy = ExecutionPolicy::Parallel;
+};
+
+//! Every coarse leaf's cone (step 4 of adaptive_contour.h, after
+//! collapse_embedded): each of `leaves` (coarse leaves of `tree`) gets as
+//! apex_index its fit_leaf_cone vertex over its rim in `collapsed`, whose
+//! chords join vertices of `embedded_fine`, starting from position_index.
+//! Returns how many moved.
+std::size_t fit_leaf_cones(const OctreeGridSampler& grid, const octree::Octree& tree,
+                           const CollapseEmbeddedResult& collapsed,
+                           const IndexedMesh& embedded_fine,
+                           std::span<CoarseLeaf> leaves,
+                           const FitLeafConesParams& params);
 
 }  // namespace isoray

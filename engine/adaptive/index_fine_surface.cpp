@@ -7,6 +7,7 @@
 #include <limits>
 #include <Eigen/Geometry>
 
+#include "engine/cell/cell_field.h"
 #include "engine/detail/huge_pages.h"
 #include "engine/exceptions.h"
 #include "octree/morton.h"
@@ -225,7 +226,7 @@ FineSurface index_fine_surface(const VolumeView& volume,
                 sample(x + (a == 0), y + (a == 1), z + (a == 2)) - isovalue;
             if ((t0 >= 0) == (t1 >= 0)) continue;
             Eigen::Vector3d p{double(x), double(y), double(z)};
-            p[a] += t0 / (t0 - t1);
+            p[a] += edge_root(t0, t1);
             f(p);
         }
     };

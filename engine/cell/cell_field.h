@@ -35,6 +35,13 @@ inline double depth_in_cell(const Eigen::Vector3d& p) {
     return d;
 }
 
+//! Where f − iso, linear along a grid edge, is zero: the fraction of the
+//! edge from the end with relative value t0 to the end with t1 (field units,
+//! of opposite signs or one of them 0), in [0, 1]. The one formula for every
+//! edge crossing, so that the meshers, the octree index and scoring agree on
+//! it bit for bit.
+inline double edge_root(double t0, double t1) { return t0 / (t0 - t1); }
+
 //! Smallest |T| kept as it is (field units). A corner closer to iso than
 //! this without equalling it (iso = 1e-300 or 5e-324 on integer data) is
 //! moved out to it, its sign kept: the face and body tests multiply up to

@@ -1,5 +1,7 @@
 #include "engine/quality/detail/scoring.h"
 
+#include "engine/cell/cell_field.h"
+
 namespace isoray::detail {
 
 // --- nearest-triangle queries (CGAL AABB tree) ----------------------------
@@ -217,7 +219,7 @@ std::vector<Vector3d> grid_crossings(const VolumeView& v, double iso) {
                     const double b = double(s[v.index(n[0], n[1], n[2])]);
                     if ((a >= iso) == (b >= iso)) continue;
                     Vector3d x(i, j, k);
-                    x[axis] += (iso - a) / (b - a);
+                    x[axis] += edge_root(a - iso, b - iso);
                     out.push_back(v.to_world(x));
                 }
             }

@@ -396,7 +396,7 @@ void place_exact(const PlannedCell& w, const PlaceCellVerticesParams& params,
                              cube::kEdgeCorners[std::size_t(e)][0])],
                          t1 = w.values[std::size_t(
                              cube::kEdgeCorners[std::size_t(e)][1])];
-            const Eigen::Vector3d x = p0 + t0 / (t0 - t1) * (p1 - p0);
+            const Eigen::Vector3d x = p0 + edge_root(t0, t1) * (p1 - p0);
             const CellComponent& cc =
                 w.topo.components[std::size_t(s.component)];
             double best = std::numeric_limits<double>::infinity();
@@ -458,7 +458,7 @@ void place_exact(const PlannedCell& w, const PlaceCellVerticesParams& params,
                              cube::kEdgeCorners[std::size_t(e)][0])],
                          t1 = w.values[std::size_t(
                              cube::kEdgeCorners[std::size_t(e)][1])];
-            const Eigen::Vector3d x = p0 + t0 / (t0 - t1) * (p1 - p0);
+            const Eigen::Vector3d x = p0 + edge_root(t0, t1) * (p1 - p0);
             pos[std::size_t(v)] = x + 1e-3 * (centre - x);
         }
     }

@@ -294,7 +294,7 @@ Eigen::Vector3d Mesher::edge_crossing(const CellValues& t, int e,
                                       bool& clamped) const {
     const auto& ends = cube::kEdgeCorners[std::size_t(e)];
     const double t0 = t[std::size_t(ends[0])], t1 = t[std::size_t(ends[1])];
-    const double x = t0 / (t0 - t1);
+    const double x = edge_root(t0, t1);
     const double y = std::clamp(x, tie_depth_, 1.0 - tie_depth_);
     clamped = y != x;
     const auto& o = cube::kCornerOffset[std::size_t(ends[0])];
