@@ -32,6 +32,7 @@ add_library(isoray_core
   extract.cpp
   volume/volume.cpp
   volume/generate_volume.cpp
+  volume/sample_source.cpp
   cell/solve_cubic.cpp
   cell/configuration_table.cpp
   cell/classify_cell.cpp
@@ -57,6 +58,7 @@ add_library(isoray_core
   adaptive/fit_leaf_cone.cpp
   adaptive/find_leaves_to_split.cpp
   adaptive/adaptive_contour.cpp
+  region/mesh_region.cpp
   baselines/marching_cubes_table.cpp
   baselines/marching_cubes.cpp
 )

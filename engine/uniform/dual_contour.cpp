@@ -48,14 +48,15 @@ namespace {
 
 detail::FineMesh run_mesher(const VolumeView& volume,
                             const DualContourParams& params,
-                            DualContourWorkspace::Buffers* ws, bool record_cells) {
+                            DualContourWorkspace::Buffers* ws, bool record_cells,
+                            const detail::GridFrame* frame = nullptr) {
     const auto& d = volume.dims();
     if (d.x() < 2 || d.y() < 2 || d.z() < 2)
         throw InvalidInput("dual_contour: every dimension needs at least 2 "
                            "samples");
     if (!std::isfinite(params.isovalue))
         throw InvalidInput("dual_contour: isovalue must be finite");
-    return detail::Mesher(volume, params, ws, record_cells).run();
+    return detail::Mesher(volume, params, ws, record_cells, frame).run();
 }
 
 }  // namespace
@@ -75,8 +76,9 @@ DualContourResult dual_contour(const VolumeView& volume,
 }
 
 detail::FineMesh detail::dual_contour_with_cells(const VolumeView& volume,
-                                                 const DualContourParams& params) {
-    return run_mesher(volume, params, nullptr, true);
+                                                 const DualContourParams& params,
+                                                 const GridFrame* frame) {
+    return run_mesher(volume, params, nullptr, true, frame);
 }
 
 DualContourWorkspace::DualContourWorkspace() = default;

@@ -49,7 +49,7 @@ Stats Mesher::fill(DualContourResult& out) {
     if (record_cells_) {
         detail::resize_on_huge_pages(vertex_cell_, vertices);
         std::fill(vertex_cell_.begin(), vertex_cell_.end(), kNoCell);
-        if (params_.embedded) vertex_edge_.assign(vertices, kNoEdge);
+        if (params_.embedded || framed_) vertex_edge_.assign(vertices, kNoEdge);
     }
     // Chunk q is cells [q·grain, (q+1)·grain); each cell is classified
     // again (cheaper than keeping every placed vertex from the planning
@@ -164,8 +164,9 @@ Stats Mesher::fill(DualContourResult& out) {
         const double v1 = sampler_(i + (axis == 0), j + (axis == 1),
                                    k + (axis == 2)) -
                           params_.isovalue;
-        Eigen::Vector3d p{double(i), double(j), double(k)};
-        const double tb = v0 / (v0 - v1);
+        Eigen::Vector3d p{double(i + offset_.x()), double(j + offset_.y()),
+                          double(k + offset_.z())};
+        const double tb = edge_root(v0, v1);
         // At a sample equal to iso (tb = 0 or 1) the perturbed field's
         // crossing lies just off the sample, toward the negative end:
         // kept tie_depth_ off it, so that the crossings on the box

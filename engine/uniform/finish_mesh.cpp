@@ -37,7 +37,8 @@ void Mesher::split_diamonds(IndexedMesh& mesh, DualContourStats& st) {
             if (!d.chord_only) {
                 const Eigen::Vector3d x = grid(v[0]), y = grid(v[2]);
                 const int a = d.axis, u = (a + 1) % 3, w = (a + 2) % 3;
-                const long cell[3] = {d.i, d.j, d.k};
+                const long cell[3] = {d.i + offset_.x(), d.j + offset_.y(),
+                                      d.k + offset_.z()};
                 const double plane = double(cell[a] + 1);
                 const double t = (plane - x[a]) / (y[a] - x[a]);
                 const Eigen::Vector3d p = x + t * (y - x);

@@ -4,10 +4,18 @@
 
 #include <algorithm>
 #include <cmath>
+#include <string>
 
 #include "engine/volume/volume.h"
 
 namespace isoray::test {
+
+//! A test input: a volume, its name for traces, and the isovalue to mesh.
+struct NamedVolume {
+    std::string name;
+    Volume volume;
+    double iso = 0.0;
+};
 
 //! The trilinear interpolant of v and its gradient (per voxel index unit) at
 //! world point p; points outside use the nearest cell's extension.

@@ -4,6 +4,7 @@
 // crossing. Not part of dual_contour's public result: only the adaptive
 // stages (build_octree, collapse_embedded) read these.
 
+#include <Eigen/Core>
 #include <cstdint>
 #include <vector>
 
@@ -30,7 +31,22 @@ struct FineMesh : DualContourResult {
     std::vector<std::int64_t> vertex_edge;
 };
 
-//! dual_contour's mesh (bit-identical) with vertex_cell and vertex_edge.
-FineMesh dual_contour_with_cells(const VolumeView& volume, const DualContourParams& params);
+//! Where a volume sits in a larger sample grid, for meshing one region of
+//! that grid from a copy of its samples: the copy's sample (0, 0, 0) is the
+//! grid's `offset`, and the mesh is written as the whole grid's mesh would
+//! be — positions from the grid's integer sample indices (the copy's
+//! geometry must be the grid's, origin included), crossings kept
+//! `tie_depth` (the grid's; detail::float32_tie_depth) off their ends.
+//! vertex_cell and vertex_edge stay in the copy's numbering; vertex_edge is
+//! filled for plain meshes' box crossings too.
+struct GridFrame {
+    Eigen::Vector3i offset = Eigen::Vector3i::Zero();  //!< samples
+    double tie_depth = 0;                              //!< cell units
+};
+
+//! dual_contour's mesh (bit-identical) with vertex_cell and vertex_edge;
+//! with `frame`, the copy's mesh in the grid's frame (see GridFrame).
+FineMesh dual_contour_with_cells(const VolumeView& volume, const DualContourParams& params,
+                                 const GridFrame* frame = nullptr);
 
 }  // namespace isoray::detail

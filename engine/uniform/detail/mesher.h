@@ -362,9 +362,13 @@ class Mesher {
 public:
     // `ws`: the workspace's buffers, or null for a call without one.
     // `record_cells`: fill FineMesh::vertex_cell (and vertex_edge).
+    // `frame`: the volume is a copy of a region of a larger grid (see
+    // GridFrame), or null.
     Mesher(const VolumeView& v, const DualContourParams& p,
-           DualContourWorkspace::Buffers* ws, bool record_cells = false)
-        : view_(v), params_(p), ws_(ws), record_cells_(record_cells) {
+           DualContourWorkspace::Buffers* ws, bool record_cells = false,
+           const GridFrame* frame = nullptr)
+        : view_(v), params_(p), ws_(ws), record_cells_(record_cells),
+          framed_(frame != nullptr) {
         const auto& d = v.dims();
         sampler_.view = v;
         sampler_.nx = d.x();
@@ -381,6 +385,10 @@ public:
             v, Eigen::Vector3d::Constant(double(grid_.lo)),
             Eigen::Vector3d(double(grid_.lo + grid_.ncx), double(grid_.lo + grid_.ncy),
                             double(grid_.lo + grid_.ncz)));
+        if (frame) {
+            offset_ = frame->offset;
+            tie_depth_ = frame->tie_depth;
+        }
     }
 
     FineMesh run();
@@ -784,9 +792,13 @@ private:
 
     void count_faces();
 
+    // World position of cell-local point p of cell c: from the grid's
+    // integer cell index (see GridFrame), so that a region's copy writes
+    // the bits the whole grid's mesh has.
     Eigen::Vector3d to_world(const ActiveCell& c, const Eigen::Vector3d& p) const {
-        return view_.to_world(Eigen::Vector3d(double(c.i), double(c.j),
-                                              double(c.k)) + p);
+        return view_.to_world(Eigen::Vector3d(double(c.i + offset_.x()),
+                                              double(c.j + offset_.y()),
+                                              double(c.k + offset_.z())) + p);
     }
 
 
@@ -852,6 +864,8 @@ private:
     std::vector<std::int64_t> vertex_edge_;  // embedded, with vertex_cell_
     DualContourWorkspace::Buffers* ws_ = nullptr;
     bool record_cells_ = false;
+    bool framed_ = false;  // a GridFrame was given
+    Eigen::Vector3i offset_ = Eigen::Vector3i::Zero();  // GridFrame::offset
 
     // DualContourResult::vertex_edge of the edge from sample (i, j, k).
     std::int64_t edge_id(long i, long j, long k, int axis) const {

@@ -50,11 +50,7 @@ struct Fixture {
     }
 };
 
-struct Input {
-    std::string name;
-    Volume volume;
-    double iso;
-};
+using Input = test::NamedVolume;
 
 // Analytic, random (smooth and raw) and quantised (tie) fields.
 std::vector<Input> inputs() {

@@ -1,0 +1,254 @@
+// Region meshing: the meshes of any partition of the grid into boxes of
+// cells, stitched by vertex key, are exactly the whole grid's mesh
+// (positions bit for bit, the same faces with the same orientation), for
+// every option of the uniform mesher, on analytic, random, tie and real
+// volumes.
+
+#include "engine/region/mesh_region.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <map>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "engine/io/read_volume.h"
+#include "engine/volume/generate_volume.h"
+#include "tests/support/adaptive_checks.h"
+#include "tests/support/mesh_checks.h"
+#include "tests/support/volume_helpers.h"
+
+namespace isoray {
+namespace {
+
+using Input = test::NamedVolume;
+
+// Analytic, random, tie (quantised, many samples at iso) and real volumes.
+std::vector<Input> inputs() {
+    std::vector<Input> in;
+    for (const char* spec : {"gen:sphere:20", "gen:torus:24", "gen:gyroid:18",
+                             "gen:random:9:seed=4", "gen:random:11:seed=2:levels=4:border=1",
+                             "gen:random:10:seed=7:levels=3"}) {
+        GeneratedVolume g = generate_volume(spec);
+        const double iso = std::string(spec).find("random") != std::string::npos
+                               ? 0.5
+                               : g.default_isovalue;
+        in.push_back({spec, std::move(g.volume), iso});
+    }
+    in.push_back({"upsampled random", test::upsampled_random(5, 4, 3), 0.5});
+    LoadedVolume nut = read_volume(std::string(ISORAY_SHARED_DATA_DIR) + "/nut.nhdr");
+    const ValueRange r = value_range(nut.volume.view());
+    in.push_back({"nut", std::move(nut.volume), 0.5 * (r.min + r.max)});
+    return in;
+}
+
+std::vector<DualContourParams> option_sets(double iso) {
+    std::vector<DualContourParams> out;
+    for (bool close : {false, true})
+        for (bool embedded : {true, false})
+            for (FaceKind faces : {FaceKind::Triangles, FaceKind::Quads})
+                out.push_back({.isovalue = iso, .faces = faces, .close_boundary = close,
+                               .embedded = embedded});
+    out.push_back({.isovalue = iso, .placement = PlacementMode::Diagonal,
+                   .close_boundary = true});
+    return out;
+}
+
+std::string describe(const DualContourParams& p) {
+    return std::string(p.close_boundary ? "closed" : "open") +
+           (p.embedded ? " embedded" : " plain") +
+           (p.faces == FaceKind::Quads ? " quads" : " triangles") +
+           (p.placement == PlacementMode::Diagonal ? " diagonal" : "");
+}
+
+// A mesh as keyed faces, each rotated to start at its smallest key (the
+// orientation kept), sorted; and each key's position.
+struct Canonical {
+    std::vector<std::vector<std::uint64_t>> faces;
+    std::map<std::uint64_t, Eigen::Vector3d> position;
+    bool operator==(const Canonical&) const = default;
+};
+
+Canonical canonical(const RegionMesh& r) {
+    Canonical c;
+    const auto add = [&](const auto& f) {
+        std::vector<std::uint64_t> k;
+        for (auto v : f) k.push_back(r.vertex_key[v]);
+        std::rotate(k.begin(), std::min_element(k.begin(), k.end()), k.end());
+        c.faces.push_back(k);
+    };
+    for (const auto& f : r.mesh.triangles) add(f);
+    for (const auto& f : r.mesh.quads) add(f);
+    std::sort(c.faces.begin(), c.faces.end());
+    for (std::size_t v = 0; v < r.vertex_key.size(); ++v)
+        c.position.emplace(r.vertex_key[v], r.mesh.points_world[v]);
+    return c;
+}
+
+// Boxes of a random partition of `grid`: up to `cuts` random cut planes
+// per axis.
+std::vector<CellBox> random_partition(const CellBox& grid, int cuts, std::mt19937& rng) {
+    std::vector<std::vector<int>> planes(3);
+    for (int a = 0; a < 3; ++a) {
+        planes[a] = {grid.lo[a], grid.hi[a]};
+        std::uniform_int_distribution<int> at(grid.lo[a] + 1, grid.hi[a] - 1);
+        const int n = std::uniform_int_distribution<int>(0, cuts)(rng);
+        for (int i = 0; i < n && grid.hi[a] - grid.lo[a] > 1; ++i) planes[a].push_back(at(rng));
+        std::sort(planes[a].begin(), planes[a].end());
+        planes[a].erase(std::unique(planes[a].begin(), planes[a].end()), planes[a].end());
+    }
+    std::vector<CellBox> boxes;
+    for (std::size_t z = 0; z + 1 < planes[2].size(); ++z)
+        for (std::size_t y = 0; y + 1 < planes[1].size(); ++y)
+            for (std::size_t x = 0; x + 1 < planes[0].size(); ++x)
+                boxes.push_back({{planes[0][x], planes[1][y], planes[2][z]},
+                                 {planes[0][x + 1], planes[1][y + 1], planes[2][z + 1]}});
+    return boxes;
+}
+
+TEST(MeshRegion, WholeGridIsTheUniformMeshBitForBit) {
+    for (const Input& in : inputs()) {
+        SCOPED_TRACE(in.name);
+        const VolumeView v = in.volume.view();
+        const VolumeSource source(v);
+        for (const DualContourParams& p : option_sets(in.iso)) {
+            SCOPED_TRACE(describe(p));
+            const RegionMesh r = mesh_region(source, cell_grid(v.geometry, p.close_boundary), p);
+            const DualContourResult d = dual_contour(v, p);
+            EXPECT_EQ(r.mesh.points_world, d.mesh.points_world);
+            EXPECT_EQ(r.mesh.triangles, d.mesh.triangles);
+            EXPECT_EQ(r.mesh.quads, d.mesh.quads);
+            std::vector<std::uint64_t> keys = r.vertex_key;
+            std::sort(keys.begin(), keys.end());
+            EXPECT_EQ(std::adjacent_find(keys.begin(), keys.end()), keys.end())
+                << "vertex keys repeat";
+            if (HasFailure()) return;
+        }
+    }
+}
+
+TEST(MeshRegion, RandomPartitionsStitchToTheWholeMesh) {
+    std::mt19937 rng(20261221);
+    std::size_t regions = 0;
+    for (const Input& in : inputs()) {
+        SCOPED_TRACE(in.name);
+        const VolumeView v = in.volume.view();
+        const VolumeSource source(v);
+        for (const DualContourParams& p : option_sets(in.iso)) {
+            SCOPED_TRACE(describe(p));
+            const CellBox grid = cell_grid(v.geometry, p.close_boundary);
+            const RegionMesh whole = mesh_region(source, grid, p);
+            const Canonical expected = canonical(whole);
+            for (int trial = 0; trial < 3; ++trial) {
+                const std::vector<CellBox> boxes = random_partition(grid, 3, rng);
+                std::vector<RegionMesh> parts;
+                for (const CellBox& b : boxes) parts.push_back(mesh_region(source, b, p));
+                regions += parts.size();
+                const RegionMesh stitched = stitch_regions(parts);
+                EXPECT_TRUE(canonical(stitched) == expected)
+                    << boxes.size() << " boxes, trial " << trial;
+                EXPECT_EQ(test::is_closed(stitched.mesh), test::is_closed(whole.mesh));
+                if (HasFailure()) return;
+            }
+        }
+    }
+    EXPECT_GT(regions, 500u);
+}
+
+// Every box of one-cell slabs: the thinnest regions, where every cell is
+// next to a cut.
+TEST(MeshRegion, OneCellSlabsStitchToTheWholeMesh) {
+    const GeneratedVolume g = generate_volume("gen:random:8:seed=11:levels=3");
+    const VolumeView v = g.volume.view();
+    const VolumeSource source(v);
+    for (const DualContourParams& p : option_sets(0.5)) {
+        SCOPED_TRACE(describe(p));
+        const CellBox grid = cell_grid(v.geometry, p.close_boundary);
+        for (int axis = 0; axis < 3; ++axis) {
+            std::vector<RegionMesh> parts;
+            for (int s = grid.lo[axis]; s < grid.hi[axis]; ++s) {
+                CellBox b = grid;
+                b.lo[axis] = s;
+                b.hi[axis] = s + 1;
+                parts.push_back(mesh_region(source, b, p));
+            }
+            EXPECT_TRUE(canonical(stitch_regions(parts)) ==
+                        canonical(mesh_region(source, grid, p)))
+                << "axis " << axis;
+        }
+    }
+}
+
+TEST(MeshRegion, FieldSourceMeshesAsItsSampledVolume) {
+    VolumeGeometry geo;
+    geo.dims = {21, 17, 19};
+    geo.origin_world = {-1.0, -0.8, -0.9};
+    geo.spacing_world = {0.1, 0.1, 0.1};
+    const auto sdf = [](const Eigen::Vector3d& p) { return p.norm() - 0.7; };
+    const FieldSource field(geo, sdf);
+    const Volume sampled = read_box(field, {Eigen::Vector3i::Zero(), geo.dims});
+    const VolumeSource volume(sampled.view());
+    const DualContourParams p{.isovalue = 0.0, .close_boundary = true};
+    const CellBox box{{2, 3, 1}, {12, 9, 10}};
+    const RegionMesh a = mesh_region(field, box, p);
+    const RegionMesh b = mesh_region(volume, box, p);
+    EXPECT_GT(a.mesh.triangles.size(), 0u);
+    EXPECT_EQ(a.mesh.points_world, b.mesh.points_world);
+    EXPECT_EQ(a.mesh.triangles, b.mesh.triangles);
+    EXPECT_EQ(a.vertex_key, b.vertex_key);
+    // Positions are world positions of the whole grid.
+    for (const auto& q : a.mesh.points_world) EXPECT_NEAR(q.norm(), 0.7, 0.02);
+}
+
+TEST(MeshRegion, RegionsWithoutSurfaceAreEmptyMeshes) {
+    const GeneratedVolume g = generate_volume("gen:sphere:32");
+    const VolumeSource source(g.volume.view());
+    const DualContourParams p{.isovalue = g.default_isovalue};
+    // A corner box in the air, and an empty box.
+    for (const CellBox& b : {CellBox{{0, 0, 0}, {4, 4, 4}}, CellBox{{5, 5, 5}, {5, 9, 9}}}) {
+        const RegionMesh r = mesh_region(source, b, p);
+        EXPECT_TRUE(r.mesh.points_world.empty());
+        EXPECT_TRUE(r.mesh.triangles.empty() && r.mesh.quads.empty());
+        EXPECT_TRUE(r.vertex_key.empty());
+    }
+}
+
+TEST(MeshRegion, OutputIsBitIdenticalForAnyThreadCount) {
+    const GeneratedVolume g = generate_volume("gen:gyroid:40");
+    const VolumeSource source(g.volume.view());
+    const CellBox box{{3, 5, 0}, {30, 39, 21}};
+    DualContourParams p{.isovalue = g.default_isovalue, .close_boundary = true};
+    p.policy = ExecutionPolicy::Sequential;
+    const RegionMesh a = mesh_region(source, box, p);
+    p.policy = ExecutionPolicy::Parallel;
+    const RegionMesh b = mesh_region(source, box, p);
+    EXPECT_EQ(a.mesh.points_world, b.mesh.points_world);
+    EXPECT_EQ(a.mesh.triangles, b.mesh.triangles);
+    EXPECT_EQ(a.vertex_key, b.vertex_key);
+}
+
+TEST(MeshRegion, BadInputIsRejected) {
+    const GeneratedVolume g = generate_volume("gen:sphere:16");
+    const VolumeSource source(g.volume.view());
+    const DualContourParams open{.isovalue = g.default_isovalue};
+    // Cells run over [0, 15) open, [−1, 16) closed.
+    EXPECT_THROW(mesh_region(source, {{0, 0, 0}, {16, 4, 4}}, open), InvalidInput);
+    EXPECT_THROW(mesh_region(source, {{-1, 0, 0}, {4, 4, 4}}, open), InvalidInput);
+    DualContourParams closed = open;
+    closed.close_boundary = true;
+    EXPECT_NO_THROW(mesh_region(source, {{-1, 0, 0}, {16, 4, 4}}, closed));
+    EXPECT_THROW(mesh_region(source, {{-2, 0, 0}, {4, 4, 4}}, closed), InvalidInput);
+    DualContourParams nan = open;
+    nan.isovalue = std::nan("");
+    EXPECT_THROW(mesh_region(source, {{0, 0, 0}, {4, 4, 4}}, nan), InvalidInput);
+    VolumeGeometry geo;
+    geo.dims = {4, 4, 4};
+    EXPECT_THROW(FieldSource(geo, nullptr), InvalidInput);
+    const FieldSource nan_field(geo, [](const Eigen::Vector3d&) { return std::nan(""); });
+    EXPECT_THROW(mesh_region(nan_field, {{0, 0, 0}, {3, 3, 3}}, open), InvalidInput);
+}
+
+}  // namespace
+}  // namespace isoray
