@@ -6,6 +6,7 @@ add_executable(isoray_bench
   octree_build_bench.cpp
   extract_compare_bench.cpp
   adaptive_bench.cpp
+  region_bench.cpp
 )
 target_link_libraries(isoray_bench PRIVATE isoray::engine benchmark::benchmark
   isoray_warnings)
