@@ -104,6 +104,9 @@ heavy_tests=(
   # extract against each per-method call over every option: the calls run
   # under TSan in their own suites and in Extract's thread-count test.
   Extract.EveryMethodAndOptionGivesThePerMethodMeshBitForBit
+  # hundreds of small regions, each the uniform mesher on a small copy:
+  # MeshRegion's thread-count test runs the region path under TSan.
+  MeshRegion.RandomPartitionsStitchToTheWholeMesh
 )
 suites=$(for b in "${serial_binaries[@]}"; do
   "$build/tests/$b" --gtest_list_tests | sed -n 's/^\([A-Za-z0-9_]*\)\.$/\1/p'
