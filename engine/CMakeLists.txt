@@ -59,6 +59,7 @@ add_library(isoray_core
   adaptive/find_leaves_to_split.cpp
   adaptive/adaptive_contour.cpp
   region/mesh_region.cpp
+  region/chunked_mesher.cpp
   baselines/marching_cubes_table.cpp
   baselines/marching_cubes.cpp
 )

@@ -43,7 +43,7 @@ CellBox cell_grid(const VolumeGeometry& geometry, bool close_boundary) {
 }
 
 RegionMesh mesh_region(const SampleSource& source, const CellBox& cells,
-                       const DualContourParams& params) {
+                       const DualContourParams& params, std::optional<double> padding) {
     const VolumeGeometry& g = source.geometry();
     const CellBox grid = cell_grid(g, params.close_boundary);
     if (!std::isfinite(params.isovalue))
@@ -62,7 +62,8 @@ RegionMesh mesh_region(const SampleSource& source, const CellBox& cells,
     const Eigen::Vector3i chi = (cells.hi.array() + 1).min(grid.hi.array());
     const SampleBox samples{clo, chi - clo + Eigen::Vector3i::Ones()};
     std::optional<double> outside;
-    if (params.close_boundary) outside = source.value_range().min;
+    if (params.close_boundary)
+        outside = padding ? *padding : source.value_range().min;
     const Volume copy = read_box(source, samples, outside);
     out.stats.samples_read = samples.count();
 

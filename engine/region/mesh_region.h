@@ -33,6 +33,7 @@
 #include <Eigen/Core>
 #include <cstddef>
 #include <cstdint>
+#include <optional>
 #include <span>
 #include <vector>
 
@@ -74,10 +75,13 @@ struct RegionMesh {
 
 //! The faces owned by the cells of `cells` (inside cell_grid), with the
 //! vertices they use, each bit-identical to the whole grid's mesh. An empty
-//! box or one the surface misses gives an empty mesh.
+//! box or one the surface misses gives an empty mesh. `padding`: with
+//! close_boundary, the grid's smallest sample when the caller knows it
+//! (else source.value_range() is asked).
 //! \throw InvalidInput if `cells` leaves cell_grid, or as dual_contour.
 RegionMesh mesh_region(const SampleSource& source, const CellBox& cells,
-                       const DualContourParams& params);
+                       const DualContourParams& params,
+                       std::optional<double> padding = std::nullopt);
 
 //! The union of `regions` with vertices merged by key, in key order; faces
 //! in the order of the regions, then of their faces.

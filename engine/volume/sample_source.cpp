@@ -41,8 +41,14 @@ void VolumeSource::read(const SampleBox& box, std::span<std::byte> out) const {
 }
 
 ValueRange VolumeSource::value_range() const {
-    std::call_once(range_once_, [&] { range_ = isoray::value_range(view_); });
-    return range_;
+    const std::lock_guard lock(range_mutex_);
+    if (!range_) range_ = isoray::value_range(view_);
+    return *range_;
+}
+
+void VolumeSource::samples_changed() {
+    const std::lock_guard lock(range_mutex_);
+    range_.reset();
 }
 
 FieldSource::FieldSource(const VolumeGeometry& geometry, Field field)

@@ -43,19 +43,23 @@ public:
     virtual ValueRange value_range() const = 0;
 };
 
-//! A volume in memory; the view must outlive the source.
+//! A volume in memory; the view must outlive the source. Its samples may be
+//! edited in place between calls: samples_changed() then drops the cached
+//! whole-grid range.
 class VolumeSource final : public SampleSource {
 public:
     explicit VolumeSource(const VolumeView& volume) : view_(volume) {}
     const VolumeGeometry& geometry() const override { return view_.geometry; }
     DType dtype() const override { return view_.dtype; }
     void read(const SampleBox& box, std::span<std::byte> out) const override;
+    //! Found on the first call after construction or samples_changed().
     ValueRange value_range() const override;
+    void samples_changed();
 
 private:
     VolumeView view_;
-    mutable std::once_flag range_once_;
-    mutable ValueRange range_;
+    mutable std::mutex range_mutex_;
+    mutable std::optional<ValueRange> range_;
 };
 
 //! A field f(world position) sampled on `geometry`'s grid as float64; the

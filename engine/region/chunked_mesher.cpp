@@ -1,0 +1,158 @@
+#include "engine/region/chunked_mesher.h"
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <limits>
+
+#include "octree/parallel.h"
+
+namespace isoray {
+namespace {
+
+// Cells within this distance of a changed sample may own a face that
+// changes: a sample's cells are one below it and its own, their faces are
+// owned up to one cell above, and a welded tie vertex can move a face's
+// vertex to a neighbouring cell's.
+constexpr int kReach = 2;
+
+bool same_mesh(const RegionMesh& a, const RegionMesh& b) {
+    return a.vertex_key == b.vertex_key && a.mesh.points_world == b.mesh.points_world &&
+           a.mesh.triangles == b.mesh.triangles && a.mesh.quads == b.mesh.quads;
+}
+
+// Bricks handed to one task: a brick's mesh is a whole mesher run.
+constexpr std::size_t kBrickGrain = 1;
+
+}  // namespace
+
+ChunkedMesher::ChunkedMesher(const SampleSource& source,
+                             const ChunkedMesherParams& params)
+    : source_(source), params_(params) {
+    if (params.brick < 1)
+        throw InvalidInput("chunked mesher: bricks need at least one cell per edge");
+    if (!std::isfinite(params.mesh.isovalue))
+        throw InvalidInput("chunked mesher: isovalue must be finite");
+    const VolumeGeometry& g = source.geometry();
+    if (g.dims.minCoeff() < 2)
+        throw InvalidInput("chunked mesher: every dimension needs at least 2 samples");
+    grid_ = cell_grid(g, params.mesh.close_boundary);
+    const Eigen::Vector3i cells = grid_.hi - grid_.lo;
+    count_ = (cells.array() + params.brick - 1) / params.brick;
+    for (int z = 0; z < count_.z(); ++z)
+        for (int y = 0; y < count_.y(); ++y)
+            for (int x = 0; x < count_.x(); ++x) {
+                const Eigen::Vector3i lo =
+                    grid_.lo + params.brick * Eigen::Vector3i(x, y, z);
+                boxes_.push_back(
+                    {lo, (lo.array() + params.brick).min(grid_.hi.array())});
+            }
+    ranges_.resize(boxes_.size());
+    parallel_for(params.mesh.policy, boxes_.size(), kBrickGrain,
+                 [&](std::size_t b, std::size_t e) {
+        for (std::size_t i = b; i < e; ++i) ranges_[i] = read_range(i);
+    });
+    padding_ = std::numeric_limits<double>::infinity();
+    for (const ValueRange& r : ranges_) padding_ = std::min(padding_, r.min);
+    meshes_.resize(boxes_.size());
+    std::vector<std::size_t> all(boxes_.size());
+    for (std::size_t i = 0; i < all.size(); ++i) all[i] = i;
+    stats_.bricks = boxes_.size();
+    remesh(all);
+}
+
+std::size_t ChunkedMesher::index(const Eigen::Vector3i& b) const {
+    return (std::size_t(b.z()) * std::size_t(count_.y()) + std::size_t(b.y())) *
+               std::size_t(count_.x()) +
+           std::size_t(b.x());
+}
+
+// The samples of brick b's cells that are in the grid (not the padding).
+ValueRange ChunkedMesher::read_range(std::size_t b) const {
+    const Eigen::Vector3i dims = source_.geometry().dims;
+    const Eigen::Vector3i lo = boxes_[b].lo.cwiseMax(0);
+    const Eigen::Vector3i hi = (boxes_[b].hi.array() + 1).min(dims.array());  // exclusive
+    const Volume v = read_box(source_, {lo, hi - lo});
+    return value_range(v.view());
+}
+
+bool ChunkedMesher::may_hold_surface(std::size_t b) const {
+    // The copy mesh_region meshes (the brick and its halo) lies within the
+    // samples of the brick and its neighbours, and the padding.
+    const Eigen::Vector3i at = (boxes_[b].lo - grid_.lo) / params_.brick;
+    ValueRange r{std::numeric_limits<double>::infinity(),
+                 -std::numeric_limits<double>::infinity()};
+    for (int dz = -1; dz <= 1; ++dz)
+        for (int dy = -1; dy <= 1; ++dy)
+            for (int dx = -1; dx <= 1; ++dx) {
+                const Eigen::Vector3i n = at + Eigen::Vector3i(dx, dy, dz);
+                if ((n.array() < 0).any() || (n.array() >= count_.array()).any()) continue;
+                const ValueRange& q = ranges_[index(n)];
+                r.min = std::min(r.min, q.min);
+                r.max = std::max(r.max, q.max);
+            }
+    if (params_.mesh.close_boundary) r.min = std::min(r.min, padding_);
+    const double iso = params_.mesh.isovalue;
+    return r.min < iso && r.max >= iso;  // both signs (value ≥ iso is positive)
+}
+
+void ChunkedMesher::remesh(const std::vector<std::size_t>& bricks) {
+    DualContourParams p = params_.mesh;
+    p.policy = ExecutionPolicy::Sequential;
+    std::atomic<std::size_t> skipped{0};
+    parallel_for(params_.mesh.policy, bricks.size(), kBrickGrain,
+                 [&](std::size_t b, std::size_t e) {
+        for (std::size_t i = b; i < e; ++i) {
+            const std::size_t k = bricks[i];
+            if (!may_hold_surface(k)) {
+                meshes_[k] = RegionMesh();
+                skipped.fetch_add(1, std::memory_order_relaxed);
+                continue;
+            }
+            meshes_[k] = mesh_region(source_, boxes_[k], p, padding_);
+        }
+    });
+    stats_.skipped = skipped.load();
+    stats_.meshed = bricks.size() - stats_.skipped;
+}
+
+ChunkUpdate ChunkedMesher::update(const SampleBox& changed) {
+    ChunkUpdate u;
+    const Eigen::Vector3i dims = source_.geometry().dims;
+    const Eigen::Vector3i lo = changed.lo.cwiseMax(0);
+    const Eigen::Vector3i hi = (changed.lo + changed.dims).cwiseMin(dims);  // exclusive
+    if ((hi.array() <= lo.array()).any()) return u;
+    // Ranges of the bricks holding a changed sample (brick cells c hold
+    // samples c..c+1).
+    const double old_padding = padding_;
+    for (std::size_t b = 0; b < boxes_.size(); ++b) {
+        const CellBox& x = boxes_[b];
+        if (((x.lo.array() <= hi.array() - 1) && (x.hi.array() >= lo.array())).all())
+            ranges_[b] = read_range(b);
+    }
+    padding_ = std::numeric_limits<double>::infinity();
+    for (const ValueRange& r : ranges_) padding_ = std::min(padding_, r.min);
+    const bool padding_changed = params_.mesh.close_boundary && padding_ != old_padding;
+    // Owner cells that can change: within kReach of a changed sample's cells.
+    const CellBox reach{lo.array() - 1 - kReach, hi.array() + kReach};
+    for (std::size_t b = 0; b < boxes_.size(); ++b) {
+        const CellBox& x = boxes_[b];
+        const bool near_edit =
+            ((x.lo.array() < reach.hi.array()) && (x.hi.array() > reach.lo.array())).all();
+        const bool near_padding =
+            padding_changed && ((x.lo.array() <= grid_.lo.array() + kReach).any() ||
+                                (x.hi.array() >= grid_.hi.array() - kReach).any());
+        if (near_edit || near_padding) u.remeshed.push_back(b);
+    }
+    std::vector<RegionMesh> before(u.remeshed.size());
+    for (std::size_t i = 0; i < u.remeshed.size(); ++i)
+        before[i] = std::move(meshes_[u.remeshed[i]]);
+    remesh(u.remeshed);
+    for (std::size_t i = 0; i < u.remeshed.size(); ++i)
+        if (!same_mesh(before[i], meshes_[u.remeshed[i]])) u.changed.push_back(u.remeshed[i]);
+    return u;
+}
+
+RegionMesh ChunkedMesher::stitched() const { return stitch_regions(meshes_); }
+
+}  // namespace isoray
