@@ -10,14 +10,25 @@
 // bricks over the whole-grid time (the cost of cutting: halos read and
 // meshed again). threads = 1 runs the mesher sequentially. Every iteration
 // after the first is warm (buffers and pages touched before).
+//
+// `Region/chunked`, args (shape, res, brick, threads): a ChunkedMesher built
+// over the whole grid (bricks in parallel at threads = 2) against
+// dual_contour of the whole grid in the same iteration (`ratio_to_whole`),
+// then 16 edits, each a ball of radius 8 samples around a random vertex of
+// the mesh set alternately to the grid's minimum (carve) and maximum (fill),
+// each followed by update(): `update_p50_ms`, `update_p95_ms` and the mean
+// `remeshed` and `changed` bricks per edit. The edits work on a copy of the
+// input, restored before every iteration.
 
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
 #include <chrono>
+#include <random>
 #include <vector>
 
 #include "bench/bench_inputs.h"
+#include "engine/region/chunked_mesher.h"
 #include "engine/region/mesh_region.h"
 
 namespace isoray {
@@ -81,6 +92,87 @@ void BM_RegionBricks(benchmark::State& state) {
     state.counters["ratio_to_whole"] = own / whole;
 }
 
+void BM_RegionChunked(benchmark::State& state) {
+    const int shape = int(state.range(0));
+    const int res = int(state.range(1));
+    const int brick = int(state.range(2));
+    const int threads = int(state.range(3));
+    const bench::Input* in = bench::input_or_skip(state, shape, res);
+    if (!in) return;
+    const VolumeView original = in->volume.view();
+    Volume work(original.geometry, original.dtype);
+    const ValueRange range = value_range(original);
+    DualContourParams params{.isovalue = in->isovalue, .close_boundary = true};
+    params.policy = threads == 1 ? ExecutionPolicy::Sequential : ExecutionPolicy::Parallel;
+    std::vector<double> latency;
+    double own = 0, whole = 0, remeshed = 0, changed = 0;
+    std::size_t edits = 0;
+    for (auto _ : state) {
+        state.PauseTiming();
+        std::copy(original.data, original.data + work.bytes().size(), work.bytes().begin());
+        VolumeSource source(work.view());
+        auto t0 = std::chrono::steady_clock::now();
+        std::vector<Eigen::Vector3d> centres;
+        {
+            const DualContourResult r = dual_contour(work.view(), params);
+            whole += seconds_since(t0);
+            std::mt19937 rng(7);
+            std::uniform_int_distribution<std::size_t> pick(0, r.mesh.points_world.size() - 1);
+            for (int e = 0; e < 16 && !r.mesh.points_world.empty(); ++e)
+                centres.push_back((r.mesh.points_world[pick(rng)] - original.geometry.origin_world)
+                                      .cwiseQuotient(original.geometry.spacing_world));
+        }
+        state.ResumeTiming();
+        t0 = std::chrono::steady_clock::now();
+        ChunkedMesher mesher(source, {.mesh = params, .brick = brick});
+        own += seconds_since(t0);
+        state.PauseTiming();
+        for (std::size_t e = 0; e < centres.size(); ++e) {
+            const double value = e % 2 == 0 ? range.min : range.max;
+            const Eigen::Vector3i lo = (centres[e].array() - 8).floor().cast<int>();
+            const SampleBox box{lo, Eigen::Vector3i::Constant(17)};
+            dispatch_dtype(work.dtype(), [&](auto tag) {
+                using T = decltype(tag);
+                auto s = work.samples<T>();
+                const Eigen::Vector3i d = work.geometry().dims;
+                for (int k = std::max(lo.z(), 0); k < std::min(lo.z() + 17, d.z()); ++k)
+                    for (int j = std::max(lo.y(), 0); j < std::min(lo.y() + 17, d.y()); ++j)
+                        for (int i = std::max(lo.x(), 0); i < std::min(lo.x() + 17, d.x()); ++i)
+                            if ((Eigen::Vector3d(i, j, k) - centres[e]).norm() <= 8)
+                                s[work.view().index(i, j, k)] = static_cast<T>(value);
+            });
+            source.samples_changed();
+            t0 = std::chrono::steady_clock::now();
+            const ChunkUpdate u = mesher.update(box);
+            latency.push_back(seconds_since(t0));
+            remeshed += double(u.remeshed.size());
+            changed += double(u.changed.size());
+            ++edits;
+        }
+        state.ResumeTiming();
+    }
+    std::sort(latency.begin(), latency.end());
+    const auto quantile = [&](double q) {
+        return latency.empty()
+                   ? 0.0
+                   : 1e3 * latency[std::min(latency.size() - 1,
+                                            std::size_t(q * double(latency.size())))];
+    };
+    state.SetLabel(in->name);
+    state.counters["ratio_to_whole"] = own / whole;
+    state.counters["update_p50_ms"] = quantile(0.5);
+    state.counters["update_p95_ms"] = quantile(0.95);
+    state.counters["remeshed"] = edits ? remeshed / double(edits) : 0.0;
+    state.counters["changed"] = edits ? changed / double(edits) : 0.0;
+}
+
+void chunked_args(benchmark::internal::Benchmark* b) {
+    const std::pair<int, int> inputs[] = {
+        {bench::Sphere, 256}, {bench::Gyroid, 128}, {bench::Brainsmall, 0}};
+    for (const auto& [shape, res] : inputs)
+        for (int threads : {1, 2}) b->Args({shape, res, 32, threads});
+}
+
 void region_args(benchmark::internal::Benchmark* b) {
     const std::pair<int, int> inputs[] = {
         {bench::Sphere, 256}, {bench::Gyroid, 128}, {bench::Brainsmall, 0}};
@@ -93,6 +185,11 @@ const bool registered = [] {
     benchmark::RegisterBenchmark("Region/bricks", BM_RegionBricks)
         ->ArgNames({"shape", "res", "brick", "threads"})
         ->Apply(region_args)
+        ->Unit(benchmark::kMillisecond)
+        ->UseRealTime();
+    benchmark::RegisterBenchmark("Region/chunked", BM_RegionChunked)
+        ->ArgNames({"shape", "res", "brick", "threads"})
+        ->Apply(chunked_args)
         ->Unit(benchmark::kMillisecond)
         ->UseRealTime();
     return true;
