@@ -14,6 +14,12 @@
 // intersection), `connect_ms` (polygons and the quad split) — and the
 // octree's leaf count.
 //
+// `Adaptive/max_leaf`, args (shape, res, max_leaf_cells, tol_percent), 2
+// threads: the adaptive mesh with leaves of at most max_leaf_cells finest
+// cells against no limit (outside the timer): `triangle_ratio`
+// (limited / unlimited) and `ratio_to_unlimited` (wall time). What a leaf
+// limit for meshing by bricks would cost.
+//
 // `Adaptive/embedded`, the same args: the embedded adaptive mesh (the
 // default) against the plain one (`embedded = false`) on the same input,
 // the plain run outside the timer: `ratio_to_plain` (embedded wall time /
@@ -130,6 +136,52 @@ void BM_AdaptiveEmbedded(benchmark::State& state) {
     state.counters["plain_ms"] = reference * 1e3 / double(state.iterations());
 }
 
+void BM_AdaptiveMaxLeaf(benchmark::State& state) {
+    const int shape = int(state.range(0));
+    const int res = int(state.range(1));
+    const int cap = int(state.range(2));
+    const bench::Input* in = bench::input_or_skip(state, shape, res);
+    if (!in) return;
+    const VolumeView view = in->volume.view();
+    ExtractParams params{.isovalue = in->isovalue, .method = Method::Adaptive,
+                         .tolerance = double(state.range(3)) / 100.0, .threads = 2};
+    std::size_t triangles = 0, free_triangles = 0;
+    double own = 0, reference = 0;
+    for (auto _ : state) {
+        state.PauseTiming();
+        auto t0 = std::chrono::steady_clock::now();
+        params.max_leaf_cells = 0;
+        {
+            const ExtractResult r = extract(view, params);
+            free_triangles = r.mesh.triangles.size();
+            benchmark::DoNotOptimize(r.mesh.triangles.data());
+        }
+        reference += seconds_since(t0);
+        state.ResumeTiming();
+        t0 = std::chrono::steady_clock::now();
+        params.max_leaf_cells = cap;
+        {
+            const ExtractResult r = extract(view, params);
+            triangles = r.mesh.triangles.size();
+            benchmark::DoNotOptimize(r.mesh.triangles.data());
+        }
+        own += seconds_since(t0);
+    }
+    state.SetLabel(in->name);
+    state.counters["triangles"] = double(triangles);
+    state.counters["triangle_ratio"] = double(triangles) / double(free_triangles);
+    state.counters["ratio_to_unlimited"] = own / reference;
+}
+
+void max_leaf_args(benchmark::internal::Benchmark* b) {
+    const std::pair<int, int> inputs[] = {
+        {bench::Sphere, 128}, {bench::Torus, 128}, {bench::Gyroid, 128},
+        {bench::Nut, 0}, {bench::Brainsmall, 0}};
+    for (const auto& [shape, res] : inputs)
+        for (int tol : {50, 200})
+            for (int cap : {4, 8, 16, 32}) b->Args({shape, res, cap, tol});
+}
+
 void embedded_args(benchmark::internal::Benchmark* b) {
     const std::pair<int, int> inputs[] = {
         {bench::Sphere, 128}, {bench::Torus, 128}, {bench::Nut, 0},
@@ -151,6 +203,11 @@ const bool registered = [] {
     benchmark::RegisterBenchmark("Adaptive/contour", BM_Adaptive)
         ->ArgNames({"shape", "res", "tol_percent", "threads"})
         ->Apply(adaptive_args)
+        ->Unit(benchmark::kMillisecond)
+        ->UseRealTime();
+    benchmark::RegisterBenchmark("Adaptive/max_leaf", BM_AdaptiveMaxLeaf)
+        ->ArgNames({"shape", "res", "max_leaf_cells", "tol_percent"})
+        ->Apply(max_leaf_args)
         ->Unit(benchmark::kMillisecond)
         ->UseRealTime();
     benchmark::RegisterBenchmark("Adaptive/embedded", BM_AdaptiveEmbedded)

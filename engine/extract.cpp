@@ -53,7 +53,8 @@ ExtractResult run(const VolumeView& volume, const ExtractParams& p,
                              .faces = p.faces,
                              .close_boundary = p.close_boundary,
                              .embedded = p.embedded,
-                             .policy = p.policy});
+                             .policy = p.policy,
+                             .max_leaf_cells = p.max_leaf_cells});
                 return finish(std::move(a.mesh), p.method, a.stats);
             }
             case Method::MarchingCubes: {

@@ -54,6 +54,10 @@ struct ExtractParams {
     //! Worker threads for this call (0: as many as the process allows). The
     //! mesh is the same for any count.
     int threads = 0;
+    //! Adaptive only: the largest side of a coarse leaf holding surface,
+    //! finest cells (0: no limit); bounds how far apart a leaf's vertices
+    //! and the samples deciding them are.
+    int max_leaf_cells = 0;
 };
 
 struct ExtractStats {

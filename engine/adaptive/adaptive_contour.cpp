@@ -62,6 +62,8 @@ AdaptiveContourResult adaptive_contour(const VolumeView& volume,
     if (!(params.tolerance >= 0) || !std::isfinite(params.tolerance))
         throw InvalidInput("adaptive_contour: the tolerance must be a finite "
                            "number of voxels ≥ 0");
+    if (params.max_leaf_cells < 0)
+        throw InvalidInput("adaptive_contour: max_leaf_cells must be ≥ 0");
     AdaptiveContourStats st;
     using detail::Clock;
     auto t = Clock::now();
@@ -95,7 +97,8 @@ AdaptiveContourResult adaptive_contour(const VolumeView& volume,
     const BuildOctreeParams bp{.isovalue = params.isovalue,
                                .tolerance = params.tolerance,
                                .close_boundary = params.close_boundary,
-                               .policy = params.policy};
+                               .policy = params.policy,
+                               .max_leaf_cells = params.max_leaf_cells};
     const OctreeGridSampler grid(volume, surface.lo);
     // Embedded: how deep inside its leaf a coarse vertex must lie (cell
     // units) for its cone to stay off the leaf's faces once written as

@@ -94,6 +94,9 @@ struct AdaptiveContourParams {
     //! False: the plain dual mesh collapsed (steps 4–5 of the file comment).
     bool embedded = true;
     ExecutionPolicy policy = ExecutionPolicy::Parallel;
+    //! Largest side of a coarse leaf, finest cells (BuildOctreeParams); 0:
+    //! no limit.
+    int max_leaf_cells = 0;
 };
 
 struct AdaptiveContourStats {

@@ -15,6 +15,8 @@
 //! simple Marching Cubes cell. So a cell K is **subdivided** when any of
 //! these holds (checked cheapest first; the named counters in
 //! `BuildOctreeStats` say which one stopped it):
+//! 0. `too_large`: K is larger than BuildOctreeParams::max_leaf_cells (only
+//!    when a limit is set);
 //! 1. `complex_cells`: a fine cell in K is not *simple* — it has other than
 //!    one vertex (several components, a tube, a loop crossing a face twice,
 //!    all of which end at the finest level with the exact per-cell plan of
@@ -73,6 +75,10 @@ struct BuildOctreeParams {
     //! leaves whose coarse faces folded; any order.
     std::vector<octree::CellKey> force_split{};
     ExecutionPolicy policy = ExecutionPolicy::Parallel;
+    //! Largest side (finest cells) of a leaf holding surface; 0: no limit.
+    //! A bound on how far a leaf's rules look (a window of twice its size),
+    //! for meshing by bricks.
+    int max_leaf_cells = 0;
 };
 
 //! Why cells holding surface were split (rules of the file comment).
@@ -89,6 +95,8 @@ struct BuildOctreeStats {
     //! Split by BuildOctreeParams::force_split, or as a leaf refine_octree
     //! was given.
     std::size_t forced = 0;
+    //! Larger than BuildOctreeParams::max_leaf_cells.
+    std::size_t too_large = 0;
     std::size_t leaves = 0;
     std::size_t coarse_surface_leaves = 0;  //!< level < depth, with surface
     std::vector<std::size_t> leaves_per_level;

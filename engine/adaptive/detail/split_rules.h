@@ -70,6 +70,9 @@ public:
             return false;
         }
         if (p_.tolerance <= 0) return count(zero_tol_);
+        if (p_.max_leaf_cells > 0 &&
+            octree::size_finest(key, s_.box.depth) > std::uint32_t(p_.max_leaf_cells))
+            return count(too_large_);
         if (is_forced(key)) return count(forced_count_);
         if (s_.complex_prefix[e] != s_.complex_prefix[b])
             return count(complex_);
@@ -95,6 +98,7 @@ public:
         st.not_flat += not_flat_;
         st.zero_tolerance += zero_tol_;
         st.forced += forced_count_;
+        st.too_large += too_large_;
     }
 
 private:
@@ -418,7 +422,7 @@ private:
     OctreeGridSampler sample_;
     std::atomic<std::size_t> calls_{0}, empty_{0}, complex_{0}, outside_{0},
         edges_{0}, faces_{0}, not_disk_{0}, not_flat_{0}, zero_tol_{0},
-        forced_count_{0};
+        forced_count_{0}, too_large_{0};
     std::vector<std::pair<std::uint64_t, int>> forced_;  // (code, level)
 };
 

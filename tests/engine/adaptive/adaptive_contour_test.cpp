@@ -389,6 +389,49 @@ TEST(AdaptiveContour, OutputIsBitIdenticalForAnyThreadCount) {
                            .mesh);
 }
 
+// A leaf-size limit (for meshing by bricks): no coarse leaf with surface is
+// larger, the uniform mesh's topology is kept, a smaller limit never gives
+// fewer triangles, and a limit the root meets changes nothing.
+TEST(AdaptiveContour, MaxLeafCellsBoundsEveryCoarseLeaf) {
+    std::vector<test::NamedVolume> in;
+    for (const char* spec : {"gen:sphere:64", "gen:torus:64"}) {
+        GeneratedVolume g = generate_volume(spec);
+        in.push_back({spec, std::move(g.volume), g.default_isovalue});
+    }
+    in.push_back({"upsampled random", test::upsampled_random(6, 8, 5), 0.5});
+    for (const auto& x : in) {
+        SCOPED_TRACE(x.name);
+        const VolumeView v = x.volume.view();
+        const DualContourResult u =
+            dual_contour(v, {.isovalue = x.iso, .close_boundary = true});
+        std::size_t previous = std::numeric_limits<std::size_t>::max();
+        for (int cap : {2, 4, 8, 16}) {
+            SCOPED_TRACE(cap);
+            const AdaptiveContourResult a = adaptive_contour(
+                v, {.isovalue = x.iso, .tolerance = 2.0, .close_boundary = true,
+                    .max_leaf_cells = cap});
+            for (std::size_t i = 0; i < a.vertex_leaf.size(); ++i) {
+                if (a.vertex_leaf[i] == kNoLeaf) continue;
+                const octree::CellKey leaf = a.tree.leaves()[a.vertex_leaf[i]];
+                EXPECT_LE(octree::size_finest(leaf, a.tree.depth()), std::uint32_t(cap));
+            }
+            EXPECT_TRUE(test::is_closed(a.mesh));
+            EXPECT_TRUE(test::is_two_manifold(a.mesh));
+            EXPECT_EQ(test::euler_characteristic(a.mesh), test::euler_characteristic(u.mesh));
+            EXPECT_EQ(test::connected_components(a.mesh), test::connected_components(u.mesh));
+            EXPECT_GT(a.stats.octree.too_large, 0u);
+            EXPECT_LE(a.mesh.triangles.size(), previous);
+            previous = a.mesh.triangles.size();
+            if (HasFailure()) return;
+        }
+        const AdaptiveContourParams free{.isovalue = x.iso, .tolerance = 2.0,
+                                         .close_boundary = true};
+        AdaptiveContourParams root = free;
+        root.max_leaf_cells = 1 << 20;
+        EXPECT_TRUE(adaptive_contour(v, free).mesh == adaptive_contour(v, root).mesh);
+    }
+}
+
 TEST(AdaptiveContour, BadInputIsRejected) {
     VolumeGeometry geo;
     geo.dims = {1, 4, 4};
@@ -398,6 +441,9 @@ TEST(AdaptiveContour, BadInputIsRejected) {
     EXPECT_THROW(adaptive(g.volume.view(), std::nan(""), 1.0), InvalidInput);
     EXPECT_THROW(adaptive(g.volume.view(), 0.0, std::nan("")), InvalidInput);
     EXPECT_THROW(adaptive(g.volume.view(), 0.0, -1.0), InvalidInput);
+    EXPECT_THROW(adaptive_contour(g.volume.view(),
+                                  {.isovalue = 0.0, .tolerance = 1.0, .max_leaf_cells = -1}),
+                 InvalidInput);
 }
 
 }  // namespace
