@@ -107,6 +107,9 @@ heavy_tests=(
   # hundreds of small regions, each the uniform mesher on a small copy:
   # MeshRegion's thread-count test runs the region path under TSan.
   MeshRegion.RandomPartitionsStitchToTheWholeMesh
+  # its time goes to remeshing every brick afresh as the oracle; the
+  # chunked mesher's parallel path runs in its other tests.
+  ChunkedMesher.RandomEditsKeepTheWholeMeshAndReportTheChangedBricks
 )
 suites=$(for b in "${serial_binaries[@]}"; do
   "$build/tests/$b" --gtest_list_tests | sed -n 's/^\([A-Za-z0-9_]*\)\.$/\1/p'

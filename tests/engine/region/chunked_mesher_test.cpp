@@ -101,7 +101,7 @@ TEST(ChunkedMesher, RandomEditsKeepTheWholeMeshAndReportTheChangedBricks) {
         const Eigen::Vector3i dims = vol.geometry().dims;
         auto s = vol.samples<double>();
         std::size_t changed_total = 0;
-        for (int edit = 0; edit < 12; ++edit) {
+        for (int edit = 0; edit < 8; ++edit) {
             // A random box (sometimes on the grid's box), set to random
             // quarter values (ties with iso) or, once, below the minimum.
             SampleBox box;

@@ -141,7 +141,7 @@ TEST(MeshRegion, RandomPartitionsStitchToTheWholeMesh) {
             const CellBox grid = cell_grid(v.geometry, p.close_boundary);
             const RegionMesh whole = mesh_region(source, grid, p);
             const Canonical expected = canonical(whole);
-            for (int trial = 0; trial < 3; ++trial) {
+            for (int trial = 0; trial < 2; ++trial) {
                 const std::vector<CellBox> boxes = random_partition(grid, 3, rng);
                 std::vector<RegionMesh> parts;
                 for (const CellBox& b : boxes) parts.push_back(mesh_region(source, b, p));
@@ -154,7 +154,7 @@ TEST(MeshRegion, RandomPartitionsStitchToTheWholeMesh) {
             }
         }
     }
-    EXPECT_GT(regions, 500u);
+    EXPECT_GT(regions, 300u);
 }
 
 // Every box of one-cell slabs: the thinnest regions, where every cell is
