@@ -36,6 +36,14 @@ namespace {
 
 using bench::seconds_since;
 
+// The q-quantile (0 ≤ q ≤ 1) of ascending latencies in seconds, in ms; 0
+// when there are none.
+double quantile_ms(const std::vector<double>& sorted_seconds, double q) {
+    if (sorted_seconds.empty()) return 0.0;
+    const std::size_t n = sorted_seconds.size();
+    return 1e3 * sorted_seconds[std::min(n - 1, std::size_t(q * double(n)))];
+}
+
 void BM_RegionBricks(benchmark::State& state) {
     const int shape = int(state.range(0));
     const int res = int(state.range(1));
@@ -77,16 +85,11 @@ void BM_RegionBricks(benchmark::State& state) {
         }
     }
     std::sort(latency.begin(), latency.end());
-    const auto quantile = [&](double q) {
-        return latency.empty()
-                   ? 0.0
-                   : 1e3 * latency[std::min(latency.size() - 1,
-                                            std::size_t(q * double(latency.size())))];
-    };
+    const auto quantile = [&](double q) { return quantile_ms(latency, q); };
     state.SetLabel(in->name);
     state.counters["p50_ms"] = quantile(0.5);
     state.counters["p95_ms"] = quantile(0.95);
-    state.counters["max_ms"] = latency.empty() ? 0.0 : 1e3 * latency.back();
+    state.counters["max_ms"] = quantile(1.0);
     state.counters["surface_bricks"] = double(latency.size());
     state.counters["bricks"] = double(bricks.size());
     state.counters["ratio_to_whole"] = own / whole;
@@ -152,12 +155,7 @@ void BM_RegionChunked(benchmark::State& state) {
         state.ResumeTiming();
     }
     std::sort(latency.begin(), latency.end());
-    const auto quantile = [&](double q) {
-        return latency.empty()
-                   ? 0.0
-                   : 1e3 * latency[std::min(latency.size() - 1,
-                                            std::size_t(q * double(latency.size())))];
-    };
+    const auto quantile = [&](double q) { return quantile_ms(latency, q); };
     state.SetLabel(in->name);
     state.counters["ratio_to_whole"] = own / whole;
     state.counters["update_p50_ms"] = quantile(0.5);
