@@ -58,6 +58,9 @@ add_library(isoray_core
   adaptive/fit_leaf_cone.cpp
   adaptive/find_leaves_to_split.cpp
   adaptive/adaptive_contour.cpp
+  region/detail/region_copy.cpp
+  region/decide_brick_leaves.cpp
+  region/mesh_adaptive_region.cpp
   region/mesh_region.cpp
   region/chunked_mesher.cpp
   baselines/marching_cubes_table.cpp

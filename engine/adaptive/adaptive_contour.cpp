@@ -5,6 +5,7 @@
 #include <optional>
 #include <vector>
 
+#include "engine/adaptive/detail/adaptive_rounds.h"
 #include "engine/adaptive/collapse_embedded.h"
 #include "engine/adaptive/collapse_fine_faces.h"
 #include "engine/adaptive/detail/vertex_positions.h"
@@ -57,8 +58,10 @@ void assemble(std::vector<std::array<std::uint32_t, 3>>&& tris,
 
 }  // namespace
 
-AdaptiveContourResult adaptive_contour(const VolumeView& volume,
-                                       const AdaptiveContourParams& params) {
+namespace detail {
+
+AdaptiveRounds adaptive_rounds(const VolumeView& volume, const AdaptiveContourParams& params,
+                               const octree::IndexBox& coarsen_box) {
     if (!(params.tolerance >= 0) || !std::isfinite(params.tolerance))
         throw InvalidInput("adaptive_contour: the tolerance must be a finite "
                            "number of voxels ≥ 0");
@@ -98,7 +101,8 @@ AdaptiveContourResult adaptive_contour(const VolumeView& volume,
                                .tolerance = params.tolerance,
                                .close_boundary = params.close_boundary,
                                .policy = params.policy,
-                               .max_leaf_cells = params.max_leaf_cells};
+                               .max_leaf_cells = params.max_leaf_cells,
+                               .coarsen_box = coarsen_box};
     const OctreeGridSampler grid(volume, surface.lo);
     // Embedded: how deep inside its leaf a coarse vertex must lie (cell
     // units) for its cone to stay off the leaf's faces once written as
@@ -194,32 +198,45 @@ AdaptiveContourResult adaptive_contour(const VolumeView& volume,
         if (!last_fold_round) st.refined_folds += n_folded;
     }
 
-    // Step 6.
-    AdaptiveContourResult out{{}, std::move(st), std::move(built->tree),
-                              surface.lo, {}};
-    // The output needs only the fine points and the last round's leaves:
-    // the index and the fine faces go before it is assembled, where the
-    // peak would otherwise be (docs/performance.md, "Memory").
-    // (Move-assigning empties frees; `= {}` would keep the capacity.)
+    // Only the fine points and the last round's leaves and faces are left
+    // for the output: the index and the plain fine faces go here, before
+    // it is assembled, where the peak would otherwise be
+    // (docs/performance.md, "Memory"). (Move-assigning empties frees; `= {}`
+    // would keep the capacity.)
     surface = FineSurface();
     fine.mesh.quads = decltype(fine.mesh.quads)();
     fine.mesh.triangles = decltype(fine.mesh.triangles)();
+    return {std::move(fine), std::move(emb),          std::move(built->tree),
+            grid,            std::move(coarse),       std::move(collapsed),
+            std::move(plain), std::move(st)};
+}
+
+}  // namespace detail
+
+AdaptiveContourResult adaptive_contour(const VolumeView& volume,
+                                       const AdaptiveContourParams& params) {
+    detail::AdaptiveRounds r = detail::adaptive_rounds(volume, params);
+    auto t = detail::Clock::now();
+    const OctreeGridSampler& grid = *r.grid;
+    const int lo = grid.lo;
+    // Step 6.
+    AdaptiveContourResult out{{}, std::move(r.stats), std::move(r.tree), lo, {}};
     if (params.embedded) {
-        const auto& cl = collapsed;
+        const auto& cl = r.collapsed;
         assemble(
-            std::move(collapsed.triangles), std::move(collapsed.quads),
-            emb.mesh.points_world.size(),
-            detail::EmbeddedVertexPosition{grid, emb.mesh.points_world, cl, coarse},
+            std::move(r.collapsed.triangles), std::move(r.collapsed.quads),
+            r.emb.mesh.points_world.size(),
+            detail::EmbeddedVertexPosition{grid, r.emb.mesh.points_world, cl, r.coarse},
             [&](std::uint32_t v) {
                 return cl.leaf_of[v] == kNoCollapseLeaf ? kNoLeaf : cl.leaf_of[v];
             },
             params, out);
     } else {
-        const std::size_t nv = fine.mesh.points_world.size();
+        const std::size_t nv = r.fine.mesh.points_world.size();
         assemble(
-            std::move(plain.triangles), std::move(plain.quads), nv,
-            detail::PlainVertexPosition{grid, fine.mesh.points_world, plain, coarse},
-            [&](std::uint32_t v) { return plain.leaf_of[v]; }, params, out);
+            std::move(r.plain.triangles), std::move(r.plain.quads), nv,
+            detail::PlainVertexPosition{grid, r.fine.mesh.points_world, r.plain, r.coarse},
+            [&](std::uint32_t v) { return r.plain.leaf_of[v]; }, params, out);
     }
     out.stats.seconds.connect += detail::seconds_since(t);
     return out;

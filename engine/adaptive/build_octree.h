@@ -16,7 +16,8 @@
 //! these holds (checked cheapest first; the named counters in
 //! `BuildOctreeStats` say which one stopped it):
 //! 0. `too_large`: K is larger than BuildOctreeParams::max_leaf_cells (only
-//!    when a limit is set);
+//!    when a limit is set); `outside_box`: K is not inside
+//!    BuildOctreeParams::coarsen_box (only when one is set);
 //! 1. `complex_cells`: a fine cell in K is not *simple* — it has other than
 //!    one vertex (several components, a tube, a loop crossing a face twice,
 //!    all of which end at the finest level with the exact per-cell plan of
@@ -79,6 +80,10 @@ struct BuildOctreeParams {
     //! A bound on how far a leaf's rules look (a window of twice its size),
     //! for meshing by bricks.
     int max_leaf_cells = 0;
+    //! Cells holding surface that are not inside this box (finest index
+    //! space) are split: a brick's leaves decided from a copy of it with a
+    //! halo, where the halo stays finest. Empty: no such box.
+    octree::IndexBox coarsen_box{};
 };
 
 //! Why cells holding surface were split (rules of the file comment).
@@ -97,6 +102,8 @@ struct BuildOctreeStats {
     std::size_t forced = 0;
     //! Larger than BuildOctreeParams::max_leaf_cells.
     std::size_t too_large = 0;
+    //! Not inside BuildOctreeParams::coarsen_box.
+    std::size_t outside_box = 0;
     std::size_t leaves = 0;
     std::size_t coarse_surface_leaves = 0;  //!< level < depth, with surface
     std::vector<std::size_t> leaves_per_level;

@@ -61,6 +61,10 @@ CellBox cell_grid(const VolumeGeometry& geometry, bool close_boundary);
 
 struct MeshRegionStats {
     std::size_t samples_read = 0;  //!< the box with its halo
+    //! Adaptive regions: coarse leaves of the box whose collapsed faces
+    //! break the embedded construction (collapse_embedded.h); 0 when the
+    //! leaf rules hold, so tests assert it.
+    std::size_t broken_leaves = 0;
     std::size_t vertices = 0;
     std::size_t triangles = 0;
     std::size_t quads = 0;

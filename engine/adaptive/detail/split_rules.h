@@ -73,6 +73,8 @@ public:
         if (p_.max_leaf_cells > 0 &&
             octree::size_finest(key, s_.box.depth) > std::uint32_t(p_.max_leaf_cells))
             return count(too_large_);
+        if (!p_.coarsen_box.empty() && !inside_coarsen_box(key))
+            return count(outside_box_);
         if (is_forced(key)) return count(forced_count_);
         if (s_.complex_prefix[e] != s_.complex_prefix[b])
             return count(complex_);
@@ -99,6 +101,7 @@ public:
         st.zero_tolerance += zero_tol_;
         st.forced += forced_count_;
         st.too_large += too_large_;
+        st.outside_box += outside_box_;
     }
 
 private:
@@ -107,6 +110,14 @@ private:
         return true;
     }
     bool positive(double v) const { return v >= p_.isovalue; }
+
+    bool inside_coarsen_box(const CellKey& key) const {
+        const octree::IndexBox b = octree::box_finest(key, s_.box.depth);
+        for (std::size_t a = 0; a < 3; ++a)
+            if (b.min[a] < p_.coarsen_box.min[a] || b.max[a] > p_.coarsen_box.max[a])
+                return false;
+        return true;
+    }
 
     // True iff `key` contains (or is) a cell of force_split.
     bool is_forced(const CellKey& key) const {
@@ -422,7 +433,7 @@ private:
     OctreeGridSampler sample_;
     std::atomic<std::size_t> calls_{0}, empty_{0}, complex_{0}, outside_{0},
         edges_{0}, faces_{0}, not_disk_{0}, not_flat_{0}, zero_tol_{0},
-        forced_count_{0}, too_large_{0};
+        forced_count_{0}, too_large_{0}, outside_box_{0};
     std::vector<std::pair<std::uint64_t, int>> forced_;  // (code, level)
 };
 

@@ -18,10 +18,15 @@
 #include "engine/volume/generate_volume.h"
 #include "tests/support/adaptive_checks.h"
 #include "tests/support/mesh_checks.h"
+#include "tests/support/region_checks.h"
 #include "tests/support/volume_helpers.h"
 
 namespace isoray {
 namespace {
+
+using test::canonical;
+using test::Canonical;
+using test::random_partition;
 
 using Input = test::NamedVolume;
 
@@ -61,51 +66,6 @@ std::string describe(const DualContourParams& p) {
            (p.embedded ? " embedded" : " plain") +
            (p.faces == FaceKind::Quads ? " quads" : " triangles") +
            (p.placement == PlacementMode::Diagonal ? " diagonal" : "");
-}
-
-// A mesh as keyed faces, each rotated to start at its smallest key (the
-// orientation kept), sorted; and each key's position.
-struct Canonical {
-    std::vector<std::vector<std::uint64_t>> faces;
-    std::map<std::uint64_t, Eigen::Vector3d> position;
-    bool operator==(const Canonical&) const = default;
-};
-
-Canonical canonical(const RegionMesh& r) {
-    Canonical c;
-    const auto add = [&](const auto& f) {
-        std::vector<std::uint64_t> k;
-        for (auto v : f) k.push_back(r.vertex_key[v]);
-        std::rotate(k.begin(), std::min_element(k.begin(), k.end()), k.end());
-        c.faces.push_back(k);
-    };
-    for (const auto& f : r.mesh.triangles) add(f);
-    for (const auto& f : r.mesh.quads) add(f);
-    std::sort(c.faces.begin(), c.faces.end());
-    for (std::size_t v = 0; v < r.vertex_key.size(); ++v)
-        c.position.emplace(r.vertex_key[v], r.mesh.points_world[v]);
-    return c;
-}
-
-// Boxes of a random partition of `grid`: up to `cuts` random cut planes
-// per axis.
-std::vector<CellBox> random_partition(const CellBox& grid, int cuts, std::mt19937& rng) {
-    std::vector<std::vector<int>> planes(3);
-    for (int a = 0; a < 3; ++a) {
-        planes[a] = {grid.lo[a], grid.hi[a]};
-        std::uniform_int_distribution<int> at(grid.lo[a] + 1, grid.hi[a] - 1);
-        const int n = std::uniform_int_distribution<int>(0, cuts)(rng);
-        for (int i = 0; i < n && grid.hi[a] - grid.lo[a] > 1; ++i) planes[a].push_back(at(rng));
-        std::sort(planes[a].begin(), planes[a].end());
-        planes[a].erase(std::unique(planes[a].begin(), planes[a].end()), planes[a].end());
-    }
-    std::vector<CellBox> boxes;
-    for (std::size_t z = 0; z + 1 < planes[2].size(); ++z)
-        for (std::size_t y = 0; y + 1 < planes[1].size(); ++y)
-            for (std::size_t x = 0; x + 1 < planes[0].size(); ++x)
-                boxes.push_back({{planes[0][x], planes[1][y], planes[2][z]},
-                                 {planes[0][x + 1], planes[1][y + 1], planes[2][z + 1]}});
-    return boxes;
 }
 
 TEST(MeshRegion, WholeGridIsTheUniformMeshBitForBit) {

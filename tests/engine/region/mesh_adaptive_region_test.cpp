@@ -1,0 +1,221 @@
+// Adaptive regions: the adaptive mesh made brick by brick. Oracles:
+// - the uniform region mesh (tolerance 0 makes no coarse leaf);
+// - one collapse of the whole grid's fine mesh onto the forest of every
+//   brick's leaves (phase 2 over a single copy), against the bricks
+//   meshed each from its own copy;
+// - partitions into random boxes, stitched;
+// - the uniform mesh's topology, the trilinear field at the vertices
+//   (evaluated here), and independent two-sided distances, also with a
+//   tolerance that changes from brick to brick (rings of detail).
+
+#include "engine/region/mesh_adaptive_region.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <array>
+#include <random>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "engine/exceptions.h"
+#include "engine/io/read_volume.h"
+#include "engine/volume/generate_volume.h"
+#include "tests/support/adaptive_checks.h"
+#include "tests/support/mesh_checks.h"
+#include "tests/support/region_checks.h"
+#include "tests/support/volume_helpers.h"
+
+namespace isoray {
+namespace {
+
+using test::canonical;
+
+struct Input {
+    std::string name;
+    Volume volume;
+    double iso;
+    int brick;  // cells per brick side
+    bool coarsens = true;  // false: at tolerance 1 ties leave every cell finest
+};
+
+// Analytic, smooth random, tie (quantised: samples at iso) and real
+// volumes, in bricks small enough that every volume has several.
+std::vector<Input> inputs() {
+    std::vector<Input> in;
+    for (const auto& [spec, brick] : std::vector<std::pair<std::string, int>>{
+             {"gen:sphere:40", 16}, {"gen:torus:36", 8}, {"gen:gyroid:48", 16}}) {
+        GeneratedVolume g = generate_volume(spec);
+        in.push_back({spec, std::move(g.volume), g.default_isovalue, brick});
+    }
+    in.push_back({"upsampled random", test::upsampled_random(6, 6, 5), 0.5, 8});
+    GeneratedVolume q = generate_volume("gen:random:12:seed=3:levels=4:border=1");
+    in.push_back({"quantised random", std::move(q.volume), 0.5, 8, false});
+    // A sphere's radius rounded to quarter voxels: samples at the isovalue
+    // on coarse flat regions.
+    VolumeGeometry geo;
+    geo.dims = Eigen::Vector3i::Constant(33);
+    Volume sphere(geo, DType::Float64);
+    for (int k = 0; k < 33; ++k)
+        for (int j = 0; j < 33; ++j)
+            for (int i = 0; i < 33; ++i)
+                sphere.samples<double>()[sphere.view().index(i, j, k)] =
+                    std::round(4 * Eigen::Vector3d(i - 16, j - 16, k - 16).norm()) / 4;
+    in.push_back({"quantised sphere", std::move(sphere), 11, 8});
+    LoadedVolume nut = read_volume(std::string(ISORAY_SHARED_DATA_DIR) + "/nut.nhdr");
+    const ValueRange r = value_range(nut.volume.view());
+    in.push_back({"nut", std::move(nut.volume), 0.5 * (r.min + r.max), 16});
+    return in;
+}
+
+AdaptiveRegionParams params_for(const Input& in, double tol, bool close, bool embedded,
+                                FaceKind faces = FaceKind::Triangles) {
+    AdaptiveRegionParams p;
+    p.adaptive.isovalue = in.iso;
+    p.adaptive.tolerance = tol;
+    p.adaptive.close_boundary = close;
+    p.adaptive.embedded = embedded;
+    p.adaptive.faces = faces;
+    p.brick = in.brick;
+    return p;
+}
+
+std::string describe(const AdaptiveRegionParams& p) {
+    return std::string(p.adaptive.close_boundary ? "closed" : "open") +
+           (p.adaptive.embedded ? " embedded" : " plain") +
+           (p.adaptive.faces == FaceKind::Quads ? " quads" : " triangles") + " tol " +
+           std::to_string(p.adaptive.tolerance) + " brick " + std::to_string(p.brick);
+}
+
+TEST(AdaptiveRegion, ZeroToleranceIsTheUniformRegionMesh) {
+    for (const Input& in : inputs()) {
+        SCOPED_TRACE(in.name);
+        const VolumeSource source(in.volume.view());
+        for (bool close : {false, true})
+            for (bool embedded : {true, false}) {
+                const AdaptiveRegionParams p =
+                    params_for(in, 0.0, close, embedded, FaceKind::Quads);
+                SCOPED_TRACE(describe(p));
+                const CellBox grid = cell_grid(in.volume.view().geometry, close);
+                const RegionMesh a = mesh_region(source, grid, p);
+                const RegionMesh u = mesh_region(
+                    source, grid,
+                    DualContourParams{.isovalue = in.iso, .faces = FaceKind::Quads,
+                                      .close_boundary = close, .embedded = embedded});
+                EXPECT_GT(u.mesh.quads.size(), 0u);
+                EXPECT_TRUE(canonical(a) == canonical(u));
+                if (HasFailure()) return;
+            }
+    }
+}
+
+TEST(AdaptiveRegion, BricksMeshedApartAreOneCollapseOverTheForest) {
+    for (const Input& in : inputs()) {
+        SCOPED_TRACE(in.name);
+        const VolumeSource source(in.volume.view());
+        for (bool close : {false, true})
+            for (bool embedded : {true, false})
+                for (double tol : {0.5, 2.0}) {
+                    const AdaptiveRegionParams p = params_for(in, tol, close, embedded);
+                    SCOPED_TRACE(describe(p));
+                    const CellBox grid = cell_grid(in.volume.view().geometry, close);
+                    const Eigen::Vector3i n = brick_count(grid, p.brick);
+                    std::vector<BrickLeaf> forest;
+                    for (int z = 0; z < n.z(); ++z)
+                        for (int y = 0; y < n.y(); ++y)
+                            for (int x = 0; x < n.x(); ++x) {
+                                const BrickLeaves b = decide_brick_leaves(
+                                    source, brick_cells(grid, p.brick, {x, y, z}), p);
+                                forest.insert(forest.end(), b.leaves.begin(), b.leaves.end());
+                            }
+                    const RegionMesh bricks = mesh_region(source, grid, p);
+                    const RegionMesh whole =
+                        detail::collapse_region(source, grid, grid, forest, p, std::nullopt);
+                    if (in.coarsens) {
+                        EXPECT_GT(forest.size(), 0u);
+                    }
+                    EXPECT_TRUE(canonical(bricks) == canonical(whole));
+                    EXPECT_EQ(bricks.stats.broken_leaves, 0u);
+                    if (HasFailure()) return;
+                }
+    }
+}
+
+TEST(AdaptiveRegion, RandomPartitionsStitchToTheWholeMesh) {
+    std::mt19937 rng(20261221);
+    std::size_t regions = 0;
+    for (const Input& in : inputs()) {
+        SCOPED_TRACE(in.name);
+        const VolumeSource source(in.volume.view());
+        for (bool close : {false, true}) {
+            const AdaptiveRegionParams p = params_for(in, 1.0, close, close);
+            SCOPED_TRACE(describe(p));
+            const CellBox grid = cell_grid(in.volume.view().geometry, close);
+            const auto expected = canonical(mesh_region(source, grid, p));
+            const std::vector<CellBox> boxes = test::random_partition(grid, 2, rng);
+            std::vector<RegionMesh> parts;
+            for (const CellBox& b : boxes) parts.push_back(mesh_region(source, b, p));
+            regions += parts.size();
+            EXPECT_TRUE(canonical(stitch_regions(parts)) == expected) << boxes.size() << " boxes";
+            if (HasFailure()) return;
+        }
+    }
+    EXPECT_GT(regions, 30u);
+}
+
+// Every vertex is on the finest trilinear surface (within 1e-9 voxels of
+// it, by the field's value and gradient there) or is a vertex of the
+// uniform mesh `u`: coarsening adds no vertex off the surface. (The
+// uniform embedded mesh has a few, near the box's corners on open
+// gyroids: a uniform mesher's matter.)
+void expect_vertices_on_surface(const VolumeView& v, double iso, bool close,
+                                const IndexedMesh& m, const IndexedMesh& u) {
+    const Volume padded = test::padded(v, value_range(v).min);
+    const VolumeView& f = close ? padded.view() : v;
+    std::set<std::array<double, 3>> fine;
+    for (const Eigen::Vector3d& p : u.points_world) fine.insert({p.x(), p.y(), p.z()});
+    std::size_t off = 0;
+    double worst = 0;
+    for (const Eigen::Vector3d& p : m.points_world) {
+        const double d = test::voxel_distance_to_surface(f, iso, p);
+        if (d <= 1e-9 || fine.count({p.x(), p.y(), p.z()})) continue;
+        ++off;
+        worst = std::max(worst, d);
+    }
+    EXPECT_EQ(off, 0u) << "of " << m.points_world.size() << " vertices; worst " << worst;
+}
+
+TEST(AdaptiveRegion, SameTopologyAsTheUniformMeshAndWithinTolerance) {
+    for (const Input& in : inputs()) {
+        SCOPED_TRACE(in.name);
+        const VolumeView v = in.volume.view();
+        const VolumeSource source(v);
+        for (bool close : {false, true})
+            for (bool embedded : {true, false}) {
+                const double tol = 1.0;
+                const AdaptiveRegionParams p = params_for(in, tol, close, embedded);
+                SCOPED_TRACE(describe(p));
+                const IndexedMesh a =
+                    mesh_region(source, cell_grid(v.geometry, close), p).mesh;
+                const IndexedMesh u =
+                    dual_contour(v, {.isovalue = in.iso, .close_boundary = close,
+                                     .embedded = embedded})
+                        .mesh;
+                EXPECT_EQ(test::is_closed(a), test::is_closed(u));
+                EXPECT_TRUE(test::is_two_manifold(a)) << test::describe(a);
+                EXPECT_EQ(test::duplicate_face_count(a), 0u);
+                EXPECT_EQ(test::euler_characteristic(a), test::euler_characteristic(u));
+                EXPECT_EQ(test::connected_components(a), test::connected_components(u));
+                EXPECT_EQ(a.triangles.size() < u.triangles.size(), in.coarsens);
+                expect_vertices_on_surface(v, in.iso, close, a, u);
+                const test::TwoSided d = test::two_sided_distance(v, in.iso, close, u, a);
+                EXPECT_LE(d.fine_to_adaptive, tol);
+                EXPECT_LE(d.adaptive_to_fine, tol);
+                if (HasFailure()) return;
+            }
+    }
+}
+
+}  // namespace
+}  // namespace isoray
