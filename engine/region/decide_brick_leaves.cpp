@@ -11,6 +11,16 @@
 
 namespace isoray {
 
+namespace detail {
+
+void check_brick_size(const AdaptiveRegionParams& params) {
+    if (params.brick < kBrickHalo || (params.brick & (params.brick - 1)) != 0)
+        throw InvalidInput("adaptive regions: the brick size must be a power of two ≥ " +
+                           std::to_string(kBrickHalo) + " cells");
+}
+
+}  // namespace detail
+
 CellBox brick_cells(const CellBox& grid, int brick, const Eigen::Vector3i& index) {
     const Eigen::Vector3i lo = grid.lo + brick * index;
     return {lo, (lo + Eigen::Vector3i::Constant(brick)).cwiseMin(grid.hi)};
@@ -28,9 +38,7 @@ BrickLeaves decide_brick_leaves(const SampleSource& source, const CellBox& brick
     const AdaptiveContourParams& ap0 = params.adaptive;
     const CellBox grid = cell_grid(g, ap0.close_boundary);
     detail::check_region("decide_brick_leaves", g, grid, brick, ap0.isovalue);
-    if (params.brick < kBrickHalo || (params.brick & (params.brick - 1)) != 0)
-        throw InvalidInput("adaptive regions: the brick size must be a power of two ≥ " +
-                           std::to_string(kBrickHalo) + " cells");
+    detail::check_brick_size(params);
     BrickLeaves out;
     const double tol = params.brick_tolerance ? params.brick_tolerance(brick) : ap0.tolerance;
     if (!(tol >= 0) || !std::isfinite(tol))

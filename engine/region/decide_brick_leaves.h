@@ -76,4 +76,9 @@ BrickLeaves decide_brick_leaves(const SampleSource& source, const CellBox& brick
                                 const AdaptiveRegionParams& params,
                                 std::optional<double> padding = std::nullopt);
 
+namespace detail {
+//! \throw InvalidInput unless params.brick is a power of two ≥ kBrickHalo.
+void check_brick_size(const AdaptiveRegionParams& params);
+}  // namespace detail
+
 }  // namespace isoray

@@ -204,6 +204,7 @@ RegionMesh mesh_region(const SampleSource& source, const CellBox& cells,
     const bool close = params.adaptive.close_boundary;
     const CellBox grid = cell_grid(g, close);
     detail::check_region("mesh_region", g, grid, cells, params.adaptive.isovalue);
+    detail::check_brick_size(params);
     if (cells.empty()) return {};
     const int s = params.brick;
     const Eigen::Vector3i count = brick_count(grid, s);

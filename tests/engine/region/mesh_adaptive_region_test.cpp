@@ -13,6 +13,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <functional>
 #include <array>
 #include <random>
 #include <set>
@@ -24,6 +25,7 @@
 #include "engine/volume/generate_volume.h"
 #include "tests/support/adaptive_checks.h"
 #include "tests/support/mesh_checks.h"
+#include "tests/support/mesh_distance.h"
 #include "tests/support/region_checks.h"
 #include "tests/support/volume_helpers.h"
 
@@ -215,6 +217,157 @@ TEST(AdaptiveRegion, SameTopologyAsTheUniformMeshAndWithinTolerance) {
                 if (HasFailure()) return;
             }
     }
+}
+
+// A terrain-like field, sampled from its formula by a FieldSource: ground
+// at height h(x, y) with hills, and a cave of radius 0.25 under it.
+VolumeGeometry terrain_geometry() {
+    VolumeGeometry geo;
+    geo.dims = {49, 41, 33};
+    geo.origin_world = {-1.5, -1.25, -1.0};
+    geo.spacing_world = Eigen::Vector3d::Constant(1.0 / 16);
+    return geo;
+}
+
+double terrain(const Eigen::Vector3d& p) {
+    const double h = 0.2 * std::sin(2.1 * p.x()) * std::cos(1.7 * p.y()) +
+                     0.08 * std::sin(5.3 * p.x() + 1.1 * p.y());
+    const double ground = h - p.z();  // positive below the ground
+    const double cave = (p - Eigen::Vector3d(0.3, -0.2, -0.45)).norm() - 0.25;
+    return std::min(ground, cave);
+}
+
+// Rings of detail around a camera at cell `eye`: tolerance 0.25 in the
+// bricks nearest it, then 1, then 4 (the brick's distance to it, cells).
+std::function<double(const CellBox&)> rings(const Eigen::Vector3d& eye, double r1, double r2) {
+    return [=](const CellBox& b) {
+        const Eigen::Vector3d c = 0.5 * (b.lo + b.hi).cast<double>();
+        const double d = (c - eye).norm();
+        return d < r1 ? 0.25 : d < r2 ? 1.0 : 4.0;
+    };
+}
+
+// The largest brick tolerance within a leaf's reach (kBrickHalo cells) of
+// a point p in cells.
+double allowed(const CellBox& grid, int brick, const AdaptiveRegionParams& p,
+               const Eigen::Vector3d& at) {
+    const Eigen::Vector3i n = brick_count(grid, brick);
+    double tol = 0;
+    for (int z = 0; z < n.z(); ++z)
+        for (int y = 0; y < n.y(); ++y)
+            for (int x = 0; x < n.x(); ++x) {
+                const CellBox b = brick_cells(grid, brick, {x, y, z});
+                const Eigen::Vector3d lo = b.lo.cast<double>().array() - kBrickHalo;
+                const Eigen::Vector3d hi = b.hi.cast<double>().array() + kBrickHalo;
+                if ((at.array() >= lo.array()).all() && (at.array() <= hi.array()).all())
+                    tol = std::max(tol, p.brick_tolerance(b));
+            }
+    return tol;
+}
+
+TEST(AdaptiveRegion, LodRingsMeetClosedWithTheUniformTopologyWithinTheLocalTolerance) {
+    std::vector<Input> in;
+    for (const char* spec : {"gen:sphere:48", "gen:torus:48", "gen:gyroid:48"}) {
+        GeneratedVolume g = generate_volume(spec);
+        in.push_back({spec, std::move(g.volume), g.default_isovalue, 8});
+    }
+    const FieldSource field(terrain_geometry(), terrain);
+    in.push_back({"terrain", read_box(field, {Eigen::Vector3i::Zero(), terrain_geometry().dims}),
+                  0.0, 8});
+    for (const Input& x : in) {
+        SCOPED_TRACE(x.name);
+        const VolumeView v = x.volume.view();
+        const VolumeSource volume(v);
+        const SampleSource& source =
+            x.name == "terrain" ? static_cast<const SampleSource&>(field) : volume;
+        for (bool embedded : {true, false}) {
+            AdaptiveRegionParams p = params_for(x, 0, true, embedded);
+            const CellBox grid = cell_grid(v.geometry, true);
+            p.brick_tolerance = rings(Eigen::Vector3d(4, 6, 10), 14, 26);
+            SCOPED_TRACE(describe(p));
+            const RegionMesh r = mesh_region(source, grid, p);
+            const IndexedMesh& a = r.mesh;
+            const IndexedMesh u =
+                dual_contour(v, {.isovalue = x.iso, .close_boundary = true,
+                                 .embedded = embedded})
+                    .mesh;
+            EXPECT_TRUE(test::is_closed(a));
+            EXPECT_TRUE(test::is_two_manifold(a)) << test::describe(a);
+            EXPECT_EQ(test::euler_characteristic(a), test::euler_characteristic(u));
+            EXPECT_EQ(test::connected_components(a), test::connected_components(u));
+            EXPECT_EQ(r.stats.broken_leaves, 0u);
+            EXPECT_LT(a.triangles.size(), u.triangles.size());
+            expect_vertices_on_surface(v, x.iso, true, a, u);
+            // Both directions, each point against its local tolerance.
+            const IndexedMesh uv = test::in_voxels(u, v), av = test::in_voxels(a, v);
+            const test::MeshDistance to_a(av, 0.5), to_u(uv, 0.5);
+            std::size_t over = 0, probes = 0;
+            const auto check = [&](const Eigen::Vector3d& q, double d) {
+                ++probes;
+                over += d > allowed(grid, p.brick, p, q);
+            };
+            for (const auto& q : uv.points_world) check(q, to_a(q));
+            for (const auto& q : test::edge_crossings(v, x.iso, true))
+                check(q, to_a(q) - to_u(q));
+            for (const auto& q : test::face_samples(av, 4)) check(q, to_u(q));
+            EXPECT_EQ(over, 0u) << "of " << probes << " probes";
+            if (HasFailure()) return;
+        }
+    }
+}
+
+TEST(AdaptiveRegion, SameBitsForAnyThreadCount) {
+    const GeneratedVolume g = generate_volume("gen:torus:40");
+    const VolumeSource source(g.volume.view());
+    for (bool embedded : {true, false}) {
+        Input in{"torus", Volume(), g.default_isovalue, 8};
+        AdaptiveRegionParams p = params_for(in, 1.0, true, embedded);
+        const CellBox grid = cell_grid(g.volume.view().geometry, true);
+        const RegionMesh a = mesh_region(source, grid, p);
+        p.adaptive.policy = ExecutionPolicy::Sequential;
+        const RegionMesh b = mesh_region(source, grid, p);
+        EXPECT_GT(a.mesh.triangles.size(), 0u);
+        EXPECT_EQ(a.mesh.points_world, b.mesh.points_world);
+        EXPECT_EQ(a.mesh.triangles, b.mesh.triangles);
+        EXPECT_EQ(a.vertex_key, b.vertex_key);
+    }
+}
+
+TEST(AdaptiveRegion, EmptyBoxesAndBricksWithoutSurfaceGiveEmptyMeshes) {
+    const GeneratedVolume g = generate_volume("gen:sphere:64");
+    const VolumeSource source(g.volume.view());
+    Input in{"sphere", Volume(), g.default_isovalue, 8};
+    const AdaptiveRegionParams p = params_for(in, 1.0, true, true);
+    const RegionMesh none = mesh_region(source, CellBox{{3, 3, 3}, {3, 9, 9}}, p);
+    EXPECT_TRUE(none.mesh.points_world.empty());
+    // A corner brick: the sphere (radius 0.4 of the box) misses it and its
+    // halo.
+    const RegionMesh corner = mesh_region(source, CellBox{{-1, -1, -1}, {7, 7, 7}}, p);
+    EXPECT_TRUE(corner.mesh.points_world.empty());
+    EXPECT_TRUE(corner.mesh.triangles.empty());
+    const BrickLeaves far = decide_brick_leaves(source, CellBox{{-1, -1, -1}, {7, 7, 7}}, p);
+    EXPECT_TRUE(far.stats.skipped);
+}
+
+TEST(AdaptiveRegion, BadParametersAreInvalidInput) {
+    const GeneratedVolume g = generate_volume("gen:sphere:20");
+    const VolumeSource source(g.volume.view());
+    const CellBox grid = cell_grid(g.volume.view().geometry, false);
+    Input in{"sphere", Volume(), g.default_isovalue, 8};
+    AdaptiveRegionParams p = params_for(in, 1.0, false, true);
+    for (int brick : {0, 4, 12, -8}) {
+        p.brick = brick;
+        EXPECT_THROW(mesh_region(source, grid, p), InvalidInput) << brick;
+    }
+    p.brick = 8;
+    for (double tol : {-1.0, std::nan(""), HUGE_VAL}) {
+        p.brick_tolerance = [tol](const CellBox&) { return tol; };
+        EXPECT_THROW(mesh_region(source, grid, p), InvalidInput) << tol;
+    }
+    p.brick_tolerance = {};
+    EXPECT_THROW(mesh_region(source, CellBox{{0, 0, 0}, {20, 5, 5}}, p), InvalidInput);
+    p.adaptive.isovalue = std::nan("");
+    EXPECT_THROW(mesh_region(source, grid, p), InvalidInput);
 }
 
 }  // namespace
