@@ -19,6 +19,14 @@
 // each followed by update(): `update_p50_ms`, `update_p95_ms` and the mean
 // `remeshed` and `changed` bricks per edit. The edits work on a copy of the
 // input, restored before every iteration.
+//
+// `Region/adaptive`, args (shape, res, brick, threads): the whole grid
+// meshed by the adaptive mesher brick by brick (mesh_region with
+// AdaptiveRegionParams, tolerance 0.5, embedded triangles, closed
+// boundary) — the timed work — against, in the same iteration,
+// dual_contour (`ratio_to_uniform`) and adaptive_contour over the whole
+// grid at once (`ratio_to_whole_adaptive`); `triangles_ratio` is the
+// bricks' triangles over adaptive_contour's.
 
 #include <benchmark/benchmark.h>
 
@@ -28,7 +36,9 @@
 #include <vector>
 
 #include "bench/bench_inputs.h"
+#include "engine/adaptive/adaptive_contour.h"
 #include "engine/region/chunked_mesher.h"
+#include "engine/region/mesh_adaptive_region.h"
 #include "engine/region/mesh_region.h"
 
 namespace isoray {
@@ -164,6 +174,49 @@ void BM_RegionChunked(benchmark::State& state) {
     state.counters["changed"] = edits ? changed / double(edits) : 0.0;
 }
 
+void BM_RegionAdaptive(benchmark::State& state) {
+    const int shape = int(state.range(0));
+    const int res = int(state.range(1));
+    const int brick = int(state.range(2));
+    const int threads = int(state.range(3));
+    const bench::Input* in = bench::input_or_skip(state, shape, res);
+    if (!in) return;
+    const VolumeView view = in->volume.view();
+    const VolumeSource source(view);
+    const ExecutionPolicy policy =
+        threads == 1 ? ExecutionPolicy::Sequential : ExecutionPolicy::Parallel;
+    AdaptiveRegionParams params;
+    params.adaptive = {.isovalue = in->isovalue, .tolerance = 0.5, .close_boundary = true,
+                       .policy = policy};
+    params.brick = brick;
+    const CellBox grid = cell_grid(view.geometry, true);
+    double own = 0, uniform = 0, whole = 0, tris = 0, whole_tris = 0;
+    for (auto _ : state) {
+        state.PauseTiming();
+        auto t0 = std::chrono::steady_clock::now();
+        {
+            const DualContourResult r = dual_contour(
+                view, {.isovalue = in->isovalue, .close_boundary = true, .policy = policy});
+            benchmark::DoNotOptimize(r.mesh.points_world.data());
+        }
+        uniform += seconds_since(t0);
+        t0 = std::chrono::steady_clock::now();
+        {
+            const AdaptiveContourResult r = adaptive_contour(view, params.adaptive);
+            whole_tris = double(r.mesh.triangles.size());
+        }
+        whole += seconds_since(t0);
+        state.ResumeTiming();
+        t0 = std::chrono::steady_clock::now();
+        const RegionMesh r = mesh_region(source, grid, params);
+        own += seconds_since(t0);
+        tris = double(r.mesh.triangles.size());
+    }
+    state.counters["ratio_to_uniform"] = own / uniform;
+    state.counters["ratio_to_whole_adaptive"] = own / whole;
+    state.counters["triangles_ratio"] = tris / whole_tris;
+}
+
 void chunked_args(benchmark::internal::Benchmark* b) {
     const std::pair<int, int> inputs[] = {
         {bench::Sphere, 256}, {bench::Gyroid, 128}, {bench::Brainsmall, 0}};
@@ -179,6 +232,13 @@ void region_args(benchmark::internal::Benchmark* b) {
             for (int threads : {1, 2}) b->Args({shape, res, brick, threads});
 }
 
+void adaptive_args(benchmark::internal::Benchmark* b) {
+    const std::pair<int, int> inputs[] = {{bench::Sphere, 256}, {bench::Gyroid, 256},
+                                          {bench::Nut, 0}, {bench::Brainsmall, 0}};
+    for (const auto& [shape, res] : inputs)
+        for (int brick : {32, 64}) b->Args({shape, res, brick, 2});
+}
+
 const bool registered = [] {
     benchmark::RegisterBenchmark("Region/bricks", BM_RegionBricks)
         ->ArgNames({"shape", "res", "brick", "threads"})
@@ -188,6 +248,11 @@ const bool registered = [] {
     benchmark::RegisterBenchmark("Region/chunked", BM_RegionChunked)
         ->ArgNames({"shape", "res", "brick", "threads"})
         ->Apply(chunked_args)
+        ->Unit(benchmark::kMillisecond)
+        ->UseRealTime();
+    benchmark::RegisterBenchmark("Region/adaptive", BM_RegionAdaptive)
+        ->ArgNames({"shape", "res", "brick", "threads"})
+        ->Apply(adaptive_args)
         ->Unit(benchmark::kMillisecond)
         ->UseRealTime();
     return true;

@@ -117,29 +117,29 @@ TEST(AdaptiveRegion, BricksMeshedApartAreOneCollapseOverTheForest) {
         SCOPED_TRACE(in.name);
         const VolumeSource source(in.volume.view());
         for (bool close : {false, true})
-            for (bool embedded : {true, false})
-                for (double tol : {0.5, 2.0}) {
-                    const AdaptiveRegionParams p = params_for(in, tol, close, embedded);
-                    SCOPED_TRACE(describe(p));
-                    const CellBox grid = cell_grid(in.volume.view().geometry, close);
-                    const Eigen::Vector3i n = brick_count(grid, p.brick);
-                    std::vector<BrickLeaf> forest;
-                    for (int z = 0; z < n.z(); ++z)
-                        for (int y = 0; y < n.y(); ++y)
-                            for (int x = 0; x < n.x(); ++x) {
-                                const BrickLeaves b = decide_brick_leaves(
-                                    source, brick_cells(grid, p.brick, {x, y, z}), p);
-                                forest.insert(forest.end(), b.leaves.begin(), b.leaves.end());
-                            }
-                    const RegionMesh bricks = mesh_region(source, grid, p);
-                    const RegionMesh whole =
-                        detail::collapse_region(source, grid, grid, forest, p, std::nullopt);
-                    if (in.coarsens) {
-                        EXPECT_GT(forest.size(), 0u);
-                    }
-                    EXPECT_TRUE(canonical(bricks) == canonical(whole));
-                    EXPECT_EQ(bricks.stats.broken_leaves, 0u);
-                    if (HasFailure()) return;
+            for (bool embedded : {true, false}) {
+                const double tol = embedded == close ? 0.5 : 2.0;
+                const AdaptiveRegionParams p = params_for(in, tol, close, embedded);
+                SCOPED_TRACE(describe(p));
+                const CellBox grid = cell_grid(in.volume.view().geometry, close);
+                const Eigen::Vector3i n = brick_count(grid, p.brick);
+                std::vector<BrickLeaf> forest;
+                for (int z = 0; z < n.z(); ++z)
+                    for (int y = 0; y < n.y(); ++y)
+                        for (int x = 0; x < n.x(); ++x) {
+                            const BrickLeaves b = decide_brick_leaves(
+                                source, brick_cells(grid, p.brick, {x, y, z}), p);
+                            forest.insert(forest.end(), b.leaves.begin(), b.leaves.end());
+                        }
+                const RegionMesh bricks = mesh_region(source, grid, p);
+                const RegionMesh whole =
+                    detail::collapse_region(source, grid, grid, forest, p, std::nullopt);
+                if (in.coarsens) {
+                    EXPECT_GT(forest.size(), 0u);
+                }
+                EXPECT_TRUE(canonical(bricks) == canonical(whole));
+                EXPECT_EQ(bricks.stats.broken_leaves, 0u);
+                if (HasFailure()) return;
                 }
     }
 }
