@@ -116,6 +116,7 @@ heavy_tests=(
   AdaptiveRegion.SameTopologyAsTheUniformMeshAndWithinTolerance
   AdaptiveRegion.LodRingsMeetClosedWithTheUniformTopologyWithinTheLocalTolerance
   AdaptiveRegion.BricksMeshedApartAreOneCollapseOverTheForest
+  ChunkedMesher.AdaptiveRandomEditsKeepTheWholeMeshAndReportTheChangedBricks
 )
 suites=$(for b in "${serial_binaries[@]}"; do
   "$build/tests/$b" --gtest_list_tests | sed -n 's/^\([A-Za-z0-9_]*\)\.$/\1/p'

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 
+#include "engine/region/mesh_adaptive_region.h"
 #include "octree/parallel.h"
 
 namespace isoray {
@@ -29,26 +30,33 @@ constexpr std::size_t kBrickGrain = 1;
 ChunkedMesher::ChunkedMesher(const SampleSource& source,
                              const ChunkedMesherParams& params)
     : source_(source), params_(params) {
-    if (params.brick < 1)
+    if (params_.adaptive) {
+        detail::check_brick_size(*params_.adaptive);
+        params_.brick = params_.adaptive->brick;
+        params_.mesh.isovalue = params_.adaptive->adaptive.isovalue;
+        params_.mesh.close_boundary = params_.adaptive->adaptive.close_boundary;
+        params_.mesh.policy = params_.adaptive->adaptive.policy;
+    }
+    if (params_.brick < 1)
         throw InvalidInput("chunked mesher: bricks need at least one cell per edge");
-    if (!std::isfinite(params.mesh.isovalue))
+    if (!std::isfinite(params_.mesh.isovalue))
         throw InvalidInput("chunked mesher: isovalue must be finite");
     const VolumeGeometry& g = source.geometry();
     if (g.dims.minCoeff() < 2)
         throw InvalidInput("chunked mesher: every dimension needs at least 2 samples");
-    grid_ = cell_grid(g, params.mesh.close_boundary);
+    grid_ = cell_grid(g, params_.mesh.close_boundary);
     const Eigen::Vector3i cells = grid_.hi - grid_.lo;
-    count_ = (cells.array() + params.brick - 1) / params.brick;
+    count_ = (cells.array() + params_.brick - 1) / params_.brick;
     for (int z = 0; z < count_.z(); ++z)
         for (int y = 0; y < count_.y(); ++y)
             for (int x = 0; x < count_.x(); ++x) {
                 const Eigen::Vector3i lo =
-                    grid_.lo + params.brick * Eigen::Vector3i(x, y, z);
+                    grid_.lo + params_.brick * Eigen::Vector3i(x, y, z);
                 boxes_.push_back(
-                    {lo, (lo.array() + params.brick).min(grid_.hi.array())});
+                    {lo, (lo.array() + params_.brick).min(grid_.hi.array())});
             }
     ranges_.resize(boxes_.size());
-    parallel_for(params.mesh.policy, boxes_.size(), kBrickGrain,
+    parallel_for(params_.mesh.policy, boxes_.size(), kBrickGrain,
                  [&](std::size_t b, std::size_t e) {
         for (std::size_t i = b; i < e; ++i) ranges_[i] = read_range(i);
     });
@@ -58,7 +66,13 @@ ChunkedMesher::ChunkedMesher(const SampleSource& source,
     std::vector<std::size_t> all(boxes_.size());
     for (std::size_t i = 0; i < all.size(); ++i) all[i] = i;
     stats_.bricks = boxes_.size();
-    remesh(all);
+    if (params_.adaptive) {
+        leaves_.resize(boxes_.size());
+        ChunkUpdate u;
+        remesh_adaptive(all, all, u);
+    } else {
+        remesh(all);
+    }
 }
 
 std::size_t ChunkedMesher::index(const Eigen::Vector3i& b) const {
@@ -79,18 +93,12 @@ ValueRange ChunkedMesher::read_range(std::size_t b) const {
 bool ChunkedMesher::may_hold_surface(std::size_t b) const {
     // The copy mesh_region meshes (the brick and its halo) lies within the
     // samples of the brick and its neighbours, and the padding.
-    const Eigen::Vector3i at = (boxes_[b].lo - grid_.lo) / params_.brick;
     ValueRange r{std::numeric_limits<double>::infinity(),
                  -std::numeric_limits<double>::infinity()};
-    for (int dz = -1; dz <= 1; ++dz)
-        for (int dy = -1; dy <= 1; ++dy)
-            for (int dx = -1; dx <= 1; ++dx) {
-                const Eigen::Vector3i n = at + Eigen::Vector3i(dx, dy, dz);
-                if ((n.array() < 0).any() || (n.array() >= count_.array()).any()) continue;
-                const ValueRange& q = ranges_[index(n)];
-                r.min = std::min(r.min, q.min);
-                r.max = std::max(r.max, q.max);
-            }
+    for_each_neighbour(b, [&](std::size_t n) {
+        r.min = std::min(r.min, ranges_[n].min);
+        r.max = std::max(r.max, ranges_[n].max);
+    });
     if (params_.mesh.close_boundary) r.min = std::min(r.min, padding_);
     const double iso = params_.mesh.isovalue;
     return r.min < iso && r.max >= iso;  // both signs (value ≥ iso is positive)
@@ -133,6 +141,24 @@ ChunkUpdate ChunkedMesher::update(const SampleBox& changed) {
     padding_ = std::numeric_limits<double>::infinity();
     for (const ValueRange& r : ranges_) padding_ = std::min(padding_, r.min);
     const bool padding_changed = params_.mesh.close_boundary && padding_ != old_padding;
+    if (params_.adaptive) {
+        // A brick's leaves and mesh are functions of its copy's samples
+        // (and the leaves of the bricks around it): the copies holding a
+        // cell of a changed sample, or the padding when it changed.
+        const CellBox touched{lo.array() - 1, hi};
+        std::vector<std::size_t> again;
+        for (std::size_t b = 0; b < boxes_.size(); ++b) {
+            const CellBox c = copy_box(b);
+            const bool near_edit =
+                ((c.lo.array() < touched.hi.array()) && (c.hi.array() > touched.lo.array())).all();
+            const bool near_padding =
+                padding_changed && ((c.lo.array() == grid_.lo.array()).any() ||
+                                    (c.hi.array() == grid_.hi.array()).any());
+            if (near_edit || near_padding) again.push_back(b);
+        }
+        remesh_adaptive(again, again, u);
+        return u;
+    }
     // Owner cells that can change: within kReach of a changed sample's cells.
     const CellBox reach{lo.array() - 1 - kReach, hi.array() + kReach};
     for (std::size_t b = 0; b < boxes_.size(); ++b) {
@@ -150,6 +176,94 @@ ChunkUpdate ChunkedMesher::update(const SampleBox& changed) {
     remesh(u.remeshed);
     for (std::size_t i = 0; i < u.remeshed.size(); ++i)
         if (!same_mesh(before[i], meshes_[u.remeshed[i]])) u.changed.push_back(u.remeshed[i]);
+    return u;
+}
+
+CellBox ChunkedMesher::copy_box(std::size_t b) const {
+    return {(boxes_[b].lo.array() - kBrickHalo).max(grid_.lo.array()),
+            (boxes_[b].hi.array() + kBrickHalo).min(grid_.hi.array())};
+}
+
+double ChunkedMesher::tolerance(std::size_t b) const {
+    const AdaptiveRegionParams& a = *params_.adaptive;
+    return a.brick_tolerance ? a.brick_tolerance(boxes_[b]) : a.adaptive.tolerance;
+}
+
+void ChunkedMesher::remesh_adaptive(const std::vector<std::size_t>& decide,
+                                    std::vector<std::size_t> mesh, ChunkUpdate& u) {
+    AdaptiveRegionParams inner = *params_.adaptive;
+    inner.adaptive.policy = ExecutionPolicy::Sequential;  // parallel over bricks
+    const ExecutionPolicy outer = params_.adaptive->adaptive.policy;
+    std::vector<BrickLeaves> fresh(decide.size());
+    parallel_for(outer, decide.size(), kBrickGrain, [&](std::size_t b, std::size_t e) {
+        for (std::size_t i = b; i < e; ++i) {
+            const std::size_t k = decide[i];
+            if (may_hold_surface(k)) {
+                fresh[i] = decide_brick_leaves(source_, boxes_[k], inner, padding_);
+            } else {
+                fresh[i].stats.skipped = true;
+                fresh[i].stats.tolerance = tolerance(k);
+            }
+        }
+    });
+    stats_.decided = decide.size();
+    stats_.leaves_changed = 0;
+    for (std::size_t i = 0; i < decide.size(); ++i) {
+        const std::size_t k = decide[i];
+        if (fresh[i].leaves != leaves_[k].leaves) {
+            ++stats_.leaves_changed;
+            // Their leaves reach into the copies of the bricks around.
+            for_each_neighbour(k, [&](std::size_t n) { mesh.push_back(n); });
+        }
+        leaves_[k] = std::move(fresh[i]);
+    }
+    std::sort(mesh.begin(), mesh.end());
+    mesh.erase(std::unique(mesh.begin(), mesh.end()), mesh.end());
+    u.remeshed = mesh;
+    std::vector<RegionMesh> before(mesh.size());
+    for (std::size_t i = 0; i < mesh.size(); ++i) before[i] = std::move(meshes_[mesh[i]]);
+    std::atomic<std::size_t> skipped{0};
+    parallel_for(outer, mesh.size(), kBrickGrain, [&](std::size_t b, std::size_t e) {
+        for (std::size_t i = b; i < e; ++i) {
+            const std::size_t k = mesh[i];
+            if (!may_hold_surface(k)) {
+                meshes_[k] = RegionMesh();
+                skipped.fetch_add(1, std::memory_order_relaxed);
+                continue;
+            }
+            std::vector<BrickLeaf> near;
+            for_each_neighbour(k, [&](std::size_t n) {
+                near.insert(near.end(), leaves_[n].leaves.begin(), leaves_[n].leaves.end());
+            });
+            meshes_[k] =
+                detail::collapse_region(source_, copy_box(k), boxes_[k], near, inner, padding_);
+        }
+    });
+    stats_.skipped = skipped.load();
+    stats_.meshed = mesh.size() - stats_.skipped;
+    u.changed.clear();
+    for (std::size_t i = 0; i < mesh.size(); ++i)
+        if (!same_mesh(before[i], meshes_[mesh[i]])) u.changed.push_back(mesh[i]);
+}
+
+ChunkUpdate ChunkedMesher::set_level_of_detail(
+    std::function<double(const CellBox&)> brick_tolerance) {
+    if (!params_.adaptive)
+        throw InvalidInput("chunked mesher: a level of detail needs the adaptive mesher");
+    const std::function<double(const CellBox&)> old = params_.adaptive->brick_tolerance;
+    params_.adaptive->brick_tolerance = std::move(brick_tolerance);
+    std::vector<std::size_t> again;
+    for (std::size_t b = 0; b < boxes_.size(); ++b) {
+        const double t = tolerance(b);
+        if (!(t >= 0) || !std::isfinite(t)) {
+            params_.adaptive->brick_tolerance = old;
+            throw InvalidInput("adaptive regions: a brick's tolerance must be a finite "
+                               "number of voxels ≥ 0");
+        }
+        if (t != leaves_[b].stats.tolerance) again.push_back(b);
+    }
+    ChunkUpdate u;
+    remesh_adaptive(again, {}, u);
     return u;
 }
 

@@ -6,13 +6,22 @@
 //! mesh_region, so the bricks' meshes stitch into exactly the whole grid's
 //! mesh after any sequence of edits.
 //!
-//! A brick whose samples, with its one-cell halo, all lie on one side of
-//! the isovalue is not meshed: each brick keeps its samples' min and max,
-//! and the test combines its 26 neighbours' (and the padding value).
+//! With ChunkedMesherParams::adaptive the bricks are the adaptive mesher's
+//! (mesh_adaptive_region.h): each brick keeps its coarse leaves (phase 1)
+//! and its mesh (phase 2); an edit or a new level-of-detail field decides
+//! the leaves again where they can change, and remeshes the bricks whose
+//! copies hold a changed sample or a brick whose leaves changed.
+//!
+//! A brick whose samples, with its halo, all lie on one side of the
+//! isovalue is not meshed: each brick keeps its samples' min and max, and
+//! the test combines its 26 neighbours' (and the padding value).
 
 #include <cstddef>
+#include <functional>
+#include <optional>
 #include <vector>
 
+#include "engine/region/decide_brick_leaves.h"
 #include "engine/region/mesh_region.h"
 #include "engine/volume/sample_source.h"
 
@@ -21,8 +30,11 @@ namespace isoray {
 struct ChunkedMesherParams {
     //! The mesh; `policy` decides whether bricks are meshed in parallel
     //! (each brick's mesher runs sequentially).
-    DualContourParams mesh;
+    DualContourParams mesh{};
     int brick = 32;  //!< cells per brick edge (the grid's last bricks are cut)
+    //! The adaptive mesher instead, with its brick size (which replaces
+    //! `brick`) and level-of-detail field; `mesh` is then unused.
+    std::optional<AdaptiveRegionParams> adaptive{};
 };
 
 struct ChunkUpdate {
@@ -34,6 +46,10 @@ struct ChunkedMesherStats {
     std::size_t bricks = 0;
     std::size_t skipped = 0;  //!< found empty by the min/max test (last pass)
     std::size_t meshed = 0;   //!< meshed by mesh_region (last pass)
+    //! Adaptive: bricks whose leaves were decided (last pass), and of them
+    //! those whose leaves changed.
+    std::size_t decided = 0;
+    std::size_t leaves_changed = 0;
 };
 
 class ChunkedMesher {
@@ -55,6 +71,16 @@ public:
     //! cells of the grid's box.
     ChunkUpdate update(const SampleBox& changed);
 
+    //! Adaptive: replaces the level-of-detail field (AdaptiveRegionParams::
+    //! brick_tolerance; empty: the fixed tolerance) and remeshes what the
+    //! bricks whose tolerance changed reach.
+    //! \throw InvalidInput if this mesher is not adaptive, or for a bad
+    //! tolerance (then nothing is changed).
+    ChunkUpdate set_level_of_detail(std::function<double(const CellBox&)> brick_tolerance);
+
+    //! Adaptive: brick b's coarse leaves (phase 1).
+    const BrickLeaves& brick_leaves(std::size_t b) const { return leaves_[b]; }
+
     //! Every brick's mesh stitched (stitch_regions): the whole grid's mesh.
     RegionMesh stitched() const;
 
@@ -63,6 +89,24 @@ private:
     ValueRange read_range(std::size_t b) const;
     bool may_hold_surface(std::size_t b) const;
     void remesh(const std::vector<std::size_t>& bricks);
+    // Adaptive: decides the leaves of `decide`, then meshes `mesh` and the
+    // bricks next to one whose leaves changed; fills u.remeshed.
+    void remesh_adaptive(const std::vector<std::size_t>& decide,
+                         std::vector<std::size_t> mesh, ChunkUpdate& u);
+    CellBox copy_box(std::size_t b) const;  // the brick with its halo
+    double tolerance(std::size_t b) const;  // the brick's, adaptive
+    // Calls f(n) for brick b and each of its (up to 26) neighbours n.
+    template <class F>
+    void for_each_neighbour(std::size_t b, const F& f) const {
+        const Eigen::Vector3i at = (boxes_[b].lo - grid_.lo) / params_.brick;
+        for (int dz = -1; dz <= 1; ++dz)
+            for (int dy = -1; dy <= 1; ++dy)
+                for (int dx = -1; dx <= 1; ++dx) {
+                    const Eigen::Vector3i n = at + Eigen::Vector3i(dx, dy, dz);
+                    if ((n.array() >= 0).all() && (n.array() < count_.array()).all())
+                        f(index(n));
+                }
+    }
 
     const SampleSource& source_;
     ChunkedMesherParams params_;
@@ -72,6 +116,7 @@ private:
     std::vector<ValueRange> ranges_;  // of each brick's own samples
     double padding_ = 0;              // the grid's smallest sample
     std::vector<RegionMesh> meshes_;
+    std::vector<BrickLeaves> leaves_;  // adaptive only
     ChunkedMesherStats stats_;
 };
 
