@@ -4,6 +4,7 @@
 #include <utility>
 
 #include "engine/exceptions.h"
+#include "engine/region/mesh_adaptive_region.h"
 
 namespace isoray {
 namespace {
@@ -12,6 +13,8 @@ void check(const ExtractParams& p) {
     if (p.threads < 0) throw InvalidInput("extract: threads must be >= 0");
     if (p.method == Method::Adaptive && !(p.tolerance >= 0 && std::isfinite(p.tolerance)))
         throw InvalidInput("extract: the adaptive tolerance must be a finite number >= 0");
+    if (p.brick != 0 && p.method != Method::Adaptive)
+        throw InvalidInput("extract: bricks need the adaptive method");
     if (p.method == Method::MarchingCubes &&
         (p.faces == FaceKind::Quads || p.close_boundary || !p.embedded))
         throw InvalidInput(
@@ -46,15 +49,26 @@ ExtractResult run(const VolumeView& volume, const ExtractParams& p,
     return with_threads(p.threads, [&]() -> ExtractResult {
         switch (p.method) {
             case Method::Adaptive: {
-                AdaptiveContourResult a = adaptive_contour(
-                    volume, {.isovalue = p.isovalue,
-                             .tolerance = p.tolerance,
-                             .placement = p.placement,
-                             .faces = p.faces,
-                             .close_boundary = p.close_boundary,
-                             .embedded = p.embedded,
-                             .policy = p.policy,
-                             .max_leaf_cells = p.max_leaf_cells});
+                const AdaptiveContourParams ap{.isovalue = p.isovalue,
+                                               .tolerance = p.tolerance,
+                                               .placement = p.placement,
+                                               .faces = p.faces,
+                                               .close_boundary = p.close_boundary,
+                                               .embedded = p.embedded,
+                                               .policy = p.policy,
+                                               .max_leaf_cells = p.max_leaf_cells};
+                if (p.brick > 0) {
+                    AdaptiveRegionParams rp{.adaptive = ap, .brick = p.brick};
+                    if (p.progress)
+                        rp.progress = [&](std::size_t done, std::size_t all) {
+                            p.progress(double(done) / double(all));
+                        };
+                    const VolumeSource source(volume);
+                    RegionMesh r = mesh_region(
+                        source, cell_grid(volume.geometry, p.close_boundary), rp);
+                    return finish(std::move(r.mesh), p.method, r.stats);
+                }
+                AdaptiveContourResult a = adaptive_contour(volume, ap);
                 return finish(std::move(a.mesh), p.method, a.stats);
             }
             case Method::MarchingCubes: {

@@ -18,9 +18,11 @@
 //! a region with no surface in it is normal (a chunk in the air).
 
 #include <cstdint>
+#include <functional>
 #include <variant>
 
 #include "engine/adaptive/adaptive_contour.h"
+#include "engine/region/mesh_region.h"
 #include "engine/baselines/marching_cubes.h"
 #include "engine/uniform/dual_contour.h"
 #include "engine/mesh/indexed_mesh.h"
@@ -58,6 +60,14 @@ struct ExtractParams {
     //! finest cells (0: no limit); bounds how far apart a leaf's vertices
     //! and the samples deciding them are.
     int max_leaf_cells = 0;
+    //! Adaptive only: mesh brick by brick (mesh_adaptive_region.h), bricks
+    //! of this many cells per side — a power of two ≥ 8, the largest leaf
+    //! then 8 — holding one brick's fine meshes at a time per thread
+    //! instead of the whole grid's; 0: the whole grid at once.
+    int brick = 0;
+    //! With `brick`: called with the fraction of the work done (0..1), one
+    //! call at a time.
+    std::function<void(double)> progress{};
 };
 
 struct ExtractStats {
@@ -66,7 +76,9 @@ struct ExtractStats {
     std::size_t triangles = 0;
     std::size_t quads = 0;
     //! The mesher's own counters.
-    std::variant<DualContourStats, AdaptiveContourStats, MarchingCubesStats> detail;
+    //! MeshRegionStats: the adaptive mesher by bricks.
+    std::variant<DualContourStats, AdaptiveContourStats, MarchingCubesStats, MeshRegionStats>
+        detail;
 };
 
 struct ExtractResult {

@@ -39,6 +39,9 @@ struct AdaptiveRegionParams {
     //! A level-of-detail field: the tolerance (voxels, finite, ≥ 0) of the
     //! brick with these cells; empty: adaptive.tolerance everywhere.
     std::function<double(const CellBox&)> brick_tolerance{};
+    //! Called by mesh_region (one call at a time, from any thread) after
+    //! each brick's leaves and each brick's mesh: (steps done, steps).
+    std::function<void(std::size_t, std::size_t)> progress{};
 };
 
 //! A coarse leaf holding surface: its cells and its vertex.

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <bit>
 #include <limits>
+#include <mutex>
 #include <stdexcept>
 #include <utility>
 #include <vector>
@@ -233,13 +234,24 @@ RegionMesh mesh_region(const SampleSource& source, const CellBox& cells,
         inner.adaptive.policy = ExecutionPolicy::Sequential;  // parallel over bricks
 
     std::vector<BrickLeaves> leaves(std::size_t(pn.prod()));
-    parallel_for(params.adaptive.policy, leaves.size(), 1, [&](std::size_t b, std::size_t e) {
-        for (std::size_t i = b; i < e; ++i)
-            leaves[i] = decide_brick_leaves(source, brick_cells(grid, s, unflat(i)), inner, padding);
-    });
-
     const Eigen::Vector3i tn = b1 - b0 + Eigen::Vector3i::Ones();
     std::vector<RegionMesh> parts(std::size_t(tn.prod()));
+    std::mutex progress_mutex;
+    std::size_t steps = 0;
+    const auto step_done = [&] {
+        if (!params.progress) return;
+        const std::lock_guard lock(progress_mutex);
+        params.progress(++steps, leaves.size() + parts.size());
+    };
+    inner.progress = {};
+
+    parallel_for(params.adaptive.policy, leaves.size(), 1, [&](std::size_t b, std::size_t e) {
+        for (std::size_t i = b; i < e; ++i) {
+            leaves[i] = decide_brick_leaves(source, brick_cells(grid, s, unflat(i)), inner, padding);
+            step_done();
+        }
+    });
+
     parallel_for(params.adaptive.policy, parts.size(), 1, [&](std::size_t b, std::size_t e) {
         for (std::size_t i = b; i < e; ++i) {
             const Eigen::Vector3i t =
@@ -261,6 +273,7 @@ RegionMesh mesh_region(const SampleSource& source, const CellBox& cells,
                         near.insert(near.end(), l.begin(), l.end());
                     }
             parts[i] = detail::collapse_region(source, copy, owned, near, inner, padding);
+            step_done();
         }
     });
     std::size_t broken = 0;

@@ -102,6 +102,7 @@ struct MeshOptions {
     bool close_boundary = false;
     bool allow_crossings = false;
     std::optional<double> adaptive;
+    int brick = 0;
     int threads = 0;
     std::string stats_json;
     bool ascii = false;
@@ -131,6 +132,9 @@ int run_mesh(const MeshOptions& o) {
         throw UsageError("--adaptive needs a tolerance in voxels >= 0");
     if (o.adaptive && o.method != "dual")
         throw UsageError("--adaptive needs --method dual");
+    if (o.brick != 0 && !o.adaptive) throw UsageError("--brick needs --adaptive");
+    if (o.brick != 0 && (o.brick < 8 || (o.brick & (o.brick - 1)) != 0))
+        throw UsageError("--brick needs a power of two >= 8 (cells per brick side)");
     if (o.method != "mc" && o.method != "dual")
         throw UsageError("unknown --method '" + o.method + "' (mc or dual)");
     const isoray::PlacementMode placement = parse_placement(o.placement);
@@ -157,9 +161,13 @@ int run_mesh(const MeshOptions& o) {
     isoray::IndexedMesh mesh;
     std::size_t active_cells = 0;
     nlohmann::json method_stats;
-    progress.stage(o.method == "mc" ? "extracting (marching cubes)"
-                   : o.adaptive     ? "extracting (adaptive octree dual contouring)"
-                                    : "extracting (exact dual contouring)");
+    const std::string extracting = o.method == "mc" ? "extracting (marching cubes)"
+                                   : o.brick        ? "extracting (adaptive octree dual "
+                                                      "contouring by bricks)"
+                                   : o.adaptive     ? "extracting (adaptive octree dual contouring)"
+                                                    : "extracting (exact dual contouring)";
+    progress.stage(extracting);
+    int percent = -1;  // the last shown
     const auto t_extract = Clock::now();
     isoray::ExtractResult extracted = isoray::extract(
         view, {.isovalue = iso,
@@ -172,10 +180,23 @@ int run_mesh(const MeshOptions& o) {
                                            : isoray::FaceKind::Triangles,
                .close_boundary = o.close_boundary,
                .embedded = !o.allow_crossings,
-               .policy = isoray::ExecutionPolicy::Parallel});
+               .policy = isoray::ExecutionPolicy::Parallel,
+               .brick = o.brick,
+               .progress = [&](double done) {
+                   if (int(100 * done) == percent) return;
+                   percent = int(100 * done);
+                   progress.stage(extracting + " " + std::to_string(percent) + "%");
+               }});
     mesh = std::move(extracted.mesh);
     if (const auto* mc = std::get_if<isoray::MarchingCubesStats>(&extracted.stats.detail)) {
         active_cells = mc->active_cells;
+    } else if (const auto* rs = std::get_if<isoray::MeshRegionStats>(&extracted.stats.detail)) {
+        method_stats = {{"placement", o.placement},
+                        {"embedded", !o.allow_crossings},
+                        {"tolerance_voxels", *o.adaptive},
+                        {"brick_cells", o.brick},
+                        {"samples_read", rs->samples_read},
+                        {"broken_leaves", rs->broken_leaves}};
     } else if (const auto* ac =
                    std::get_if<isoray::AdaptiveContourStats>(&extracted.stats.detail)) {
         active_cells = ac->fine.active_cells;
@@ -254,7 +275,10 @@ int run_mesh(const MeshOptions& o) {
               << "method:     " << o.method
               << (o.method == "dual" ? " (" + o.placement + " placement)" : "")
               << "  (threads " << threads << ")\n";
-    if (o.adaptive)
+    if (o.adaptive && o.brick)
+        std::cout << "adaptive:   tolerance " << *o.adaptive << " voxels, by bricks of "
+                  << o.brick << "^3 cells\n";
+    else if (o.adaptive)
         std::cout << "adaptive:   tolerance " << *o.adaptive << " voxels, "
                   << method_stats["uniform_triangles"].get<std::size_t>()
                   << " triangles in the uniform mesh\n";
@@ -404,6 +428,10 @@ int main(int argc, char** argv) {
     mesh_cmd->add_option("--adaptive", mesh.adaptive,
                          "adaptive octree mesh: largest distance to the "
                          "uniform surface, voxels (0 = uniform mesh)");
+    mesh_cmd->add_option("--brick", mesh.brick,
+                         "with --adaptive: mesh brick by brick, bricks of this many "
+                         "cells per side (a power of two >= 8; leaves up to 8 cells), "
+                         "holding one brick's fine mesh at a time per thread");
     mesh_cmd->add_option("--threads", mesh.threads, "worker threads (0 = all)");
     mesh_cmd->add_option("--stats-json", mesh.stats_json,
                          "write timings and counts as JSON");

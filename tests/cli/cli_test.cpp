@@ -408,6 +408,39 @@ TEST_F(Cli, AdaptiveReportsItsFoldRounds) {
                   a["unembedded_leaves_split"].get<std::size_t>());
 }
 
+// By bricks the file holds a closed 2-manifold with the uniform mesh's
+// Euler characteristic and fewer triangles; --brick needs --adaptive and a
+// power of two ≥ 8.
+TEST_F(Cli, AdaptiveByBricksWritesAClosedManifoldWithTheUniformTopology) {
+    CliRun r = run("mesh --in gen:torus:48 --close-boundary --adaptive 1 --brick 16 --out " +
+                   path("b.off") + " --stats-json " + path("b.json"));
+    ASSERT_EQ(r.status, 0) << r.out;
+    EXPECT_NE(r.out.find("by bricks of 16^3 cells"), std::string::npos) << r.out;
+    r = run("mesh --in gen:torus:48 --close-boundary --out " + path("u.off"));
+    ASSERT_EQ(r.status, 0) << r.out;
+    const isoray::IsoMesh b = isoray::read_mesh(dir_ / "b.off");
+    const isoray::IsoMesh u = isoray::read_mesh(dir_ / "u.off");
+    std::size_t boundary = 0, non_manifold = 0;
+    for (const auto e : b.edges()) boundary += b.is_boundary(e);
+    for (const auto v : b.vertices()) non_manifold += !b.is_manifold(v);
+    EXPECT_EQ(boundary, 0u);
+    EXPECT_EQ(non_manifold, 0u);
+    const auto chi = [](const isoray::IsoMesh& m) {
+        return long(m.n_vertices()) - long(m.n_edges()) + long(m.n_faces());
+    };
+    EXPECT_EQ(chi(b), chi(u));
+    EXPECT_LT(b.n_faces(), u.n_faces());
+    std::ifstream f(dir_ / "b.json");
+    const nlohmann::json j = nlohmann::json::parse(f);
+    EXPECT_EQ(j["adaptive"]["brick_cells"].get<int>(), 16);
+    EXPECT_EQ(j["adaptive"]["broken_leaves"].get<std::size_t>(), 0u);
+    for (const char* bad : {"--adaptive 1 --brick 12", "--adaptive 1 --brick 4", "--brick 16"}) {
+        r = run(std::string("mesh --in gen:torus:16 ") + bad + " --out " + path("x.off"));
+        EXPECT_EQ(r.status, 2) << bad << ": " << r.out;
+        EXPECT_FALSE(fs::exists(dir_ / "x.off")) << bad;
+    }
+}
+
 TEST_F(Cli, CloseBoundaryClosesSurfacesLeavingTheVolume) {
     // A sphere larger than the box is cut open by it; closing it gives a
     // mesh without boundary.
