@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
 # ThreadSanitizer job: builds isoray with -fsanitize=thread against a oneTBB
 # built with it too (Debian's libtbb is not, so TSan would not see TBB's own
-# synchronisation), then runs the unit tests with ISORAY_TEST_THREADS=2 and
-# =4 (tests/support/test_main.cpp runs them in an arena of that many
-# threads). Exits non-zero on a failing test or on any TSan report.
+# synchronisation), then runs the unit tests with ISORAY_TEST_THREADS=2, and
+# the thread-count tests again with =4 (tests/support/test_main.cpp runs them
+# in an arena of that many threads). Exits non-zero on a failing test or on
+# any TSan report.
 #
 #   scripts/tsan.sh            build dir build-tsan, TBB in build-tsan/tbb
 #   ISORAY_TSAN_BUILD=DIR      another build dir
@@ -131,12 +132,18 @@ logs=$build/tsan-logs
 # threads (TBB's workers) running, once per test process.
 export TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:atexit_sleep_ms=0:suppressions=$root/scripts/tsan.supp:log_path=$logs/tsan"
 status=0
+# Every unit test at 2 threads; at 4, the tests that compare thread counts
+# or the parallel and sequential paths (the rest would repeat the 2-thread
+# pass, at a third of the CI's time).
+thread_tests='AnyThreadCount|ThreadCounts|SequentialAndParallel|ParallelAndSequential|^Parallel[.]'
 for threads in 2 4; do
   rm -rf "$logs"
   mkdir -p "$logs"
   echo "tsan: unit tests at ISORAY_TEST_THREADS=$threads"
+  only=()
+  [ "$threads" = 4 ] && only=(-R "$thread_tests")
   ISORAY_TEST_THREADS=$threads \
-    ctest --test-dir "$build" --output-on-failure -j2 -L unit -E "$exclude" ||
+    ctest --test-dir "$build" --output-on-failure -j2 -L unit -E "$exclude" "${only[@]}" ||
     status=1
   if compgen -G "$logs/tsan*" >/dev/null; then
     echo "tsan: ThreadSanitizer reports at $threads threads:" >&2
