@@ -18,7 +18,11 @@
 // the mesh set alternately to the grid's minimum (carve) and maximum (fill),
 // each followed by update(): `update_p50_ms`, `update_p95_ms` and the mean
 // `remeshed` and `changed` bricks per edit. The edits work on a copy of the
-// input, restored before every iteration.
+// input, restored before every iteration. With adaptive = 1 (a fifth arg)
+// the chunked mesher is the adaptive one (tolerance 0.5, same brick), and
+// `brick_p50_ms` / `brick_p95_ms` time remeshing one brick holding surface
+// alone at 1 thread: its leaves (decide_brick_leaves) and its faces
+// (collapse_region, its neighbours' leaves as the mesher keeps them).
 //
 // `Region/adaptive`, args (shape, res, brick, threads): the whole grid
 // meshed by the adaptive mesher brick by brick (mesh_region with
@@ -110,6 +114,7 @@ void BM_RegionChunked(benchmark::State& state) {
     const int res = int(state.range(1));
     const int brick = int(state.range(2));
     const int threads = int(state.range(3));
+    const bool adaptive = state.range(4) != 0;
     const bench::Input* in = bench::input_or_skip(state, shape, res);
     if (!in) return;
     const VolumeView original = in->volume.view();
@@ -117,7 +122,15 @@ void BM_RegionChunked(benchmark::State& state) {
     const ValueRange range = value_range(original);
     DualContourParams params{.isovalue = in->isovalue, .close_boundary = true};
     params.policy = threads == 1 ? ExecutionPolicy::Sequential : ExecutionPolicy::Parallel;
-    std::vector<double> latency;
+    ChunkedMesherParams chunked{.mesh = params, .brick = brick};
+    if (adaptive) {
+        AdaptiveRegionParams a;
+        a.adaptive = {.isovalue = in->isovalue, .tolerance = 0.5, .close_boundary = true,
+                      .policy = params.policy};
+        a.brick = brick;
+        chunked.adaptive = a;
+    }
+    std::vector<double> latency, brick_latency;
     double own = 0, whole = 0, remeshed = 0, changed = 0;
     std::size_t edits = 0;
     for (auto _ : state) {
@@ -137,9 +150,34 @@ void BM_RegionChunked(benchmark::State& state) {
         }
         state.ResumeTiming();
         t0 = std::chrono::steady_clock::now();
-        ChunkedMesher mesher(source, {.mesh = params, .brick = brick});
+        ChunkedMesher mesher(source, chunked);
         own += seconds_since(t0);
         state.PauseTiming();
+        if (adaptive) {
+            AdaptiveRegionParams one = *chunked.adaptive;
+            one.adaptive.policy = ExecutionPolicy::Sequential;
+            const CellBox grid = cell_grid(work.geometry(), true);
+            for (std::size_t b = 0; b < mesher.brick_count(); ++b) {
+                if (mesher.brick_mesh(b).mesh.triangles.empty()) continue;
+                const CellBox& box = mesher.brick_box(b);
+                std::vector<BrickLeaf> near;
+                for (std::size_t n = 0; n < mesher.brick_count(); ++n) {
+                    const CellBox& x = mesher.brick_box(n);
+                    if (((x.lo.array() <= box.hi.array()) && (x.hi.array() >= box.lo.array())).all())
+                        near.insert(near.end(), mesher.brick_leaves(n).leaves.begin(),
+                                    mesher.brick_leaves(n).leaves.end());
+                }
+                const CellBox copy{(box.lo.array() - kBrickHalo).max(grid.lo.array()),
+                                   (box.hi.array() + kBrickHalo).min(grid.hi.array())};
+                t0 = std::chrono::steady_clock::now();
+                const BrickLeaves l = decide_brick_leaves(source, box, one, range.min);
+                const RegionMesh m =
+                    detail::collapse_region(source, copy, box, near, one, range.min);
+                brick_latency.push_back(seconds_since(t0));
+                benchmark::DoNotOptimize(l.leaves.data());
+                benchmark::DoNotOptimize(m.mesh.points_world.data());
+            }
+        }
         for (std::size_t e = 0; e < centres.size(); ++e) {
             const double value = e % 2 == 0 ? range.min : range.max;
             const Eigen::Vector3i lo = (centres[e].array() - 8).floor().cast<int>();
@@ -172,6 +210,11 @@ void BM_RegionChunked(benchmark::State& state) {
     state.counters["update_p95_ms"] = quantile(0.95);
     state.counters["remeshed"] = edits ? remeshed / double(edits) : 0.0;
     state.counters["changed"] = edits ? changed / double(edits) : 0.0;
+    if (adaptive) {
+        std::sort(brick_latency.begin(), brick_latency.end());
+        state.counters["brick_p50_ms"] = quantile_ms(brick_latency, 0.5);
+        state.counters["brick_p95_ms"] = quantile_ms(brick_latency, 0.95);
+    }
 }
 
 void BM_RegionAdaptive(benchmark::State& state) {
@@ -220,8 +263,9 @@ void BM_RegionAdaptive(benchmark::State& state) {
 void chunked_args(benchmark::internal::Benchmark* b) {
     const std::pair<int, int> inputs[] = {
         {bench::Sphere, 256}, {bench::Gyroid, 128}, {bench::Brainsmall, 0}};
-    for (const auto& [shape, res] : inputs)
-        for (int threads : {1, 2}) b->Args({shape, res, 32, threads});
+    for (int adaptive : {0, 1})
+        for (const auto& [shape, res] : inputs)
+            for (int threads : {1, 2}) b->Args({shape, res, 32, threads, adaptive});
 }
 
 void region_args(benchmark::internal::Benchmark* b) {
@@ -246,7 +290,7 @@ const bool registered = [] {
         ->Unit(benchmark::kMillisecond)
         ->UseRealTime();
     benchmark::RegisterBenchmark("Region/chunked", BM_RegionChunked)
-        ->ArgNames({"shape", "res", "brick", "threads"})
+        ->ArgNames({"shape", "res", "brick", "threads", "adaptive"})
         ->Apply(chunked_args)
         ->Unit(benchmark::kMillisecond)
         ->UseRealTime();

@@ -117,6 +117,7 @@ heavy_tests=(
   AdaptiveRegion.SameTopologyAsTheUniformMeshAndWithinTolerance
   AdaptiveRegion.LodRingsMeetClosedWithTheUniformTopologyWithinTheLocalTolerance
   AdaptiveRegion.BricksMeshedApartAreOneCollapseOverTheForest
+  AdaptiveRegion.EmbeddedBricksWrittenAsFloat32HaveNoCrossingFaces
   ChunkedMesher.AdaptiveRandomEditsKeepTheWholeMeshAndReportTheChangedBricks
 )
 suites=$(for b in "${serial_binaries[@]}"; do

@@ -24,10 +24,12 @@
 #include "engine/io/read_volume.h"
 #include "engine/volume/generate_volume.h"
 #include "tests/support/adaptive_checks.h"
+#include "tests/support/crossing_checks.h"
 #include "tests/support/mesh_checks.h"
 #include "tests/support/mesh_distance.h"
 #include "tests/support/region_checks.h"
 #include "tests/support/volume_helpers.h"
+#include "tests/support/written_mesh_checks.h"
 
 namespace isoray {
 namespace {
@@ -314,6 +316,27 @@ TEST(AdaptiveRegion, LodRingsMeetClosedWithTheUniformTopologyWithinTheLocalToler
             if (HasFailure()) return;
         }
     }
+}
+
+// Folds and cone fits do not look across brick faces; on inputs whose
+// whole-grid embedded adaptive mesh has no crossing faces, the bricks'
+// files as written (float32 coordinates) have none either.
+TEST(AdaptiveRegion, EmbeddedBricksWrittenAsFloat32HaveNoCrossingFaces) {
+    const test::TempDir dir;
+    std::vector<Input> in;
+    GeneratedVolume t = generate_volume("gen:torus:64");
+    in.push_back({"torus", std::move(t.volume), t.default_isovalue, 8});
+    LoadedVolume nut = read_volume(std::string(ISORAY_SHARED_DATA_DIR) + "/nut.nhdr");
+    const ValueRange r = value_range(nut.volume.view());
+    in.push_back({"nut", std::move(nut.volume), 0.5 * (r.min + r.max), 8});
+    for (const Input& x : in)
+        for (double tol : {0.5, 2.0}) {
+            SCOPED_TRACE(x.name + " tol " + std::to_string(tol));
+            const VolumeSource source(x.volume.view());
+            const AdaptiveRegionParams p = params_for(x, tol, true, true);
+            const RegionMesh m = mesh_region(source, cell_grid(x.volume.view().geometry, true), p);
+            EXPECT_EQ(test::crossing_pairs(test::as_written(m.mesh, dir)), 0u);
+        }
 }
 
 TEST(AdaptiveRegion, SameBitsForAnyThreadCount) {
