@@ -111,14 +111,6 @@ heavy_tests=(
   # its time goes to remeshing every brick afresh as the oracle; the
   # chunked mesher's parallel path runs in its other tests.
   ChunkedMesher.RandomEditsKeepTheWholeMeshAndReportTheChangedBricks
-  # whole-grid adaptive meshes checked by independent distances and
-  # topology; AdaptiveRegion's thread-count and partition tests run the
-  # parallel brick path under TSan.
-  AdaptiveRegion.SameTopologyAsTheUniformMeshAndWithinTolerance
-  AdaptiveRegion.LodRingsMeetClosedWithTheUniformTopologyWithinTheLocalTolerance
-  AdaptiveRegion.BricksMeshedApartAreOneCollapseOverTheForest
-  AdaptiveRegion.EmbeddedBricksWrittenAsFloat32HaveNoCrossingFaces
-  ChunkedMesher.AdaptiveRandomEditsKeepTheWholeMeshAndReportTheChangedBricks
 )
 suites=$(for b in "${serial_binaries[@]}"; do
   "$build/tests/$b" --gtest_list_tests | sed -n 's/^\([A-Za-z0-9_]*\)\.$/\1/p'

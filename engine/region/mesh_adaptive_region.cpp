@@ -276,11 +276,7 @@ RegionMesh mesh_region(const SampleSource& source, const CellBox& cells,
             step_done();
         }
     });
-    std::size_t broken = 0;
-    for (const RegionMesh& p : parts) broken += p.stats.broken_leaves;
-    RegionMesh out = stitch_regions(parts);
-    out.stats.broken_leaves = broken;
-    return out;
+    return stitch_regions(std::move(parts));
 }
 
 }  // namespace isoray

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <stdexcept>
+#include <type_traits>
 
 #include "engine/mesh/compact_vertices.h"
 #include "engine/region/detail/region_copy.h"
@@ -69,13 +70,28 @@ RegionMesh mesh_region(const SampleSource& source, const CellBox& cells,
     return out;
 }
 
-RegionMesh stitch_regions(std::span<const RegionMesh> regions) {
+namespace {
+
+// stitch_regions; with mutable regions, each region's buffers are released
+// once read, so the peak holds the output and what is left of the regions.
+// Every output buffer is reserved at its final size: growing one by
+// doubling would hold its old and new copies at once.
+template <class Region>
+RegionMesh stitch(std::span<Region> regions) {
+    constexpr bool release = !std::is_const_v<Region>;
     // (key, region, vertex) sorted by key: one output vertex per key.
     struct Entry {
         std::uint64_t key;
         std::uint32_t region, vertex;
     };
+    std::size_t entries = 0, triangles = 0, quads = 0;
+    for (const RegionMesh& r : regions) {
+        entries += r.vertex_key.size();
+        triangles += r.mesh.triangles.size();
+        quads += r.mesh.quads.size();
+    }
     std::vector<Entry> all;
+    all.reserve(entries);
     for (std::size_t r = 0; r < regions.size(); ++r)
         for (std::size_t v = 0; v < regions[r].vertex_key.size(); ++v)
             all.push_back({regions[r].vertex_key[v], std::uint32_t(r), std::uint32_t(v)});
@@ -84,7 +100,11 @@ RegionMesh stitch_regions(std::span<const RegionMesh> regions) {
                : a.region != b.region ? a.region < b.region
                                       : a.vertex < b.vertex;
     });
+    std::size_t unique = 0;
+    for (std::size_t i = 0; i < all.size(); ++i) unique += i == 0 || all[i].key != all[i - 1].key;
     RegionMesh out;
+    out.vertex_key.reserve(unique);
+    out.mesh.points_world.reserve(unique);
     std::vector<std::vector<std::uint32_t>> index(regions.size());
     for (std::size_t r = 0; r < regions.size(); ++r)
         index[r].resize(regions[r].vertex_key.size());
@@ -98,6 +118,9 @@ RegionMesh stitch_regions(std::span<const RegionMesh> regions) {
         }
         index[e.region][e.vertex] = std::uint32_t(out.vertex_key.size() - 1);
     }
+    all = std::vector<Entry>();
+    out.mesh.triangles.reserve(triangles);
+    out.mesh.quads.reserve(quads);
     for (std::size_t r = 0; r < regions.size(); ++r) {
         for (auto f : regions[r].mesh.triangles) {
             for (auto& v : f) v = index[r][v];
@@ -108,11 +131,22 @@ RegionMesh stitch_regions(std::span<const RegionMesh> regions) {
             out.mesh.quads.push_back(f);
         }
         out.stats.samples_read += regions[r].stats.samples_read;
+        out.stats.broken_leaves += regions[r].stats.broken_leaves;
+        index[r] = std::vector<std::uint32_t>();
+        if constexpr (release) regions[r] = RegionMesh();
     }
     out.stats.vertices = out.mesh.points_world.size();
     out.stats.triangles = out.mesh.triangles.size();
     out.stats.quads = out.mesh.quads.size();
     return out;
+}
+
+}  // namespace
+
+RegionMesh stitch_regions(std::span<const RegionMesh> regions) { return stitch(regions); }
+
+RegionMesh stitch_regions(std::vector<RegionMesh>&& regions) {
+    return stitch(std::span<RegionMesh>(regions));
 }
 
 }  // namespace isoray

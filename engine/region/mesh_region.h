@@ -93,4 +93,8 @@ RegionMesh mesh_region(const SampleSource& source, const CellBox& cells,
 //! not of one grid and one set of params).
 RegionMesh stitch_regions(std::span<const RegionMesh> regions);
 
+//! The same, releasing each region once read (they are left empty): the
+//! peak holds the output and what is left of the regions.
+RegionMesh stitch_regions(std::vector<RegionMesh>&& regions);
+
 }  // namespace isoray

@@ -3,7 +3,8 @@
 // random edits — ties, edits that change the grid's minimum (the padding),
 // edits on the grid's box — and it reports as changed exactly the bricks
 // whose meshes differ from before, found by remeshing every brick afresh;
-// for the adaptive mesher's bricks too, and after a new level of detail.
+// for the adaptive mesher after a new level of detail (its random edits are
+// in chunked_mesher_slow_test.cpp).
 
 #include "engine/region/chunked_mesher.h"
 
@@ -17,69 +18,20 @@
 #include "engine/region/mesh_adaptive_region.h"
 #include "engine/volume/generate_volume.h"
 #include "tests/support/adaptive_checks.h"
+#include "tests/support/chunked_checks.h"
 
 namespace isoray {
 namespace {
 
-bool same_mesh(const RegionMesh& a, const RegionMesh& b) {
-    return a.vertex_key == b.vertex_key && a.mesh.points_world == b.mesh.points_world &&
-           a.mesh.triangles == b.mesh.triangles && a.mesh.quads == b.mesh.quads;
-}
-
-// Both stitched in key order, so equal meshes are equal vectors.
-void expect_same_stitched(const RegionMesh& got, const RegionMesh& whole) {
-    EXPECT_EQ(got.vertex_key, whole.vertex_key);
-    EXPECT_EQ(got.mesh.points_world, whole.mesh.points_world);
-    // Faces in brick order against the whole grid's order: compare sorted.
-    const auto sorted = [](auto v) {
-        std::sort(v.begin(), v.end());
-        return v;
-    };
-    EXPECT_EQ(sorted(got.mesh.triangles), sorted(whole.mesh.triangles));
-    EXPECT_EQ(sorted(got.mesh.quads), sorted(whole.mesh.quads));
-}
-
-void expect_whole_mesh(const ChunkedMesher& m, const SampleSource& s,
-                       const DualContourParams& p) {
-    expect_same_stitched(m.stitched(), stitch_regions(std::vector<RegionMesh>{mesh_region(
-                                           s, cell_grid(s.geometry(), p.close_boundary), p)}));
-}
-
-void expect_whole_mesh(const ChunkedMesher& m, const SampleSource& s,
-                       const AdaptiveRegionParams& p) {
-    expect_same_stitched(
-        m.stitched(), mesh_region(s, cell_grid(s.geometry(), p.adaptive.close_boundary), p));
-}
+using test::expect_whole_mesh;
+using test::random_edit;
+using test::same_mesh;
 
 std::vector<DualContourParams> option_sets(double iso) {
     return {{.isovalue = iso, .close_boundary = true},
             {.isovalue = iso, .close_boundary = false},
             {.isovalue = iso, .faces = FaceKind::Quads, .close_boundary = true,
              .embedded = false}};
-}
-
-// Sets a random box of `vol` — up to `size` samples per axis, sometimes on
-// the grid's box — to random multiples of 1 / levels in [0, 1] (ties with
-// iso 0.5), or to −1, below the minimum; returns the box.
-SampleBox random_edit(Volume& vol, std::mt19937& rng, int size, int levels,
-                      bool below_minimum) {
-    const Eigen::Vector3i dims = vol.geometry().dims;
-    auto s = vol.samples<double>();
-    SampleBox box;
-    for (int a = 0; a < 3; ++a) {
-        box.dims[a] = std::uniform_int_distribution<int>(1, size)(rng);
-        box.lo[a] = std::uniform_int_distribution<int>(-1, dims[a] - 2)(rng);
-    }
-    std::uniform_int_distribution<int> level(0, levels);
-    for (int k = box.lo.z(); k < box.lo.z() + box.dims.z(); ++k)
-        for (int j = box.lo.y(); j < box.lo.y() + box.dims.y(); ++j)
-            for (int i = box.lo.x(); i < box.lo.x() + box.dims.x(); ++i) {
-                if (i < 0 || j < 0 || k < 0 || i >= dims.x() || j >= dims.y() || k >= dims.z())
-                    continue;
-                s[vol.view().index(i, j, k)] =
-                    below_minimum ? -1.0 : double(level(rng)) / levels;
-            }
-    return box;
 }
 
 TEST(ChunkedMesher, BricksStitchToTheWholeMesh) {
@@ -156,65 +108,6 @@ TEST(ChunkedMesher, RandomEditsKeepTheWholeMeshAndReportTheChangedBricks) {
             if (HasFailure()) return;
         }
         EXPECT_GT(changed_total, 0u);
-    }
-}
-
-// The adaptive mesher's bricks: after random edits (smooth and tie fields,
-// closed and open, edits below the minimum and on the grid's box) the
-// stitched mesh is the adaptive region mesh of the edited grid, every
-// brick's mesh and leaves are those of a chunked mesher built afresh, and
-// the changed bricks are exactly those whose meshes differ.
-TEST(ChunkedMesher, AdaptiveRandomEditsKeepTheWholeMeshAndReportTheChangedBricks) {
-    std::mt19937 rng(1221);
-    for (int variant = 0; variant < 4; ++variant) {
-        SCOPED_TRACE(variant);
-        Volume vol = test::upsampled_random(5, 10, 20 + variant);
-        if (variant % 2 == 1)
-            for (double& x : vol.samples<double>()) x = std::round(8 * x) / 8;
-        AdaptiveRegionParams p;
-        p.adaptive = {.isovalue = 0.5, .tolerance = 1.0, .close_boundary = variant < 2,
-                      .embedded = variant != 1};
-        p.brick = 8;
-        VolumeSource source(vol.view());
-        ChunkedMesher m(source, {.adaptive = p});
-        std::size_t changed_total = 0, coarse = 0, far = 0, remeshed = 0;
-        for (int edit = 0; edit < 3; ++edit) {
-            const SampleBox box = random_edit(vol, rng, 6, 8, edit == 1 && variant == 1);
-            source.samples_changed();
-            std::vector<RegionMesh> before;
-            for (std::size_t b = 0; b < m.brick_count(); ++b) before.push_back(m.brick_mesh(b));
-            const ChunkUpdate u = m.update(box);
-            changed_total += u.changed.size();
-            expect_whole_mesh(m, source, p);
-            const ChunkedMesher fresh(source, {.adaptive = p});
-            std::vector<std::size_t> differ;
-            for (std::size_t b = 0; b < m.brick_count(); ++b) {
-                EXPECT_TRUE(same_mesh(fresh.brick_mesh(b), m.brick_mesh(b))) << "brick " << b;
-                EXPECT_TRUE(fresh.brick_leaves(b).leaves == m.brick_leaves(b).leaves);
-                coarse += m.brick_leaves(b).leaves.size();
-                if (!same_mesh(before[b], fresh.brick_mesh(b))) differ.push_back(b);
-            }
-            EXPECT_EQ(u.changed, differ) << "edit " << edit;
-            // Remeshed: bricks whose copy (kBrickHalo cells around) holds a
-            // cell of a changed sample, and the bricks next to those whose
-            // leaves changed; none farther (unless the padding changed).
-            const int reach = kBrickHalo + p.brick + 1;
-            const bool below_minimum = edit == 1 && variant == 1;
-            for (const std::size_t b : below_minimum ? std::vector<std::size_t>{} : u.remeshed) {
-                const CellBox& x = m.brick_box(b);
-                far += ((x.lo.array() > (box.lo + box.dims).array() + reach) ||
-                        (x.hi.array() < box.lo.array() - reach))
-                           .any();
-            }
-            remeshed += u.remeshed.size();
-            if (HasFailure()) return;
-        }
-        EXPECT_GT(changed_total, 0u);
-        if (variant % 2 == 0) {  // ties can leave no coarse leaf
-            EXPECT_GT(coarse, 0u);
-        }
-        EXPECT_EQ(far, 0u);
-        EXPECT_LT(remeshed, 5 * m.brick_count());
     }
 }
 
