@@ -3,7 +3,9 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <iterator>
 #include <limits>
+#include <tuple>
 
 #include "engine/region/mesh_adaptive_region.h"
 #include "octree/parallel.h"
@@ -212,8 +214,32 @@ void ChunkedMesher::remesh_adaptive(const std::vector<std::size_t>& decide,
         const std::size_t k = decide[i];
         if (fresh[i].leaves != leaves_[k].leaves) {
             ++stats_.leaves_changed;
-            // Their leaves reach into the copies of the bricks around.
-            for_each_neighbour(k, [&](std::size_t n) { mesh.push_back(n); });
+            // The leaves in one list and not the other reach the copies of
+            // the bricks around that hold them (collapse_region reads only
+            // the leaves inside its copy).
+            std::vector<BrickLeaf> differ;
+            const auto before = [](const BrickLeaf& a, const BrickLeaf& b) {
+                return std::tie(a.lo.z(), a.lo.y(), a.lo.x(), a.size) <
+                       std::tie(b.lo.z(), b.lo.y(), b.lo.x(), b.size);
+            };
+            std::set_symmetric_difference(fresh[i].leaves.begin(), fresh[i].leaves.end(),
+                                          leaves_[k].leaves.begin(), leaves_[k].leaves.end(),
+                                          std::back_inserter(differ), before);
+            // Same cells, another vertex: in neither difference.
+            for (const BrickLeaf& a : fresh[i].leaves) {
+                const auto it = std::lower_bound(leaves_[k].leaves.begin(),
+                                                 leaves_[k].leaves.end(), a, before);
+                if (it != leaves_[k].leaves.end() && !before(a, *it) && !(*it == a))
+                    differ.push_back(a);
+            }
+            for_each_neighbour(k, [&](std::size_t n) {
+                const CellBox c = copy_box(n);
+                for (const BrickLeaf& l : differ)
+                    if (c.contains(l.lo)) {
+                        mesh.push_back(n);
+                        return;
+                    }
+            });
         }
         leaves_[k] = std::move(fresh[i]);
     }
