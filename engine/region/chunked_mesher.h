@@ -68,7 +68,10 @@ public:
     //! source: remeshes every brick whose mesh they can change — those with
     //! an owned face within two cells of them, and with close_boundary,
     //! when the grid's minimum (the padding) changed, those within two
-    //! cells of the grid's box.
+    //! cells of the grid's box. Adaptive: decides again the leaves of the
+    //! bricks whose copies (brick and halo) hold a cell of a changed sample
+    //! (or the padding, when it changed), and remeshes those and the bricks
+    //! whose copies hold a leaf that changed.
     ChunkUpdate update(const SampleBox& changed);
 
     //! Adaptive: replaces the level-of-detail field (AdaptiveRegionParams::
