@@ -167,8 +167,7 @@ void BM_RegionChunked(benchmark::State& state) {
                         near.insert(near.end(), mesher.brick_leaves(n).leaves.begin(),
                                     mesher.brick_leaves(n).leaves.end());
                 }
-                const CellBox copy{(box.lo.array() - kBrickHalo).max(grid.lo.array()),
-                                   (box.hi.array() + kBrickHalo).min(grid.hi.array())};
+                const CellBox copy = brick_copy_cells(grid, box);
                 t0 = std::chrono::steady_clock::now();
                 const BrickLeaves l = decide_brick_leaves(source, box, one, range.min);
                 const RegionMesh m =

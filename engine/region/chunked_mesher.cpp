@@ -182,8 +182,7 @@ ChunkUpdate ChunkedMesher::update(const SampleBox& changed) {
 }
 
 CellBox ChunkedMesher::copy_box(std::size_t b) const {
-    return {(boxes_[b].lo.array() - kBrickHalo).max(grid_.lo.array()),
-            (boxes_[b].hi.array() + kBrickHalo).min(grid_.hi.array())};
+    return brick_copy_cells(grid_, boxes_[b]);
 }
 
 double ChunkedMesher::tolerance(std::size_t b) const {

@@ -26,6 +26,11 @@ CellBox brick_cells(const CellBox& grid, int brick, const Eigen::Vector3i& index
     return {lo, (lo + Eigen::Vector3i::Constant(brick)).cwiseMin(grid.hi)};
 }
 
+CellBox brick_copy_cells(const CellBox& grid, const CellBox& brick) {
+    return {(brick.lo.array() - kBrickHalo).max(grid.lo.array()),
+            (brick.hi.array() + kBrickHalo).min(grid.hi.array())};
+}
+
 Eigen::Vector3i brick_count(const CellBox& grid, int brick) {
     const Eigen::Vector3i n = (grid.hi - grid.lo).cwiseMax(0);
     return (n + Eigen::Vector3i::Constant(brick - 1)) / brick;
@@ -50,8 +55,7 @@ BrickLeaves decide_brick_leaves(const SampleSource& source, const CellBox& brick
     // The brick and its halo, in their own frame (positions from the
     // copy's first sample): the copy is the same whichever region asks, so
     // its leaves and vertices are too.
-    const CellBox halo{(brick.lo.array() - kBrickHalo).max(grid.lo.array()),
-                       (brick.hi.array() + kBrickHalo).min(grid.hi.array())};
+    const CellBox halo = brick_copy_cells(grid, brick);
     const detail::CellsCopy copy =
         detail::read_cells(source, halo, ap0.close_boundary, padding);
     VolumeView view = copy.volume.view();

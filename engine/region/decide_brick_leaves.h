@@ -69,6 +69,10 @@ struct BrickLeaves {
 //! The grid's bricks' cells: brick `index` (per axis, from 0).
 CellBox brick_cells(const CellBox& grid, int brick, const Eigen::Vector3i& index);
 
+//! The cells a brick is meshed from: the brick with kBrickHalo cells
+//! around it, clipped to `grid`.
+CellBox brick_copy_cells(const CellBox& grid, const CellBox& brick);
+
 //! The number of bricks per axis.
 Eigen::Vector3i brick_count(const CellBox& grid, int brick);
 

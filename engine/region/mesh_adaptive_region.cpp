@@ -260,8 +260,7 @@ RegionMesh mesh_region(const SampleSource& source, const CellBox& cells,
                                      int(i / (std::size_t(tn.x()) * std::size_t(tn.y()))));
             const CellBox brick = brick_cells(grid, s, t);
             const CellBox owned{brick.lo.cwiseMax(cells.lo), brick.hi.cwiseMin(cells.hi)};
-            const CellBox copy{(brick.lo.array() - kBrickHalo).max(grid.lo.array()),
-                               (brick.hi.array() + kBrickHalo).min(grid.hi.array())};
+            const CellBox copy = brick_copy_cells(grid, brick);
             std::vector<BrickLeaf> near;
             for (int dz = -1; dz <= 1; ++dz)
                 for (int dy = -1; dy <= 1; ++dy)
