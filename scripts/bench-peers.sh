@@ -48,32 +48,8 @@ for ((n = 0; n < ${#inputs[@]}; ++n)); do
   fi
 done | tee build-peers/peers.md
 
-# Peak RSS of the CLI against the issue's budget: volume bytes + 1.5 × the
-# binary PLY it writes + 64 MiB (GNU time's "Maximum resident set size").
+# Peak RSS of the CLI against its budget (scripts/memory-table.sh).
 {
   echo
-  echo "| input | peak RSS (MiB) | volume (MiB) | PLY (MiB) | budget (MiB) | within |"
-  echo "|---|---:|---:|---:|---:|---|"
-  tmp=$(mktemp -d)
-  # Uniform (the default) and adaptive at TOL 0.5, which keeps the fine
-  # mesh, its index and the octree alive together.
-  for run in "${inputs[@]/%/|}" "${inputs[@]/%/|--adaptive 0.5}"; do
-    in=${run%%|*}
-    mode=${run#*|}
-    # shellcheck disable=SC2086  # $mode is empty or two words
-    /usr/bin/time -v build-peers/bin/isoray mesh --in "$in" --out "$tmp/m.ply" \
-      --stats-json "$tmp/s.json" $mode > /dev/null 2> "$tmp/time.txt"
-    rss_kib=$(sed -n 's/.*Maximum resident set size (kbytes): //p' "$tmp/time.txt")
-    ply=$(stat -c %s "$tmp/m.ply")
-    vol=$(python3 -c 'import json,sys
-s=json.load(open(sys.argv[1]))
-n={"uint8":1,"int8":1,"uint16":2,"int16":2,"uint32":4,"int32":4,"float32":4,"float64":8}[s["dtype"]]
-print(s["dims"][0]*s["dims"][1]*s["dims"][2]*n)' "$tmp/s.json")
-    awk -v name="$(basename "$in")${mode:+ $mode}" -v rss="$rss_kib" -v vol="$vol" -v ply="$ply" 'BEGIN {
-      mib = 1048576; budget = vol + 1.5 * ply + 64 * mib
-      printf "| %s | %.1f | %.1f | %.1f | %.1f | %s |\n", name, rss * 1024 / mib,
-        vol / mib, ply / mib, budget / mib, (rss * 1024 <= budget) ? "yes" : "NO"
-    }'
-  done
-  rm -rf "$tmp"
+  scripts/memory-table.sh build-peers
 } | tee -a build-peers/peers.md

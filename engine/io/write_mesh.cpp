@@ -8,6 +8,7 @@
 #include <OpenMesh/Core/IO/MeshIO.hh>
 #include <OpenMesh/Core/IO/exporter/BaseExporter.hh>
 #include <algorithm>
+#include <array>
 #include <cctype>
 #include <fstream>
 #include <limits>
@@ -169,17 +170,19 @@ namespace {
 // polygon-soup writers: the point type sets PLY's property type (`double`
 // or `float` x, y, z) and text gets every digit of it. OpenMesh's writers
 // take float32 points for all three formats.
-template <class Point>
-bool write_soup(const IndexedMesh& mesh, const std::filesystem::path& path,
-                MeshFormat format, bool binary) {
-    std::vector<Point> points;
-    points.reserve(mesh.points_world.size());
-    for (const Eigen::Vector3d& p : mesh.points_world)
-        points.emplace_back(p.x(), p.y(), p.z());
-    std::vector<std::vector<std::uint32_t>> faces;
-    faces.reserve(mesh.triangles.size() + mesh.quads.size());
-    for (const auto& t : mesh.triangles) faces.emplace_back(t.begin(), t.end());
-    for (const auto& q : mesh.quads) faces.emplace_back(q.begin(), q.end());
+// A face of a mesh with both triangles and quads, as the soup writers read
+// it (size() and operator[]): 20 bytes where a std::vector per face costs a
+// heap block of its own.
+struct SoupFace {
+    std::array<std::uint32_t, 4> v{};
+    std::uint32_t n = 0;
+    std::size_t size() const { return n; }
+    std::uint32_t operator[](std::size_t i) const { return v[i]; }
+};
+
+template <class Point, class Faces>
+bool write_soup(const std::vector<Point>& points, const Faces& faces,
+                const std::filesystem::path& path, MeshFormat format, bool binary) {
     binary = binary && format == MeshFormat::Ply;  // OBJ and OFF: text
     std::ofstream out(path, binary ? std::ios::binary : std::ios::out);
     if (binary) CGAL::IO::set_mode(out, CGAL::IO::BINARY);
@@ -191,6 +194,26 @@ bool write_soup(const IndexedMesh& mesh, const std::filesystem::path& path,
         : format == MeshFormat::Obj ? CGAL::IO::write_OBJ(out, points, faces, np)
                                     : CGAL::IO::write_OFF(out, points, faces, np);
     return written && out.flush().good();
+}
+
+// The points copied into CGAL's point type (it sets PLY's property type);
+// the faces handed over as they are when the mesh has one kind, else as
+// SoupFaces: the writer's copy of a mesh is its points and at most 20
+// bytes a face.
+template <class Point>
+bool write_soup(const IndexedMesh& mesh, const std::filesystem::path& path,
+                MeshFormat format, bool binary) {
+    std::vector<Point> points;
+    points.reserve(mesh.points_world.size());
+    for (const Eigen::Vector3d& p : mesh.points_world)
+        points.emplace_back(p.x(), p.y(), p.z());
+    if (mesh.quads.empty()) return write_soup(points, mesh.triangles, path, format, binary);
+    if (mesh.triangles.empty()) return write_soup(points, mesh.quads, path, format, binary);
+    std::vector<SoupFace> faces;
+    faces.reserve(mesh.triangles.size() + mesh.quads.size());
+    for (const auto& t : mesh.triangles) faces.push_back({{t[0], t[1], t[2], 0}, 3});
+    for (const auto& q : mesh.quads) faces.push_back({q, 4});
+    return write_soup(points, faces, path, format, binary);
 }
 
 }  // namespace

@@ -3,6 +3,9 @@
 #include <algorithm>
 #include <bit>
 #include <limits>
+#ifdef __GLIBC__
+#include <malloc.h>
+#endif
 #include <mutex>
 #include <stdexcept>
 #include <utility>
@@ -12,6 +15,7 @@
 #include "engine/adaptive/collapse_fine_faces.h"
 #include "engine/adaptive/index_fine_surface.h"
 #include "engine/adaptive/place_leaf_vertices.h"
+#include "engine/detail/stopwatch.h"
 #include "engine/mesh/compact_vertices.h"
 #include "engine/mesh/split_quads.h"
 #include "engine/region/detail/region_copy.h"
@@ -245,12 +249,14 @@ RegionMesh mesh_region(const SampleSource& source, const CellBox& cells,
     };
     inner.progress = {};
 
+    detail::Stopwatch clock;
     parallel_for(params.adaptive.policy, leaves.size(), 1, [&](std::size_t b, std::size_t e) {
         for (std::size_t i = b; i < e; ++i) {
             leaves[i] = decide_brick_leaves(source, brick_cells(grid, s, unflat(i)), inner, padding);
             step_done();
         }
     });
+    const double leaves_seconds = clock.lap();
 
     parallel_for(params.adaptive.policy, parts.size(), 1, [&](std::size_t b, std::size_t e) {
         for (std::size_t i = b; i < e; ++i) {
@@ -275,7 +281,17 @@ RegionMesh mesh_region(const SampleSource& source, const CellBox& cells,
             step_done();
         }
     });
-    return stitch_regions(std::move(parts));
+    const double faces_seconds = clock.lap();
+    leaves = std::vector<BrickLeaves>();
+#ifdef __GLIBC__
+    // The bricks' fine meshes, freed, stay in glibc's arenas (their blocks
+    // are below its raised mmap threshold): hand their pages back before
+    // the stitch allocates the output, or the peak holds both.
+    malloc_trim(0);
+#endif
+    RegionMesh out = stitch_regions(std::move(parts));
+    out.stats.seconds = {leaves_seconds, faces_seconds, clock.lap()};
+    return out;
 }
 
 }  // namespace isoray

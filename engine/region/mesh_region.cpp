@@ -73,9 +73,10 @@ RegionMesh mesh_region(const SampleSource& source, const CellBox& cells,
 namespace {
 
 // stitch_regions; with mutable regions, each region's buffers are released
-// once read, so the peak holds the output and what is left of the regions.
-// Every output buffer is reserved at its final size: growing one by
-// doubling would hold its old and new copies at once.
+// as soon as they are read, so the peak holds the output and what is left of
+// the regions: keys once in the sort, points once copied, faces once
+// renumbered. Every output buffer is reserved at its final size: growing one
+// by doubling would hold its old and new copies at once.
 template <class Region>
 RegionMesh stitch(std::span<Region> regions) {
     constexpr bool release = !std::is_const_v<Region>;
@@ -92,9 +93,13 @@ RegionMesh stitch(std::span<Region> regions) {
     }
     std::vector<Entry> all;
     all.reserve(entries);
-    for (std::size_t r = 0; r < regions.size(); ++r)
+    std::vector<std::vector<std::uint32_t>> index(regions.size());
+    for (std::size_t r = 0; r < regions.size(); ++r) {
         for (std::size_t v = 0; v < regions[r].vertex_key.size(); ++v)
             all.push_back({regions[r].vertex_key[v], std::uint32_t(r), std::uint32_t(v)});
+        index[r].resize(regions[r].vertex_key.size());
+        if constexpr (release) regions[r].vertex_key = std::vector<std::uint64_t>();
+    }
     std::sort(all.begin(), all.end(), [](const Entry& a, const Entry& b) {
         return a.key != b.key ? a.key < b.key
                : a.region != b.region ? a.region < b.region
@@ -104,21 +109,30 @@ RegionMesh stitch(std::span<Region> regions) {
     for (std::size_t i = 0; i < all.size(); ++i) unique += i == 0 || all[i].key != all[i - 1].key;
     RegionMesh out;
     out.vertex_key.reserve(unique);
-    out.mesh.points_world.reserve(unique);
-    std::vector<std::vector<std::uint32_t>> index(regions.size());
-    for (std::size_t r = 0; r < regions.size(); ++r)
-        index[r].resize(regions[r].vertex_key.size());
     for (const Entry& e : all) {
-        const Eigen::Vector3d& p = regions[e.region].mesh.points_world[e.vertex];
-        if (out.vertex_key.empty() || out.vertex_key.back() != e.key) {
-            out.vertex_key.push_back(e.key);
-            out.mesh.points_world.push_back(p);
-        } else if (out.mesh.points_world.back() != p) {
-            throw std::logic_error("stitch_regions: one vertex key with two positions");
-        }
+        if (out.vertex_key.empty() || out.vertex_key.back() != e.key) out.vertex_key.push_back(e.key);
         index[e.region][e.vertex] = std::uint32_t(out.vertex_key.size() - 1);
     }
     all = std::vector<Entry>();
+
+    // Points region by region: a key's first copy sets it, the others
+    // must have its bits.
+    out.mesh.points_world.resize(unique);
+    std::vector<bool> placed(unique, false);
+    for (std::size_t r = 0; r < regions.size(); ++r) {
+        const auto& points = regions[r].mesh.points_world;
+        for (std::size_t v = 0; v < points.size(); ++v) {
+            const std::uint32_t i = index[r][v];
+            if (!placed[i]) {
+                out.mesh.points_world[i] = points[v];
+                placed[i] = true;
+            } else if (out.mesh.points_world[i] != points[v]) {
+                throw std::logic_error("stitch_regions: one vertex key with two positions");
+            }
+        }
+        if constexpr (release) regions[r].mesh.points_world = std::vector<Eigen::Vector3d>();
+    }
+
     out.mesh.triangles.reserve(triangles);
     out.mesh.quads.reserve(quads);
     for (std::size_t r = 0; r < regions.size(); ++r) {

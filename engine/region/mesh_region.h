@@ -68,6 +68,13 @@ struct MeshRegionStats {
     std::size_t vertices = 0;
     std::size_t triangles = 0;
     std::size_t quads = 0;
+    //! Wall time (seconds) of mesh_region's steps over bricks (adaptive
+    //! regions): deciding the bricks' leaves, meshing their faces, stitching.
+    struct Seconds {
+        double leaves = 0;
+        double faces = 0;
+        double stitch = 0;
+    } seconds;
 };
 
 struct RegionMesh {

@@ -196,7 +196,11 @@ int run_mesh(const MeshOptions& o) {
                         {"tolerance_voxels", *o.adaptive},
                         {"brick_cells", o.brick},
                         {"samples_read", rs->samples_read},
-                        {"broken_leaves", rs->broken_leaves}};
+                        {"broken_leaves", rs->broken_leaves},
+                        {"seconds",
+                         {{"leaves", rs->seconds.leaves},
+                          {"faces", rs->seconds.faces},
+                          {"stitch", rs->seconds.stitch}}}};
     } else if (const auto* ac =
                    std::get_if<isoray::AdaptiveContourStats>(&extracted.stats.detail)) {
         active_cells = ac->fine.active_cells;
@@ -213,6 +217,11 @@ int run_mesh(const MeshOptions& o) {
                         {"collapsed_faces", s.collapsed_faces},
                         {"pinched_faces", s.pinched_faces},
                         {"fold_rounds", s.rounds},
+                        {"seconds",
+                         {{"fine_mesh", s.seconds.fine_mesh},
+                          {"build_octree", s.seconds.build_octree},
+                          {"place", s.seconds.place},
+                          {"connect", s.seconds.connect}}},
                         {"folded_leaves_split", s.refined_folds},
                         {"unembedded_leaves_split", s.refined_unembedded},
                         {"face_points", s.face_points},

@@ -9,8 +9,11 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <map>
 #include <random>
+#include <span>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -110,6 +113,16 @@ TEST(MeshRegion, RandomPartitionsStitchToTheWholeMesh) {
                 EXPECT_TRUE(canonical(stitched) == expected)
                     << boxes.size() << " boxes, trial " << trial;
                 EXPECT_EQ(test::is_closed(stitched.mesh), test::is_closed(whole.mesh));
+                // The overload that releases the regions as it reads them.
+                const RegionMesh released = stitch_regions(std::move(parts));
+                EXPECT_TRUE(released.mesh.points_world == stitched.mesh.points_world &&
+                            released.mesh.triangles == stitched.mesh.triangles &&
+                            released.mesh.quads == stitched.mesh.quads &&
+                            released.vertex_key == stitched.vertex_key);
+                EXPECT_TRUE(std::all_of(parts.begin(), parts.end(), [](const RegionMesh& r) {
+                    return r.vertex_key.empty() && r.mesh.points_world.empty() &&
+                           r.mesh.face_count() == 0;
+                }));
                 if (HasFailure()) return;
             }
         }
@@ -187,6 +200,29 @@ TEST(MeshRegion, OutputIsBitIdenticalForAnyThreadCount) {
     EXPECT_EQ(a.mesh.points_world, b.mesh.points_world);
     EXPECT_EQ(a.mesh.triangles, b.mesh.triangles);
     EXPECT_EQ(a.vertex_key, b.vertex_key);
+}
+
+// Regions of different grids or params: a key with two positions is an
+// error, never a silently wrong mesh, in both overloads.
+TEST(MeshRegion, StitchRejectsAKeyWithTwoPositions) {
+    const GeneratedVolume g = generate_volume("gen:sphere:12");
+    const VolumeSource source(g.volume.view());
+    const DualContourParams p{.isovalue = g.default_isovalue};
+    const CellBox grid = cell_grid(g.volume.geometry(), false);
+    const CellBox lower{grid.lo, {grid.hi.x(), grid.hi.y(), 6}};
+    const CellBox upper{{grid.lo.x(), grid.lo.y(), 6}, grid.hi};
+    std::vector<RegionMesh> parts{mesh_region(source, lower, p), mesh_region(source, upper, p)};
+    ASSERT_NO_THROW(stitch_regions(std::span<const RegionMesh>(parts)));
+    // Move one shared vertex of the upper region by one ulp.
+    const std::vector<std::uint64_t>& a = parts[0].vertex_key;
+    auto& b = parts[1];
+    std::size_t shared = b.vertex_key.size();
+    for (std::size_t v = 0; v < b.vertex_key.size() && shared == b.vertex_key.size(); ++v)
+        if (std::find(a.begin(), a.end(), b.vertex_key[v]) != a.end()) shared = v;
+    ASSERT_LT(shared, b.vertex_key.size());
+    b.mesh.points_world[shared].x() = std::nextafter(b.mesh.points_world[shared].x(), 1e9);
+    EXPECT_THROW(stitch_regions(std::span<const RegionMesh>(parts)), std::logic_error);
+    EXPECT_THROW(stitch_regions(std::move(parts)), std::logic_error);
 }
 
 TEST(MeshRegion, BadInputIsRejected) {
