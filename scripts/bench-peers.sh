@@ -13,21 +13,7 @@ cd "$(dirname "${BASH_SOURCE[0]}")/.."
 
 # libboost-iostreams-dev: OpenVDB's CMake module requires Boost iostreams,
 # which libopenvdb-dev does not pull in.
-packages=(libvtk9-dev libopenvdb-dev libboost-iostreams-dev time python3)
-missing=()
-for p in "${packages[@]}"; do
-  if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
-    missing+=("$p")
-  fi
-done
-if ((${#missing[@]} > 0)); then
-  echo "bench-peers: installing ${missing[*]}" >&2
-  SUDO=""
-  if [[ $(id -u) -ne 0 ]]; then SUDO="sudo"; fi
-  export DEBIAN_FRONTEND=noninteractive
-  $SUDO apt-get update -qq
-  $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
-fi
+scripts/ensure-packages.sh bench-peers libvtk9-dev libopenvdb-dev libboost-iostreams-dev time python3
 
 cmake -S . -B build-peers -DCMAKE_BUILD_TYPE=Release -DISORAY_BUILD_TESTS=OFF
 cmake --build build-peers -j2 --target isoray_peers isoray

@@ -22,6 +22,13 @@ if(Boost_FOUND)
   find_package(OpenVDB QUIET)
 endif()
 
+# isoray_error_curves needs OpenVDB alone.
+if(OpenVDB_FOUND)
+  add_executable(isoray_error_curves EXCLUDE_FROM_ALL error_curves.cpp)
+  target_compile_options(isoray_error_curves PRIVATE -Wall -Wextra)
+  target_link_libraries(isoray_error_curves PRIVATE isoray::engine OpenVDB::openvdb)
+endif()
+
 if(NOT VTK_FOUND OR NOT OpenVDB_FOUND)
   message(STATUS "bench/peers: VTK or OpenVDB not found; isoray_peers not built")
   return()

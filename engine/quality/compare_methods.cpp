@@ -33,7 +33,8 @@ json to_json(const Summary& s) {
 
 json to_json(const DistanceStats& d) {
     return {{"samples", d.samples}, {"failed", d.failed}, {"max", d.max},
-            {"rms", d.rms},         {"mean", d.mean}};
+            {"p99", d.p99},         {"rms", d.rms},
+            {"mean", d.mean}};
 }
 
 json to_json(const AccuracyReport& a) {

@@ -196,6 +196,12 @@ DistanceStats distance_stats(const std::vector<double>& d,
     if (!d.empty()) {
         s.mean = sum / double(d.size());
         s.rms = std::sqrt(sum2 / double(d.size()));
+        // The ⌈0.99·n⌉-th smallest (1-based).
+        std::vector<double> sorted = d;
+        const std::size_t rank = std::max<std::size_t>(
+            std::size_t(std::ceil(0.99 * double(d.size()))), 1);
+        std::nth_element(sorted.begin(), sorted.begin() + std::ptrdiff_t(rank - 1), sorted.end());
+        s.p99 = sorted[rank - 1];
     }
     return s;
 }

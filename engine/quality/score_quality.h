@@ -203,6 +203,7 @@ struct DistanceStats {
     //! got the nearest-surface-sample bound instead).
     std::size_t failed = 0;
     double max = 0.0;        //!< voxels
+    double p99 = 0.0;        //!< voxels (nearest rank, as Summary)
     double rms = 0.0;        //!< voxels
     double mean = 0.0;       //!< voxels
     bool operator==(const DistanceStats&) const = default;

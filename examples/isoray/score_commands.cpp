@@ -123,7 +123,9 @@ void print_summary(const QualityReport& q) {
                   << ", voxels): vertex max " << a->vertex.max << " rms "
                   << a->vertex.rms << "; two-sided max " << a->two_sided.max
                   << " rms " << a->two_sided.rms << " mean "
-                  << a->two_sided.mean << "; normal deviation mean "
+                  << a->two_sided.mean << "; p99 surface to mesh "
+                  << a->surface_to_mesh.p99 << ", mesh to surface "
+                  << a->mesh_to_surface.p99 << "; normal deviation mean "
                   << a->normal_deviation_deg.mean << " max "
                   << a->normal_deviation_deg.max << " deg\n";
     }

@@ -153,6 +153,8 @@ TopologyReport score_topology(const IndexedMesh& m, ExecutionPolicy policy, std:
 ShapeReport score_shape(const IndexedMesh& m, const TriangleSoup& soup, const std::vector<EdgeRecord>& edges, double voxel, ExecutionPolicy policy);
 
 // score_accuracy.cpp
+// Count, max, p99 (nearest rank), rms and mean of distances d (voxels).
+DistanceStats distance_stats(const std::vector<double>& d, std::size_t failed);
 void score_references(const IndexedMesh& mesh, const TriangleSoup& soup,
                       const QualityParams& params, QualityReport& r);
 

@@ -9,6 +9,7 @@
 #include <numbers>
 
 #include "engine/baselines/marching_cubes.h"
+#include "engine/quality/detail/scoring.h"
 #include "engine/volume/generate_volume.h"
 #include "engine/volume/volume.h"
 #include "tests/support/mesh_checks.h"
@@ -267,11 +268,29 @@ TEST(ScoreQuality, PlaneAtKnownDistanceFromPlanarField) {
             EXPECT_EQ(acc->surface_to_mesh.samples, 81u);
             EXPECT_NEAR(acc->surface_to_mesh.max, expected, 1e-6);
             EXPECT_NEAR(acc->two_sided.rms, expected, 1e-6);
+            EXPECT_NEAR(acc->surface_to_mesh.p99, expected, 1e-6);
+            EXPECT_NEAR(acc->mesh_to_surface.p99, expected, 1e-6);
             EXPECT_EQ(acc->vertex.failed, 0u);
             EXPECT_NEAR(acc->normal_deviation_deg.max, 0.0, 1e-3);
             EXPECT_EQ(acc->flipped_faces, 0u);
         }
     }
+}
+
+// The p99 by the nearest-rank rule, whatever the order of the distances:
+// the ⌈0.99·n⌉-th smallest.
+TEST(ScoreQuality, DistanceP99IsTheNearestRank) {
+    std::vector<double> d;
+    for (int i = 200; i >= 1; --i) d.push_back(0.01 * i);  // 0.01 … 2.00
+    EXPECT_DOUBLE_EQ(detail::distance_stats(d, 0).p99, 1.98);  // rank 198
+    d.resize(100);  // 2.00 … 1.01
+    EXPECT_DOUBLE_EQ(detail::distance_stats(d, 0).p99, 1.99);  // rank 99
+    d.resize(101);
+    d.back() = 7.0;  // 2.00 … 1.01, 7: rank ⌈99.99⌉ = 100
+    EXPECT_DOUBLE_EQ(detail::distance_stats(d, 0).p99, 2.0);
+    EXPECT_DOUBLE_EQ(detail::distance_stats(d, 0).max, 7.0);
+    EXPECT_DOUBLE_EQ(detail::distance_stats({0.25}, 0).p99, 0.25);
+    EXPECT_EQ(detail::distance_stats({}, 0).p99, 0.0);
 }
 
 TEST(ScoreQuality, ReversedPlaneIsFlipped) {
