@@ -79,9 +79,12 @@ cmake --build "$build" -j2
 echo "tsan: built in $((SECONDS - start)) s"
 
 # A test binary that loaded Debian's libtbb would make the run meaningless.
-if ! ldd "$build/tests/parallel_test" | grep -q "$tbb_prefix/lib/libtbb"; then
+# (ldd's output is read whole: `ldd | grep -q` fails under pipefail when
+# grep exits at its match and ldd then dies writing to the closed pipe.)
+libs=$(ldd "$build/tests/parallel_test")
+if ! grep -q "$tbb_prefix/lib/libtbb" <<< "$libs"; then
   echo "tsan: parallel_test does not load $tbb_prefix's libtbb:" >&2
-  ldd "$build/tests/parallel_test" >&2
+  echo "$libs" >&2
   exit 1
 fi
 

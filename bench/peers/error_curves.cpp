@@ -4,9 +4,10 @@
 //
 // What is measured, per input (a read_volume spec at its suggested
 // isovalue):
-//   - isoray: extract with the adaptive mesher (embedded triangles,
-//     projected placement, close_boundary) at every tolerance, 0 being the
-//     uniform mesh;
+//   - isoray: extract with the adaptive mesher (triangles, projected
+//     placement, close_boundary) at every tolerance, 0 being the uniform
+//     mesh: embedded (the default, no crossing faces) and plain
+//     (--allow-crossings);
 //   - OpenVDB: volumeToMesh on a FloatGrid copy of the samples whose
 //     background is the volume's minimum (so surfaces close at the box, as
 //     with close_boundary), quads split in two, at every adaptivity.
@@ -16,9 +17,10 @@
 // the mesh → surface distance (4 samples per triangle, projected onto the
 // trilinear surface), in voxels, with components, χ and closedness.
 //
-// Output: a markdown table per input and the headline row (OpenVDB at
-// adaptivity 0.5 against isoray's smallest mesh whose larger p99 is within
-// OpenVDB's) on stdout; one PNG per input (error against triangles) in DIR.
+// Output: a markdown table per input and the headline rows (OpenVDB at
+// adaptivity 0.5 against isoray's smallest embedded and plain meshes whose
+// larger p99 is within OpenVDB's) on stdout; one PNG per input (error
+// against triangles) in DIR.
 
 #include <openvdb/openvdb.h>
 #include <openvdb/tools/Dense.h>
@@ -125,15 +127,18 @@ void run_input(const std::string& spec, const std::vector<double>& tolerances,
     const isoray::Volume reference = padded(view, range.min);
 
     std::vector<Point> points;
-    for (const double tol : tolerances) {
-        std::fprintf(stderr, "  isoray tolerance %g\n", tol);
-        const isoray::ExtractResult r = isoray::extract(
-            view, {.isovalue = iso,
-                   .method = tol > 0 ? isoray::Method::Adaptive : isoray::Method::Dual,
-                   .tolerance = tol,
-                   .close_boundary = true});
-        points.push_back(score("isoray", tol, r.mesh, reference.view(), iso));
-    }
+    for (const bool embedded : {true, false})
+        for (const double tol : tolerances) {
+            std::fprintf(stderr, "  isoray%s tolerance %g\n", embedded ? "" : " plain", tol);
+            const isoray::ExtractResult r = isoray::extract(
+                view, {.isovalue = iso,
+                       .method = tol > 0 ? isoray::Method::Adaptive : isoray::Method::Dual,
+                       .tolerance = tol,
+                       .close_boundary = true,
+                       .embedded = embedded});
+            points.push_back(
+                score(embedded ? "isoray" : "isoray plain", tol, r.mesh, reference.view(), iso));
+        }
 
     // OpenVDB works in index space: sample (i, j, k) at (i, j, k).
     std::vector<float> samples(view.sample_count());
@@ -181,22 +186,24 @@ void run_input(const std::string& spec, const std::vector<double>& tolerances,
     const auto vdb = std::find_if(points.begin(), points.end(), [](const Point& p) {
         return p.method == "OpenVDB" && p.parameter == 0.5;
     });
-    if (vdb != points.end()) {
+    for (const std::string method : {"isoray", "isoray plain"}) {
+        if (vdb == points.end()) break;
         const Point* best = nullptr;
         for (const Point& p : points)
-            if (p.method == "isoray" && p.error() <= vdb->error() &&
+            if (p.method == method && p.error() <= vdb->error() &&
                 (!best || p.triangles < best->triangles))
                 best = &p;
         if (best)
-            std::printf("\nheadline | %s | OpenVDB a0.5: %zu at %.3f / %.3f | isoray TOL %g: "
+            std::printf("\nheadline | %s | OpenVDB a0.5: %zu at %.3f / %.3f | %s TOL %g: "
                         "%zu at %.3f / %.3f | ratio %.2f\n",
                         spec.c_str(), vdb->triangles, vdb->p99_surface_to_mesh,
-                        vdb->p99_mesh_to_surface, best->parameter, best->triangles,
-                        best->p99_surface_to_mesh, best->p99_mesh_to_surface,
+                        vdb->p99_mesh_to_surface, method.c_str(), best->parameter,
+                        best->triangles, best->p99_surface_to_mesh,
+                        best->p99_mesh_to_surface,
                         double(best->triangles) / double(vdb->triangles));
         else
-            std::printf("\nheadline | %s | no isoray mesh within OpenVDB a0.5's %.3f\n",
-                        spec.c_str(), vdb->error());
+            std::printf("\nheadline | %s | no %s mesh within OpenVDB a0.5's %.3f\n",
+                        spec.c_str(), method.c_str(), vdb->error());
     }
 
     isoray::PlotSpec plot;
@@ -204,7 +211,7 @@ void run_input(const std::string& spec, const std::vector<double>& tolerances,
     plot.x_label = "triangles";
     plot.y_label = "larger p99 of the two sides (voxels)";
     plot.log_x = true;
-    for (const char* method : {"isoray", "OpenVDB"}) {
+    for (const char* method : {"isoray", "isoray plain", "OpenVDB"}) {
         isoray::PlotSeries s;
         s.label = method;
         s.points = true;
