@@ -41,6 +41,7 @@
 #include "engine/quality/plot_report.h"
 #include "engine/quality/score_quality.h"
 #include "engine/volume/volume.h"
+#include "samples_as_float.h"
 
 namespace {
 
@@ -141,12 +142,7 @@ void run_input(const std::string& spec, const std::vector<double>& tolerances,
         }
 
     // OpenVDB works in index space: sample (i, j, k) at (i, j, k).
-    std::vector<float> samples(view.sample_count());
-    isoray::dispatch_dtype(view.dtype, [&](auto tag) {
-        using T = decltype(tag);
-        const auto s = view.samples<T>();
-        std::transform(s.begin(), s.end(), samples.begin(), [](T v) { return float(v); });
-    });
+    std::vector<float> samples = isoray::peers::samples_as_float(view);
     const Eigen::Vector3i& d = view.dims();
     const openvdb::tools::Dense<float, openvdb::tools::LayoutXYZ> dense(
         openvdb::CoordBBox(openvdb::Coord(0, 0, 0),

@@ -53,6 +53,7 @@
 #include "engine/io/read_volume.h"
 #include "engine/volume/volume.h"
 #include "octree/parallel.h"
+#include "samples_as_float.h"
 #include "vtk_smp.h"
 
 namespace {
@@ -96,18 +97,6 @@ std::string cpu_model() {
             return line.substr(line.find_first_not_of(" \t", colon + 1));
     }
     return "unknown";
-}
-
-// The samples as float, x fastest, for OpenVDB (whose FloatGrid needs it).
-std::vector<float> samples_as_float(const isoray::VolumeView& view) {
-    std::vector<float> out(view.sample_count());
-    isoray::dispatch_dtype(view.dtype, [&](auto tag) {
-        using T = decltype(tag);
-        const auto s = view.samples<T>();
-        std::transform(s.begin(), s.end(), out.begin(),
-                       [](T v) { return static_cast<float>(v); });
-    });
-    return out;
 }
 
 // A copy of the volume as vtkImageData with unit spacing, keeping the native
@@ -154,7 +143,7 @@ void bench_input(const std::string& spec, std::vector<Row>& rows) {
     flying_edges->ComputeScalarsOff();
     flying_edges->InterpolateAttributesOff();
 
-    std::vector<float> dense_samples = samples_as_float(view);
+    std::vector<float> dense_samples = isoray::peers::samples_as_float(view);
     const openvdb::CoordBBox bbox(openvdb::Coord(0, 0, 0),
                                   openvdb::Coord(d.x() - 1, d.y() - 1, d.z() - 1));
     const openvdb::tools::Dense<float, openvdb::tools::LayoutXYZ> dense(
