@@ -115,6 +115,9 @@ AdaptiveRounds adaptive_rounds(const VolumeView& volume, const AdaptiveContourPa
 
     // Steps 2–5, round by round. The last round's faces: collapsed
     // (embedded) or plain.
+    const LeafDistanceParams distance{.tolerance = params.tolerance,
+                                      .isovalue = params.isovalue,
+                                      .policy = params.policy};
     CollapseEmbeddedResult collapsed;
     CollapseFineFacesResult plain;
     std::optional<BuildOctreeResult> built;
@@ -164,27 +167,31 @@ AdaptiveRounds adaptive_rounds(const VolumeView& volume, const AdaptiveContourPa
                 {.isovalue = params.isovalue,
                  .min_depth = std::max(detail::kConeMinDepth, 2.0 * margin),
                  .policy = params.policy});
-            split = find_leaves_to_split(grid, tree, coarse, collapsed,
-                                         emb.mesh, margin);
+            split = find_leaves_to_split(grid, surface, tree, coarse, collapsed,
+                                         emb.mesh, margin, distance);
         } else {
             plain = collapse_fine_faces(surface, fine.mesh, tree, coarse,
                                         {params.policy}, std::move(plain));
             st.collapsed_faces = plain.stats.collapsed_faces;
             st.pinched_faces = plain.stats.pinched_faces;
-            split = find_leaves_to_split(grid, coarse, plain, fine.mesh);
+            split = find_leaves_to_split(grid, surface, tree, coarse, plain,
+                                         fine.mesh, distance);
         }
-        // Unembedded cones are split until none is left, folds up to the
-        // round limit.
+        // Unembedded cones and leaves too far from their surface are split
+        // until none is left (the finest level has neither), folds up to
+        // the round limit.
         const bool last_fold_round = round + 1 >= kMaxRounds;
         to_split.clear();
         coarse_keys.resize(coarse.leaves.size());
-        std::size_t n_unembedded = 0, n_folded = 0;
+        std::size_t n_unembedded = 0, n_far = 0, n_folded = 0;
         for (std::size_t k = 0; k < coarse.leaves.size(); ++k) {
             coarse_keys[k] = tree.leaves()[coarse.leaves[k].leaf];
             const bool unembedded = split.unembedded[k];
+            const bool far = !unembedded && split.too_far[k];
             n_unembedded += unembedded;
-            n_folded += split.folded[k] && !unembedded;
-            if (unembedded || (split.folded[k] && !last_fold_round))
+            n_far += far;
+            n_folded += split.folded[k] && !unembedded && !far;
+            if (unembedded || far || (split.folded[k] && !last_fold_round))
                 to_split.push_back(coarse_keys[k]);
         }
         st.seconds.connect += detail::seconds_since(t);
@@ -195,6 +202,7 @@ AdaptiveRounds adaptive_rounds(const VolumeView& volume, const AdaptiveContourPa
             break;
         }
         st.refined_unembedded += n_unembedded;
+        st.refined_too_far += n_far;
         if (!last_fold_round) st.refined_folds += n_folded;
     }
 

@@ -130,6 +130,10 @@ struct AdaptiveContourStats {
     std::size_t face_points = 0;
     std::size_t chord_splits = 0;
     std::size_t refined_unembedded = 0;
+    //! Coarse leaves split because an exact surface point inside them lay
+    //! farther than the tolerance from their faces (find_leaves_to_split.h),
+    //! over all rounds; split until none is left, like unembedded ones.
+    std::size_t refined_too_far = 0;
     //! Embedded meshes, last round: coarse leaves whose cone vertex moved
     //! to a point of the leaf's surface with a better cone (the uniform
     //! mesher's cone fit over a leaf; docs/self-intersections.md).

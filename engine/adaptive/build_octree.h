@@ -35,14 +35,16 @@
 //!    on the fine mesh (quads with a vertex in K, mesh edges with an end in
 //!    K, vertices in K). Connected with χ = 1 is a disk; with 3–4 its single
 //!    boundary loop crosses each face of K at most once;
-//! 6. `not_flat`: the exact surface points near K — the fine vertices and
-//!    grid-edge crossings of the cells within half K's size around it, a
-//!    window of twice K's size — are not a height field over their
-//!    least-squares plane (a fine face normal against the window's mean
-//!    normal) or lie farther than tolerance / 2 from it (voxels).
-//!    Coarse faces join vertices that are all on S inside such windows, so
-//!    surface and faces stay in a slab of width tolerance about the plane;
-//!    the tests measure the real two-sided distance independently.
+//! 6. `not_flat`: the fine faces near K — those of the cells within half
+//!    K's size around it, a window of twice K's size — are not a height
+//!    field: one faces against the window's summed normal.
+//!
+//! The tolerance itself is not a rule here: the octree's rules decide only
+//! where one disk can stand for the fine surface. How far the coarse faces
+//! are from it is measured on the faces themselves, once they are made
+//! (find_leaves_to_split.h: every exact surface point of a coarse leaf
+//! within the tolerance of its faces), and a leaf that fails is split in
+//! the next round (adaptive_contour.h, step 5).
 //!
 //! A tolerance ≤ 0 never merges cells that S meets, so the adaptive mesh is
 //! then the uniform one. Cells S does not meet (no fine vertex) are never

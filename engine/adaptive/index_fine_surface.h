@@ -3,7 +3,7 @@
 //! \brief Stage 5 (adapt), step 2 of adaptive_contour.h, first part: the
 //! uniform dual mesh indexed by octree cell — fine cells sorted by Morton code,
 //! each vertex's cell, the faces around each vertex, the exact surface points
-//! the flatness rule reads — and the sampler in octree index space. Internal to
+//! a coarse leaf's faces are measured against — and the sampler in octree index space. Internal to
 //! the adaptive mesher; its stages and tests read it.
 
 #include <Eigen/Core>
@@ -45,7 +45,8 @@ struct FineSurface {
     //! space; its direction is the face normal (positive → negative side).
     std::vector<Eigen::Vector3d> face_area;
     //! Per cell (CSR, point_offset has cells.size() + 1 entries): the exact
-    //! surface points the flatness rule reads, in octree index space
+    //! surface points the distance test of find_leaves_to_split reads, in
+    //! octree index space
     //! (voxels): the crossings on the three grid edges from the cell's min
     //! corner, then its fine vertices. Stored in cell order, so the cells
     //! of a code range own one contiguous run of points.

@@ -224,6 +224,7 @@ int run_mesh(const MeshOptions& o) {
                           {"connect", s.seconds.connect}}},
                         {"folded_leaves_split", s.refined_folds},
                         {"unembedded_leaves_split", s.refined_unembedded},
+                        {"too_far_leaves_split", s.refined_too_far},
                         {"face_points", s.face_points},
                         {"chord_splits", s.chord_splits},
                         {"cone_refits", s.cone_refits},

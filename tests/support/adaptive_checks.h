@@ -5,6 +5,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <array>
+#include <set>
 #include <string>
 
 #include "engine/adaptive/adaptive_contour.h"
@@ -29,6 +32,12 @@ struct TwoSided {
     // adds to the uniform mesh's own distance.
     double fine_to_adaptive = 0;
     double adaptive_to_fine = 0;  // adaptive face samples → uniform mesh
+    // Samples of the adaptive faces with a coarse vertex (one that is not
+    // a uniform mesh vertex) → the trilinear surface (padded with `close`),
+    // by newton_distance_to_surface: what the tolerance bounds. Faces
+    // between uniform vertices are chords of finest cells, as far from the
+    // surface as the uniform mesh's own, whatever the tolerance.
+    double adaptive_to_surface = 0;
     // max d(p, uniform) over the grid-edge crossings: the uniform mesh's own
     // deviation from the trilinear surface (its faces are chords).
     double uniform_deviation = 0;
@@ -87,6 +96,26 @@ inline TwoSided two_sided_distance(const VolumeView& v, double iso, bool close,
     }
     for (const auto& p : face_samples(a, 4))
         d.adaptive_to_fine = std::max(d.adaptive_to_fine, to_u(p));
+    // The adaptive faces with a vertex that is not a uniform one (a coarse
+    // leaf's), by position.
+    std::set<std::array<double, 3>> uniform_points;
+    for (const auto& p : uniform.points_world) uniform_points.insert({p.x(), p.y(), p.z()});
+    IndexedMesh coarse;
+    coarse.points_world = adaptive.points_world;
+    for (const auto& t : all_triangles(adaptive))
+        for (const std::uint32_t i : t) {
+            const Eigen::Vector3d& p = adaptive.points_world[i];
+            if (!uniform_points.count({p.x(), p.y(), p.z()})) {
+                coarse.triangles.push_back(t);
+                break;
+            }
+        }
+    const Volume reference = close ? padded(v, value_range(v).min) : Volume();
+    const VolumeView rv = close ? reference.view() : v;
+    for (const auto& p : face_samples(coarse, 4)) {
+        const double dd = newton_distance_to_surface(rv, iso, p, d.adaptive_to_surface);
+        d.adaptive_to_surface = std::max(d.adaptive_to_surface, dd);
+    }
     return d;
 }
 

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <string>
+#include <vector>
 
 #include "engine/volume/volume.h"
 
@@ -59,6 +60,83 @@ inline double voxel_distance_to_surface(const VolumeView& v, double iso,
     const double gn = g.norm();
     if (gn == 0) return f == iso ? 0.0 : 1e300;
     return std::abs(f - iso) / gn;
+}
+
+//! An upper bound on the distance (voxels, index space) from world point p to
+//! the trilinear surface f = iso of v: |q − p| for the surface point q that
+//! damped Newton steps along the gradient reach (any surface point bounds
+//! the distance to the nearest one). When that is more than `good_enough`
+//! or fails, also the nearest sign change of f − iso along the three axes
+//! and the gradient through p, both ways, within 4 voxels (steps of 1/32
+//! voxel, then bisection), and the smallest bound found; +∞ if none.
+inline double newton_distance_to_surface(const VolumeView& v, double iso,
+                                         const Eigen::Vector3d& p_world,
+                                         double good_enough = 0) {
+    const Eigen::Vector3d s = v.geometry.spacing_world, o = v.geometry.origin_world;
+    const auto world = [&](const Eigen::Vector3d& q) -> Eigen::Vector3d {
+        return o + q.cwiseProduct(s);
+    };
+    const Eigen::Vector3d p = (p_world - o).cwiseQuotient(s);  // index units
+    Eigen::Vector3d g0;
+    const double f0 = trilinear_value_and_gradient(v, world(p), g0) - iso;
+    double best = 1e300;
+    {
+        Eigen::Vector3d q = p, g = g0;
+        double f = f0;
+        for (int it = 0; it < 64; ++it) {
+            if (std::abs(f) <= 1e-12 * (1 + std::abs(iso))) {
+                best = (q - p).norm();
+                break;
+            }
+            const double g2 = g.squaredNorm();
+            if (!(g2 > 0)) break;
+            const Eigen::Vector3d step = (f / g2) * g;
+            if (step.norm() < 1e-9) {
+                best = (q - p).norm() + step.norm();
+                break;
+            }
+            // Halve the step until |f − iso| falls.
+            double lambda = 1;
+            Eigen::Vector3d next, gn;
+            double fn = 0;
+            for (int h = 0; h < 30; ++h, lambda *= 0.5) {
+                next = q - lambda * step;
+                fn = trilinear_value_and_gradient(v, world(next), gn) - iso;
+                if (std::abs(fn) < std::abs(f)) break;
+            }
+            if (!(std::abs(fn) < std::abs(f))) break;
+            q = next;
+            f = fn;
+            g = gn;
+        }
+    }
+    if (best <= good_enough) return best;
+    if (f0 == 0) return 0;
+    std::vector<Eigen::Vector3d> dirs = {Eigen::Vector3d::UnitX(), Eigen::Vector3d::UnitY(),
+                                         Eigen::Vector3d::UnitZ()};
+    if (g0.norm() > 0) dirs.push_back(g0.normalized());
+    const auto value = [&](const Eigen::Vector3d& q) { return trilinear_value(v, world(q)) - iso; };
+    for (const Eigen::Vector3d& d0 : dirs)
+        for (double sign : {1.0, -1.0}) {
+            const Eigen::Vector3d d = sign * d0;
+            double t0 = 0, v0 = f0;
+            for (int i = 1; i <= 128 && t0 < best; ++i) {
+                const double t1 = i / 32.0;
+                const double v1 = value(p + t1 * d);
+                if ((v0 < 0) != (v1 < 0) || v1 == 0) {
+                    double lo = t0, hi = t1;
+                    for (int h = 0; h < 40; ++h) {
+                        const double m = 0.5 * (lo + hi);
+                        if ((value(p + m * d) < 0) == (v0 < 0)) lo = m; else hi = m;
+                    }
+                    best = std::min(best, hi);
+                    break;
+                }
+                t0 = t1;
+                v0 = v1;
+            }
+        }
+    return best;
 }
 
 //! v with one layer of `outside` around it (float64), origin moved by one

@@ -83,7 +83,11 @@ public:
         if (crossing_rule == 1) return count(edges_);
         if (crossing_rule == 2) return count(faces_);
         if (!is_disk(b, e)) return count(not_disk_);
-        if (!is_flat(key, 0.5 * p_.tolerance)) return count(not_flat_);
+        if (!is_height_field(key)) return count(not_flat_);
+        // A brick (a coarsen box) cannot measure its leaves' final faces on
+        // its seams (find_leaves_to_split.h), so it keeps the window bound.
+        if (!p_.coarsen_box.empty() && !is_flat(key, 0.5 * p_.tolerance))
+            return count(not_flat_);
         return false;
     }
 
@@ -271,8 +275,26 @@ private:
     static constexpr std::size_t kMaxRanges = 64;
     using Ranges = std::array<std::pair<std::size_t, std::size_t>, kMaxRanges>;
 
-    // Rule 6: whether the exact surface points in the window of twice K's
-    // size around K are a height field over one direction and none is
+    // Rule 6: whether the fine faces of the cells in the window of twice
+    // K's size around K are a height field over one direction: none faces
+    // against their summed normal. Otherwise a thin needle or two folds
+    // could hide from the distance test of find_leaves_to_split, which
+    // sees only K's own points. Normals are summed in window order (cells,
+    // their vertices, each vertex's faces).
+    bool is_height_field(const CellKey& key) const {
+        Ranges window;
+        const std::size_t nr = gather_window(key, window);
+        Eigen::Vector3d up = Eigen::Vector3d::Zero();
+        for_each_face_area(window, nr, [&](const Eigen::Vector3d& n) {
+            up += n;
+            return true;
+        });
+        return for_each_face_area(window, nr, [&](const Eigen::Vector3d& n) {
+            return n.dot(up) > 0;
+        });
+    }
+
+    // Rule 6 for bricks: also, no exact surface point in the window lies
     // farther than `bound` (voxels) from their least-squares plane.
     bool is_flat(const CellKey& key, double bound) const {
         Ranges window;
@@ -288,23 +310,7 @@ private:
                        s_.points.data() + s_.point_offset[window[r].second]};
             count += std::size_t(runs[r].second - runs[r].first);
         }
-        // The distance test first: it is what fails (gen:gyroid:128 at
-        // tolerance 0.5: 76 k of 92 k windows, 4 % of those failing on
-        // normals), and the normal test's two face passes read scattered
-        // area vectors. Both are pure, so the order leaves the answer.
-        if (count >= 4 && !near_plane(runs, nr, count, bound)) return false;
-        // A height field over one direction: otherwise points near a line
-        // (a thin needle) or two folds could fit a plane yet be far from the
-        // chords that replace them. Normals are summed in window order
-        // (cells, their vertices, each vertex's faces).
-        Eigen::Vector3d up = Eigen::Vector3d::Zero();
-        for_each_face_area(window, nr, [&](const Eigen::Vector3d& n) {
-            up += n;
-            return true;
-        });
-        return for_each_face_area(window, nr, [&](const Eigen::Vector3d& n) {
-            return n.dot(up) > 0;
-        });
+        return count < 4 || near_plane(runs, nr, count, bound);
     }
 
     // Runs [begin, end) of s_.points, one per range of a Ranges.
@@ -373,8 +379,8 @@ private:
     // The fine cells within half K's size of K, at least one cell, as
     // ranges of s_.cells into `window`; returns their count. Order: K's
     // 27-neighbourhood in z, y, x order, each neighbour's cells in code
-    // order. A margin of one cell only was measured to let faces stray past
-    // the tolerance (sphere 128³ at 0.1: 0.146 voxels). K is coarser than
+    // order. Half K's size reaches the fine faces of the neighbours' halves
+    // that K's vertex and theirs share faces with. K is coarser than
     // the finest level (subdivide asks only those), so half K's size is one
     // child of a neighbour: the children facing K, whose codes are runs of
     // the neighbour's (1 for K, 1, 2 or 4 for a face neighbour, 1 or 2 for

@@ -78,7 +78,7 @@ TEST_P(AdaptiveContourTable, CleanWithUniformTopologyWithinFourTolerances) {
     const IndexedMesh u =
         dual_contour(v, {.isovalue = iso, .close_boundary = true}).mesh;
     std::printf("| volume | tol | triangles | ratio | fine→adaptive (excess) | "
-                "adaptive→fine | uniform deviation |\n");
+                "adaptive→fine | adaptive→surface | uniform deviation |\n");
     for (double tol : {0.1, 0.25, 0.5, 1.0}) {
         SCOPED_TRACE(spec + " tol " + std::to_string(tol));
         const AdaptiveContourResult a = adaptive_contour(
@@ -92,13 +92,13 @@ TEST_P(AdaptiveContourTable, CleanWithUniformTopologyWithinFourTolerances) {
         const test::TwoSided d =
             test::two_sided_distance(v, iso, true, u, a.mesh);
         EXPECT_LE(d.fine_to_adaptive, tol);
-        EXPECT_LE(d.adaptive_to_fine, tol);
-        std::printf("| %s | %.2f | %zu | %.3f | %.3f | %.3f | %.3f |\n",
+        EXPECT_LE(d.adaptive_to_surface, tol);
+        std::printf("| %s | %.2f | %zu | %.3f | %.3f | %.3f | %.3f | %.3f |\n",
                     lv.source.c_str(), tol, a.mesh.triangles.size(),
                     double(a.mesh.triangles.size()) /
                         double(u.triangles.size()),
                     d.fine_to_adaptive, d.adaptive_to_fine,
-                    d.uniform_deviation);
+                    d.adaptive_to_surface, d.uniform_deviation);
     }
 }
 

@@ -220,7 +220,7 @@ TEST(AdaptiveContour, TwoSidedDistanceStaysWithinTolerance) {
             const test::TwoSided d = test::two_sided_distance(
                 v, g.default_isovalue, true, u, a.mesh);
             EXPECT_LE(d.fine_to_adaptive, tol);
-            EXPECT_LE(d.adaptive_to_fine, tol);
+            EXPECT_LE(d.adaptive_to_surface, tol);
         }
     }
 }

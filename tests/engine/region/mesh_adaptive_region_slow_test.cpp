@@ -186,7 +186,7 @@ TEST(AdaptiveRegion, SameTopologyAsTheUniformMeshAndWithinTolerance) {
                 expect_vertices_on_surface(v, in.iso, close, a, u);
                 const test::TwoSided d = test::two_sided_distance(v, in.iso, close, u, a);
                 EXPECT_LE(d.fine_to_adaptive, tol);
-                EXPECT_LE(d.adaptive_to_fine, tol);
+                EXPECT_LE(d.adaptive_to_surface, tol);
                 if (HasFailure()) return;
             }
     }
