@@ -6,6 +6,7 @@
 // triangle to the uniform mesh). Prints triangles(adaptive) /
 // triangles(uniform) and the measured distances.
 
+#include <algorithm>
 #include <gtest/gtest.h>
 
 #include <cctype>
@@ -66,7 +67,9 @@ TEST(AdaptiveContourTopology, TwentyFourRandomFields) {
 // One test per volume so ctest spreads the table over the cores.
 class AdaptiveContourTable : public ::testing::TestWithParam<const char*> {};
 
-TEST_P(AdaptiveContourTable, CleanWithUniformTopologyWithinFourTolerances) {
+// The tolerance means what it says: the largest two-sided distance the
+// coarse leaves add lies between half the tolerance and the tolerance.
+TEST_P(AdaptiveContourTable, CleanWithUniformTopologyAndLargestDistanceNearTheTolerance) {
     std::string spec = GetParam();
     if (spec.rfind("gen:", 0) != 0) spec = test::shared(spec).string();
     const LoadedVolume lv = read_volume(spec, {});
@@ -93,6 +96,7 @@ TEST_P(AdaptiveContourTable, CleanWithUniformTopologyWithinFourTolerances) {
             test::two_sided_distance(v, iso, true, u, a.mesh);
         EXPECT_LE(d.fine_to_adaptive, tol);
         EXPECT_LE(d.adaptive_to_surface, tol);
+        EXPECT_GE(std::max(d.fine_to_adaptive, d.adaptive_to_surface), 0.5 * tol);
         std::printf("| %s | %.2f | %zu | %.3f | %.3f | %.3f | %.3f | %.3f |\n",
                     lv.source.c_str(), tol, a.mesh.triangles.size(),
                     double(a.mesh.triangles.size()) /
