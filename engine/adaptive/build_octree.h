@@ -35,9 +35,12 @@
 //!    on the fine mesh (quads with a vertex in K, mesh edges with an end in
 //!    K, vertices in K). Connected with χ = 1 is a disk; with 3–4 its single
 //!    boundary loop crosses each face of K at most once;
-//! 6. `not_flat`: the fine faces near K — those of the cells within half
-//!    K's size around it, a window of twice K's size — are not a height
-//!    field: one faces against the window's summed normal.
+//! 6. `not_flat`: the fine faces of K's cells are not a height field: one
+//!    faces against their summed normal. By bricks (a coarsen box), also
+//!    when the exact surface points of the cells within half K's size
+//!    around it (a window of twice K's size) are not all within tolerance
+//!    / 2 of their least-squares plane: a brick cannot measure its seam
+//!    leaves' final faces (find_leaves_to_split.h).
 //!
 //! The tolerance itself is not a rule here: the octree's rules decide only
 //! where one disk can stand for the fine surface. How far the coarse faces

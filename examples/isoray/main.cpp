@@ -235,7 +235,7 @@ int run_mesh(const MeshOptions& o) {
                           {"face_crossings", s.octree.face_crossings},
                           {"not_disk", s.octree.not_disk},
                           {"not_flat", s.octree.not_flat},
-                          {"folds_or_unembedded", s.octree.forced}}}};
+                          {"folds_unembedded_or_too_far", s.octree.forced}}}};
     } else {
         const auto& s = std::get<isoray::DualContourStats>(extracted.stats.detail);
         active_cells = s.active_cells;

@@ -403,9 +403,10 @@ TEST_F(Cli, AdaptiveReportsItsFoldRounds) {
     EXPECT_GT(a["folded_leaves_split"].get<std::size_t>() +
                   a["unembedded_leaves_split"].get<std::size_t>(),
               0u);
-    EXPECT_EQ(a["split_because"]["folds_or_unembedded"].get<std::size_t>(),
+    EXPECT_EQ(a["split_because"]["folds_unembedded_or_too_far"].get<std::size_t>(),
               a["folded_leaves_split"].get<std::size_t>() +
-                  a["unembedded_leaves_split"].get<std::size_t>());
+                  a["unembedded_leaves_split"].get<std::size_t>() +
+                  a["too_far_leaves_split"].get<std::size_t>());
 }
 
 // By bricks the file holds a closed 2-manifold with the uniform mesh's

@@ -62,60 +62,78 @@ inline double voxel_distance_to_surface(const VolumeView& v, double iso,
     return std::abs(f - iso) / gn;
 }
 
+//! The surface point f = iso of v's trilinear interpolant that damped Newton
+//! steps along the gradient reach from index-space point q0 (index units),
+//! or false if they reach none in 64 steps.
+inline bool newton_project(const VolumeView& v, double iso, Eigen::Vector3d q0,
+                           Eigen::Vector3d& out) {
+    const Eigen::Vector3d s = v.geometry.spacing_world, o = v.geometry.origin_world;
+    const auto eval = [&](const Eigen::Vector3d& q, Eigen::Vector3d& g) {
+        return trilinear_value_and_gradient(v, o + q.cwiseProduct(s), g) - iso;
+    };
+    Eigen::Vector3d q = q0, g;
+    double f = eval(q, g);
+    for (int it = 0; it < 64; ++it) {
+        const double g2 = g.squaredNorm();
+        if (std::abs(f) <= 1e-12 * (1 + std::abs(iso)) ||
+            (g2 > 0 && std::abs(f) / std::sqrt(g2) < 1e-10)) {
+            out = q;
+            return true;
+        }
+        if (!(g2 > 0)) return false;
+        const Eigen::Vector3d step = (f / g2) * g;
+        // Halve the step until |f − iso| falls.
+        double lambda = 1;
+        Eigen::Vector3d next, gn;
+        double fn = 0;
+        for (int h = 0; h < 30; ++h, lambda *= 0.5) {
+            next = q - lambda * step;
+            fn = eval(next, gn);
+            if (std::abs(fn) < std::abs(f)) break;
+        }
+        if (!(std::abs(fn) < std::abs(f))) return false;
+        q = next;
+        f = fn;
+        g = gn;
+    }
+    return false;
+}
+
 //! An upper bound on the distance (voxels, index space) from world point p to
-//! the trilinear surface f = iso of v: |q − p| for the surface point q that
-//! damped Newton steps along the gradient reach (any surface point bounds
-//! the distance to the nearest one). When that is more than `good_enough`
-//! or fails, also the nearest sign change of f − iso along the three axes
-//! and the gradient through p, both ways, within 4 voxels (steps of 1/32
-//! voxel, then bisection), and the smallest bound found; +∞ if none.
+//! the trilinear surface f = iso of v: the nearest of the surface points
+//! found (any surface point bounds the distance to the nearest one). Found:
+//! newton_project from p; when that is more than `good_enough` away or
+//! fails, also the nearest sign change of f − iso along the three axes and
+//! the gradient through p, both ways, within 4 voxels (steps of 1/32 voxel,
+//! then bisection); then, from the nearest so far, up to 8 foot-point steps
+//! (p moved onto the tangent plane there, newton_project again). +∞ if no
+//! surface point is found.
 inline double newton_distance_to_surface(const VolumeView& v, double iso,
                                          const Eigen::Vector3d& p_world,
                                          double good_enough = 0) {
     const Eigen::Vector3d s = v.geometry.spacing_world, o = v.geometry.origin_world;
-    const auto world = [&](const Eigen::Vector3d& q) -> Eigen::Vector3d {
-        return o + q.cwiseProduct(s);
-    };
     const Eigen::Vector3d p = (p_world - o).cwiseQuotient(s);  // index units
-    Eigen::Vector3d g0;
-    const double f0 = trilinear_value_and_gradient(v, world(p), g0) - iso;
+    const auto value = [&](const Eigen::Vector3d& q) {
+        return trilinear_value(v, o + q.cwiseProduct(s)) - iso;
+    };
     double best = 1e300;
-    {
-        Eigen::Vector3d q = p, g = g0;
-        double f = f0;
-        for (int it = 0; it < 64; ++it) {
-            if (std::abs(f) <= 1e-12 * (1 + std::abs(iso))) {
-                best = (q - p).norm();
-                break;
-            }
-            const double g2 = g.squaredNorm();
-            if (!(g2 > 0)) break;
-            const Eigen::Vector3d step = (f / g2) * g;
-            if (step.norm() < 1e-9) {
-                best = (q - p).norm() + step.norm();
-                break;
-            }
-            // Halve the step until |f − iso| falls.
-            double lambda = 1;
-            Eigen::Vector3d next, gn;
-            double fn = 0;
-            for (int h = 0; h < 30; ++h, lambda *= 0.5) {
-                next = q - lambda * step;
-                fn = trilinear_value_and_gradient(v, world(next), gn) - iso;
-                if (std::abs(fn) < std::abs(f)) break;
-            }
-            if (!(std::abs(fn) < std::abs(f))) break;
-            q = next;
-            f = fn;
-            g = gn;
+    Eigen::Vector3d nearest = p;
+    const auto offer = [&](const Eigen::Vector3d& q) {
+        if ((q - p).norm() < best) {
+            best = (q - p).norm();
+            nearest = q;
         }
-    }
+    };
+    Eigen::Vector3d q;
+    if (newton_project(v, iso, p, q)) offer(q);
     if (best <= good_enough) return best;
+    const double f0 = value(p);
     if (f0 == 0) return 0;
+    Eigen::Vector3d g0;
+    trilinear_value_and_gradient(v, p_world, g0);
     std::vector<Eigen::Vector3d> dirs = {Eigen::Vector3d::UnitX(), Eigen::Vector3d::UnitY(),
                                          Eigen::Vector3d::UnitZ()};
     if (g0.norm() > 0) dirs.push_back(g0.normalized());
-    const auto value = [&](const Eigen::Vector3d& q) { return trilinear_value(v, world(q)) - iso; };
     for (const Eigen::Vector3d& d0 : dirs)
         for (double sign : {1.0, -1.0}) {
             const Eigen::Vector3d d = sign * d0;
@@ -129,13 +147,23 @@ inline double newton_distance_to_surface(const VolumeView& v, double iso,
                         const double m = 0.5 * (lo + hi);
                         if ((value(p + m * d) < 0) == (v0 < 0)) lo = m; else hi = m;
                     }
-                    best = std::min(best, hi);
+                    offer(p + hi * d);
                     break;
                 }
                 t0 = t1;
                 v0 = v1;
             }
         }
+    for (int it = 0; it < 8 && best < 1e300; ++it) {
+        Eigen::Vector3d g;
+        trilinear_value_and_gradient(v, o + nearest.cwiseProduct(s), g);
+        if (!(g.norm() > 0)) break;
+        const Eigen::Vector3d n = g.normalized();
+        const Eigen::Vector3d foot = p - (p - nearest).dot(n) * n;
+        const double before = best;
+        if (newton_project(v, iso, foot, q)) offer(q);
+        if (!(best < before - 1e-9)) break;
+    }
     return best;
 }
 

@@ -275,15 +275,17 @@ private:
     static constexpr std::size_t kMaxRanges = 64;
     using Ranges = std::array<std::pair<std::size_t, std::size_t>, kMaxRanges>;
 
-    // Rule 6: whether the fine faces of the cells in the window of twice
-    // K's size around K are a height field over one direction: none faces
-    // against their summed normal. Otherwise a thin needle or two folds
-    // could hide from the distance test of find_leaves_to_split, which
-    // sees only K's own points. Normals are summed in window order (cells,
-    // their vertices, each vertex's faces).
+    // Rule 6: whether the fine faces of K's own cells are a height field
+    // over one direction: none faces against their summed normal.
+    // Otherwise a thin needle or two folds could hide from the distance test
+    // of find_leaves_to_split, which measures distances, not directions.
+    // K's own cells suffice: each neighbour answers for its own, and a
+    // wider window only splits more (docs/adaptive.md). Normals are summed
+    // in cell order (cells, their vertices, each vertex's faces).
     bool is_height_field(const CellKey& key) const {
         Ranges window;
-        const std::size_t nr = gather_window(key, window);
+        window[0] = s_.cells_in(key);
+        const std::size_t nr = 1;
         Eigen::Vector3d up = Eigen::Vector3d::Zero();
         for_each_face_area(window, nr, [&](const Eigen::Vector3d& n) {
             up += n;

@@ -186,7 +186,7 @@ TEST(AdaptiveContour, CoarseVerticesAreExactAndInsideTheirLeaf) {
 // them).
 TEST(AdaptiveContour, FoldRoundsLeaveEveryVertexExactAndInItsLeaf) {
     for (const auto& [spec, embedded] :
-         {std::pair{"gen:spheres:64", true}, std::pair{"gen:tangle:48", true},
+         {std::pair{"gen:spheres:64", true}, std::pair{"gen:tangle:56", true},
           std::pair{"gen:spheres:64", false}, std::pair{"gen:torus:96", false}}) {
         SCOPED_TRACE(std::string(spec) + (embedded ? " embedded" : " plain"));
         const GeneratedVolume g = generate_volume(spec);
