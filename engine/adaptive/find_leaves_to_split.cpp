@@ -73,8 +73,8 @@ double surface_distance_bound(const OctreeGridSampler& grid, const octree::RootB
 // puts in `out` (octree index space) stray farther than the tolerance from
 // the exact surface: some point of the leaf's exact surface points
 // (FineSurface::points of its cells) farther than it from every triangle,
-// or some point of a triangle's barycentric lattice (at most 2 voxels
-// apart) with a surface_distance_bound above it. A leaf with no triangle is
+// or some point of a triangle's barycentric lattice (kLatticeSpacing
+// apart at most) with a surface_distance_bound above it. A leaf with no triangle is
 // not judged here.
 template <class FacesOf>
 void mark_too_far(const OctreeGridSampler& grid, const FineSurface& s,
@@ -122,6 +122,7 @@ void mark_too_far(const OctreeGridSampler& grid, const FineSurface& s,
         }
     });
 }
+
 // Twice the area vector of face f (n = 3 or 4 vertices) at `position`.
 template <class Position>
 Eigen::Vector3d face_area(const std::uint32_t* f, int n, const Position& position) {
