@@ -92,4 +92,15 @@ CollapseEmbeddedResult collapse_embedded(
     std::span<const std::uint8_t> coarse,
     const CollapseEmbeddedParams& params);
 
+//! Where each leaf's entries start in `c.rim` (sorted by leaf): leaf l's
+//! cone triangles are rim[offsets[l], offsets[l + 1]) (leaf_count + 1
+//! entries; count, then prefix sum).
+inline std::vector<std::uint32_t> rim_offsets(const CollapseEmbeddedResult& c,
+                                              std::size_t leaf_count) {
+    std::vector<std::uint32_t> begin(leaf_count + 1, 0);
+    for (const auto& r : c.rim) ++begin[r[0] + 1];
+    for (std::size_t l = 0; l < leaf_count; ++l) begin[l + 1] += begin[l];
+    return begin;
+}
+
 }  // namespace isoray

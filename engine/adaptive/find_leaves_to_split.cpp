@@ -123,6 +123,12 @@ void mark_too_far(const OctreeGridSampler& grid, const FineSurface& s,
     });
 }
 
+// Nothing to split among n coarse leaves.
+LeavesToSplit no_leaves_to_split(std::size_t n) {
+    return {std::vector<std::uint8_t>(n, 0), std::vector<std::uint8_t>(n, 0),
+            std::vector<std::uint8_t>(n, 0)};
+}
+
 // Twice the area vector of face f (n = 3 or 4 vertices) at `position`.
 template <class Position>
 Eigen::Vector3d face_area(const std::uint32_t* f, int n, const Position& position) {
@@ -162,8 +168,7 @@ LeavesToSplit find_leaves_to_split(const OctreeGridSampler& grid,
                                    const IndexedMesh& fine,
                                    const LeafDistanceParams& distance) {
     const std::size_t n = coarse.leaves.size();
-    LeavesToSplit r{std::vector<std::uint8_t>(n, 0), std::vector<std::uint8_t>(n, 0),
-                    std::vector<std::uint8_t>(n, 0)};
+    LeavesToSplit r = no_leaves_to_split(n);
     const detail::PlainVertexPosition position{grid, fine.points_world,
                                                collapsed, coarse};
     // A face's vertex in a coarse leaf is that leaf's representative.
@@ -268,8 +273,7 @@ LeavesToSplit find_leaves_to_split(const OctreeGridSampler& grid,
                                    const IndexedMesh& fine, double margin,
                                    const LeafDistanceParams& distance) {
     const std::size_t n = coarse.leaves.size();
-    LeavesToSplit r{std::vector<std::uint8_t>(n, 0), std::vector<std::uint8_t>(n, 0),
-                    std::vector<std::uint8_t>(n, 0)};
+    LeavesToSplit r = no_leaves_to_split(n);
     for (std::uint32_t l : collapsed.bad_leaves)
         if (coarse.coarse_of_leaf[l] != kNotCoarse) r.unembedded[coarse.coarse_of_leaf[l]] = 1;
     const int depth = tree.depth();
@@ -298,9 +302,7 @@ LeavesToSplit find_leaves_to_split(const OctreeGridSampler& grid,
                },
                coarse.leaves, r.folded);
     // Each leaf's cone: its rim entries (sorted by leaf) from its vertex.
-    std::vector<std::uint32_t> rim_begin(tree.leaf_count() + 1, 0);
-    for (const auto& e : collapsed.rim) ++rim_begin[e[0] + 1];
-    for (std::size_t l = 0; l < tree.leaf_count(); ++l) rim_begin[l + 1] += rim_begin[l];
+    const std::vector<std::uint32_t> rim_begin = rim_offsets(collapsed, tree.leaf_count());
     const auto& P = fine.points_world;
     mark_too_far(
         grid, surface, coarse, distance,

@@ -132,10 +132,7 @@ std::size_t fit_leaf_cones(const OctreeGridSampler& grid, const octree::Octree& 
                            std::span<CoarseLeaf> leaves,
                            const FitLeafConesParams& params) {
     // Each leaf's rim entries, CSR by leaf.
-    std::vector<std::uint32_t> rim_begin(tree.leaf_count() + 1, 0);
-    for (const auto& r : collapsed.rim) ++rim_begin[r[0] + 1];
-    for (std::size_t l = 0; l < tree.leaf_count(); ++l)
-        rim_begin[l + 1] += rim_begin[l];
+    const std::vector<std::uint32_t> rim_begin = rim_offsets(collapsed, tree.leaf_count());
     const auto& P = embedded_fine.points_world;
     std::vector<std::uint8_t> moved(leaves.size(), 0);
     parallel_for(params.policy, leaves.size(), kConeLeafGrain,
