@@ -1,11 +1,15 @@
 # What isoray::io needs: OpenMesh (mesh files, the IsoMesh type in its
-# public headers) and Teem (NRRD). Shared by the build and by
+# public headers; its Tools library for the decimater that simplify_mesh
+# drives) and Teem (NRRD). Shared by the build and by
 # isorayConfig.cmake.
 include(CMakeFindDependencyMacro)
 find_dependency(OpenMesh)
 if(NOT TARGET OpenMesh::Core)
   # Debian's OpenMesh config defines un-namespaced targets only.
   add_library(OpenMesh::Core ALIAS OpenMeshCore)
+endif()
+if(NOT TARGET OpenMesh::Tools)
+  add_library(OpenMesh::Tools ALIAS OpenMeshTools)
 endif()
 
 # Teem (NRRD) ships a config file with a non-relocatable layout on Debian;

@@ -6,7 +6,8 @@
 #                    Needs Eigen and oneTBB (through isoray::octree).
 #   isoray::io       volume readers (raw, NRRD through Teem) and mesh
 #                    writers (PLY/OBJ/OFF/STL through OpenMesh and CGAL's
-#                    stream I/O), atomic files. Needs OpenMesh and Teem.
+#                    stream I/O), atomic files, mesh simplification
+#                    (OpenMesh's decimater). Needs OpenMesh and Teem.
 #   isoray::quality  mesh scoring, method comparison and report plots.
 #                    Needs PLplot.
 #   isoray::engine   all three.
@@ -77,11 +78,12 @@ add_library(isoray_io
   io/to_openmesh.cpp
   io/write_mesh.cpp
   io/read_polygon_soup.cpp
+  mesh/simplify_mesh.cpp
 )
 isoray_engine_layer(isoray_io io)
 target_link_libraries(isoray_io
   PUBLIC isoray::core OpenMesh::Core
-  PRIVATE isoray_teem $<BUILD_INTERFACE:CGAL::CGAL>)
+  PRIVATE OpenMesh::Tools isoray_teem $<BUILD_INTERFACE:CGAL::CGAL>)
 
 add_library(isoray_quality
   quality/score_quality.cpp

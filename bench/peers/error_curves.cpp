@@ -7,7 +7,8 @@
 //   - isoray: extract with the adaptive mesher (triangles, projected
 //     placement, close_boundary) at every tolerance, 0 being the uniform
 //     mesh: embedded (the default, no crossing faces) and plain
-//     (--allow-crossings);
+//     (--allow-crossings); and the uniform mesh simplified (simplify_mesh)
+//     at every simplify tolerance;
 //   - OpenVDB: volumeToMesh on a FloatGrid copy of the samples whose
 //     background is the volume's minimum (so surfaces close at the box, as
 //     with close_boundary), quads split in two, at every adaptivity.
@@ -18,7 +19,7 @@
 // trilinear surface), in voxels, with components, χ and closedness.
 //
 // Output: a markdown table per input and the headline rows (OpenVDB at
-// adaptivity 0.5 against isoray's smallest embedded and plain meshes whose
+// adaptivity 0.5 against isoray's smallest embedded, plain and simplified meshes whose
 // larger p99 is within OpenVDB's) on stdout; one PNG per input (error
 // against triangles) in DIR.
 
@@ -38,6 +39,7 @@
 
 #include "engine/extract.h"
 #include "engine/io/read_volume.h"
+#include "engine/mesh/simplify_mesh.h"
 #include "engine/quality/plot_report.h"
 #include "engine/quality/score_quality.h"
 #include "engine/volume/volume.h"
@@ -117,6 +119,7 @@ std::string short_name(const std::string& spec) {
 }
 
 void run_input(const std::string& spec, const std::vector<double>& tolerances,
+               const std::vector<double>& simplify_tolerances,
                const std::vector<double>& adaptivities, const fs::path& dir) {
     std::fprintf(stderr, "isoray_error_curves: %s\n", spec.c_str());
     const isoray::LoadedVolume loaded = isoray::read_volume(spec);
@@ -140,6 +143,17 @@ void run_input(const std::string& spec, const std::vector<double>& tolerances,
             points.push_back(
                 score(embedded ? "isoray" : "isoray plain", tol, r.mesh, reference.view(), iso));
         }
+
+    if (!simplify_tolerances.empty()) {
+        const isoray::ExtractResult uniform = isoray::extract(
+            view, {.isovalue = iso, .method = isoray::Method::Dual, .close_boundary = true});
+        for (const double tol : simplify_tolerances) {
+            std::fprintf(stderr, "  isoray simplified tolerance %g\n", tol);
+            const isoray::SimplifyMeshResult r = isoray::simplify_mesh(
+                view, uniform.mesh, {.isovalue = iso, .tolerance = tol, .close_boundary = true});
+            points.push_back(score("isoray simplified", tol, r.mesh, reference.view(), iso));
+        }
+    }
 
     // OpenVDB works in index space: sample (i, j, k) at (i, j, k).
     std::vector<float> samples = isoray::peers::samples_as_float(view);
@@ -182,7 +196,7 @@ void run_input(const std::string& spec, const std::vector<double>& tolerances,
     const auto vdb = std::find_if(points.begin(), points.end(), [](const Point& p) {
         return p.method == "OpenVDB" && p.parameter == 0.5;
     });
-    for (const std::string method : {"isoray", "isoray plain"}) {
+    for (const std::string method : {"isoray", "isoray plain", "isoray simplified"}) {
         if (vdb == points.end()) break;
         const Point* best = nullptr;
         for (const Point& p : points)
@@ -207,7 +221,7 @@ void run_input(const std::string& spec, const std::vector<double>& tolerances,
     plot.x_label = "triangles";
     plot.y_label = "larger p99 of the two sides (voxels)";
     plot.log_x = true;
-    for (const char* method : {"isoray", "isoray plain", "OpenVDB"}) {
+    for (const char* method : {"isoray", "isoray plain", "isoray simplified", "OpenVDB"}) {
         isoray::PlotSeries s;
         s.label = method;
         s.points = true;
@@ -225,6 +239,7 @@ void run_input(const std::string& spec, const std::vector<double>& tolerances,
 
 int main(int argc, char** argv) {
     std::vector<double> tolerances{0, 0.25, 0.5, 1, 2, 4, 8, 16};
+    std::vector<double> simplify_tolerances{0.25, 0.3, 0.35, 0.4, 0.45, 0.5, 0.6, 0.75, 1};
     std::vector<double> adaptivities{0, 0.1, 0.25, 0.5, 0.75, 1};
     fs::path dir = ".";
     std::vector<std::string> inputs;
@@ -232,6 +247,8 @@ int main(int argc, char** argv) {
         for (int a = 1; a < argc; ++a) {
             const std::string arg = argv[a];
             if (arg == "--tolerances" && a + 1 < argc) tolerances = parse_list(argv[++a]);
+            else if (arg == "--simplify-tolerances" && a + 1 < argc)
+                simplify_tolerances = parse_list(argv[++a]);
             else if (arg == "--adaptivities" && a + 1 < argc) adaptivities = parse_list(argv[++a]);
             else if (arg == "--out" && a + 1 < argc) dir = argv[++a];
             else if (arg.rfind("--", 0) == 0) throw std::invalid_argument(arg);
@@ -243,7 +260,8 @@ int main(int argc, char** argv) {
     }
     if (inputs.empty()) {
         std::fprintf(stderr,
-                     "usage: isoray_error_curves [--tolerances A,B,..] [--adaptivities A,B,..] "
+                     "usage: isoray_error_curves [--tolerances A,B,..] [--simplify-tolerances A,B,..] "
+                     "[--adaptivities A,B,..] "
                      "[--out DIR] SPEC...\n  SPEC: a volume with a suggested isovalue\n");
         return 2;
     }
@@ -252,7 +270,7 @@ int main(int argc, char** argv) {
         fs::create_directories(dir);
         std::printf("# Triangles against two-sided p99 error: isoray and OpenVDB %s\n",
                     OPENVDB_LIBRARY_VERSION_STRING);
-        for (const std::string& spec : inputs) run_input(spec, tolerances, adaptivities, dir);
+        for (const std::string& spec : inputs) run_input(spec, tolerances, simplify_tolerances, adaptivities, dir);
     } catch (const std::exception& e) {
         std::fprintf(stderr, "isoray_error_curves: %s\n", e.what());
         return 1;

@@ -12,6 +12,7 @@
 #include "engine/adaptive/detail/vertex_positions.h"
 #include "engine/cell/cell_field.h"
 #include "engine/cell/cube.h"
+#include "engine/cell/surface_distance.h"
 #include "engine/detail/tie_depth.h"
 #include "engine/mesh/split_quads.h"
 
@@ -23,59 +24,15 @@ using Kernel = CGAL::Simple_cartesian<double>;
 // Leaves per task of the distance test: a coarse leaf holds tens to
 // thousands of surface points.
 constexpr std::size_t kLeafGrain = 64;
-// Face samples of the distance test at most this far apart (voxels), with
-// a multiple of 4 intervals per side so that every side's midpoint and
-// quarter points are among them: the distance varies smoothly over a face,
-// so what lies between samples exceeds them by a small fraction of a voxel.
-constexpr double kLatticeSpacing = 1.0;
-// Newton's steps toward the surface give up this many tolerances away.
-constexpr double kReach = 4.0;
 
 Kernel::Point_3 to_cgal(const Eigen::Vector3d& p) { return {p.x(), p.y(), p.z()}; }
-
-// An upper bound on the distance (voxels) from x0 (octree index space) to
-// the finest trilinear surface f = iso, or +∞ when it is not found within
-// `reach` voxels: the surface point Newton's steps along the gradient reach
-// from x0 (each step −(f − iso) ∇f / |∇f|², the field of the finest cell
-// holding the point, or of the nearest one, extended, outside the grid).
-// Any surface point bounds the distance to the nearest, so the bound holds
-// however far from the nearest the steps end.
-double surface_distance_bound(const OctreeGridSampler& grid, const octree::RootBox& box,
-                              double isovalue, const Eigen::Vector3d& x0, double reach) {
-    constexpr int kSteps = 12;
-    constexpr double kConverged = 1e-6;  // voxels: the last step's length
-    Eigen::Vector3d x = x0;
-    for (int it = 0; it < kSteps; ++it) {
-        long c[3];
-        for (int a = 0; a < 3; ++a)
-            c[a] = std::clamp(long(std::floor(x[a])), 0L,
-                              long(box.dims_finest[std::size_t(a)]) - 1);
-        CellCorners corners;
-        corners.isovalue = isovalue;
-        for (int k = 0; k < 8; ++k) {
-            const auto& o = cube::kCornerOffset[std::size_t(k)];
-            corners.value[std::size_t(k)] = grid(c[0] + o[0], c[1] + o[1], c[2] + o[2]);
-        }
-        const CellValues t = relative_values(corners);
-        const Eigen::Vector3d u = x - Eigen::Vector3d(double(c[0]), double(c[1]), double(c[2]));
-        const Eigen::Vector3d g = trilinear_gradient(trilinear_monomials(t), u);
-        const double g2 = g.squaredNorm();
-        if (!(g2 > 0)) break;
-        const Eigen::Vector3d step = (trilinear(t, u) / g2) * g;
-        x -= step;
-        if (!((x - x0).norm() <= reach)) break;
-        if (step.norm() <= kConverged) return (x - x0).norm() + kConverged;
-    }
-    return std::numeric_limits<double>::infinity();
-}
 
 // Marks too_far[k] for each coarse leaf k whose faces faces_of(k, out)
 // puts in `out` (octree index space) stray farther than the tolerance from
 // the exact surface: some point of the leaf's exact surface points
 // (FineSurface::points of its cells) farther than it from every triangle,
-// or some point of a triangle's barycentric lattice (kLatticeSpacing
-// apart at most) with a surface_distance_bound above it. A leaf with no triangle is
-// not judged here.
+// or some point of a triangle's samples farther than it from the surface
+// (triangle_near_surface). A leaf with no triangle is not judged here.
 template <class FacesOf>
 void mark_too_far(const OctreeGridSampler& grid, const FineSurface& s,
                   const PlaceLeafVerticesResult& coarse,
@@ -85,6 +42,9 @@ void mark_too_far(const OctreeGridSampler& grid, const FineSurface& s,
     parallel_for(p.policy, coarse.leaves.size(), kLeafGrain,
                  [&](std::size_t b, std::size_t e) {
         std::vector<Kernel::Triangle_3> tris;
+        const std::array<long, 3> cell_lo{0, 0, 0};
+        const std::array<long, 3> cell_hi{long(s.box.dims_finest[0]), long(s.box.dims_finest[1]),
+                                          long(s.box.dims_finest[2])};
         const double tolerance = p.tolerance, bound2 = tolerance * tolerance;
         const auto far_from_faces = [&](const Eigen::Vector3d& x) {
             const Kernel::Point_3 q = to_cgal(x);
@@ -93,20 +53,11 @@ void mark_too_far(const OctreeGridSampler& grid, const FineSurface& s,
             return true;
         };
         const auto face_far_from_surface = [&](const Kernel::Triangle_3& t) {
-            const Eigen::Vector3d a(t[0].x(), t[0].y(), t[0].z());
-            const Eigen::Vector3d ab = Eigen::Vector3d(t[1].x(), t[1].y(), t[1].z()) - a;
-            const Eigen::Vector3d ac = Eigen::Vector3d(t[2].x(), t[2].y(), t[2].z()) - a;
-            const double longest = std::max({ab.norm(), ac.norm(), (ac - ab).norm()});
-            const int n = 4 * std::max(1, int(std::ceil(longest / (4 * kLatticeSpacing))));
-            for (int i = 0; i <= n; ++i)
-                for (int j = 0; i + j <= n; ++j) {
-                    if ((i == 0 && j == 0) || i == n || j == n) continue;  // corners
-                    const Eigen::Vector3d x = a + ab * (double(i) / n) + ac * (double(j) / n);
-                    if (surface_distance_bound(grid, s.box, p.isovalue, x,
-                                               kReach * tolerance) > tolerance)
-                        return true;
-                }
-            return false;
+            const auto corner = [&](int i) {
+                return Eigen::Vector3d(t[i].x(), t[i].y(), t[i].z());
+            };
+            return !triangle_near_surface(grid, cell_lo, cell_hi, p.isovalue, corner(0),
+                                          corner(1), corner(2), tolerance);
         };
         for (std::size_t k = b; k < e; ++k) {
             tris.clear();

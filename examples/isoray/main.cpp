@@ -27,6 +27,7 @@
 #include <vector>
 
 #include "engine/adaptive/adaptive_contour.h"
+#include "engine/mesh/simplify_mesh.h"
 #include "engine/io/atomic_file.h"
 #include "engine/baselines/marching_cubes.h"
 #include "engine/cell/cell_census.h"
@@ -102,6 +103,7 @@ struct MeshOptions {
     bool close_boundary = false;
     bool allow_crossings = false;
     std::optional<double> adaptive;
+    std::optional<double> simplify;
     int brick = 0;
     int threads = 0;
     std::string stats_json;
@@ -133,6 +135,10 @@ int run_mesh(const MeshOptions& o) {
     if (o.adaptive && o.method != "dual")
         throw UsageError("--adaptive needs --method dual");
     if (o.brick != 0 && !o.adaptive) throw UsageError("--brick needs --adaptive");
+    if (o.simplify && !(*o.simplify >= 0 && std::isfinite(*o.simplify)))
+        throw UsageError("--simplify needs a tolerance in voxels >= 0");
+    if (o.simplify && (o.method != "dual" || o.adaptive))
+        throw UsageError("--simplify needs --method dual without --adaptive");
     if (o.brick != 0 && (o.brick < 8 || (o.brick & (o.brick - 1)) != 0))
         throw UsageError("--brick needs a power of two >= 8 (cells per brick side)");
     if (o.method != "mc" && o.method != "dual")
@@ -267,6 +273,37 @@ int run_mesh(const MeshOptions& o) {
     }
     const double extract_seconds = seconds_since(t_extract);
 
+    nlohmann::json simplify_stats;
+    if (o.simplify) {
+        const std::string simplifying = "simplifying";
+        progress.stage(simplifying);
+        percent = -1;
+        const std::size_t uniform_triangles = mesh.triangles.size() + 2 * mesh.quads.size();
+        isoray::SimplifyMeshResult simplified = isoray::simplify_mesh(
+            view, mesh,
+            {.isovalue = iso,
+             .tolerance = *o.simplify,
+             .close_boundary = o.close_boundary,
+             .progress = [&](double done) {
+                 if (int(100 * done) == percent) return;
+                 percent = int(100 * done);
+                 progress.stage(simplifying + " " + std::to_string(percent) + "%");
+             }});
+        mesh = std::move(simplified.mesh);
+        const auto& s = simplified.stats;
+        simplify_stats = {{"tolerance_voxels", *o.simplify},
+                          {"uniform_triangles", uniform_triangles},
+                          {"collapses", s.collapses},
+                          {"placed_collapses", s.placed_collapses},
+                          {"faces_split_off", s.faces_split_off},
+                          {"refused",
+                           {{"normal", s.refused_normal},
+                            {"surface_to_mesh", s.refused_surface_to_mesh},
+                            {"mesh_to_surface", s.refused_mesh_to_surface},
+                            {"crossing", s.refused_crossing}}},
+                          {"seconds", s.seconds}};
+    }
+
     progress.stage("writing " + o.out);
     const auto t_write = Clock::now();
     isoray::write_mesh(mesh, o.out,
@@ -292,6 +329,11 @@ int run_mesh(const MeshOptions& o) {
         std::cout << "adaptive:   tolerance " << *o.adaptive << " voxels, "
                   << method_stats["uniform_triangles"].get<std::size_t>()
                   << " triangles in the uniform mesh\n";
+    if (o.simplify)
+        std::cout << "simplified: tolerance " << *o.simplify << " voxels, "
+                  << simplify_stats["uniform_triangles"].get<std::size_t>()
+                  << " triangles in the uniform mesh, "
+                  << simplify_stats["seconds"].get<double>() << " s\n";
     std::cout << "mesh:       " << mesh.points_world.size() << " vertices, "
               << mesh.triangles.size() << " triangles, " << mesh.quads.size()
               << " quads, " << active_cells << " active cells\n"
@@ -311,6 +353,7 @@ int run_mesh(const MeshOptions& o) {
         stats["active_cells"] = active_cells;
         if (!method_stats.is_null())
             stats[o.adaptive ? "adaptive" : "dual"] = method_stats;
+        if (!simplify_stats.is_null()) stats["simplify"] = simplify_stats;
         stats["seconds"] = {{"read", read_seconds},
                             {"extract", extract_seconds},
                             {"write", write_seconds}};
@@ -442,6 +485,10 @@ int main(int argc, char** argv) {
                          "with --adaptive: mesh brick by brick, bricks of this many "
                          "cells per side (a power of two >= 8; leaves up to 8 cells), "
                          "holding one brick's fine mesh at a time per thread");
+    mesh_cmd->add_option("--simplify", mesh.simplify,
+                         "collapse edges of the exact mesh while every surface point "
+                         "and face stays within this many voxels of the exact surface "
+                         "(vertices stay exact; topology kept)");
     mesh_cmd->add_option("--threads", mesh.threads, "worker threads (0 = all)");
     mesh_cmd->add_option("--stats-json", mesh.stats_json,
                          "write timings and counts as JSON");
