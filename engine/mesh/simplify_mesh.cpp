@@ -57,7 +57,8 @@ public:
     void erase(const Eigen::AlignedBox3d& box, std::uint32_t face) {
         for_buckets(box, [&](std::uint64_t k) {
             auto& b = buckets_[k];
-            b.erase(std::find(b.begin(), b.end(), face));
+            const auto it = std::find(b.begin(), b.end(), face);
+            if (it != b.end()) b.erase(it);
         });
     }
     const std::vector<std::uint32_t>* bucket(std::uint64_t k) const {
@@ -121,7 +122,11 @@ public:
             OpenMesh::Geometry::Quadricd q(n.x(), n.y(), n.z(), -n.dot(c[0]));
             q *= 0.5 * twice_area;
             for (const auto v : m_.fv_range(f)) m_.property(quadric_, v) += q;
-            grid_.insert(box(f), std::uint32_t(f.idx()));
+        }
+        face_place_.resize(m_.n_faces());
+        for (const auto f : m_.faces()) {
+            if (m_.status(f).deleted()) continue;
+            enter(f);
         }
         stamp_.assign(m_.n_faces(), 0);
     }
@@ -265,20 +270,27 @@ private:
                 tris_.emplace_back(to_cgal(c[0]), to_cgal(c[1]), to_cgal(c[2]));
             }
         const double bound2 = s_.tolerance * s_.tolerance;
-        const auto near_faces = [&](std::uint32_t point) {
+        // Tried first: the face that replaces the point's carrier, which
+        // the point is usually near.
+        const auto near_faces = [&](std::uint32_t point, std::size_t first) {
             const Kernel::Point_3 q = to_cgal(s_.reference[point]);
+            if (CGAL::squared_distance(q, tris_[first]) <= bound2) return true;
             for (const auto& t : tris_)
                 if (CGAL::squared_distance(q, t) <= bound2) return true;
             return false;
         };
+        std::size_t replacement = 0;  // next_ index of the ring's next face
         const auto ring_near_faces = [&](VertexHandle v) {
-            if (!near_faces(m_.property(source_, v))) return false;
-            for (const auto f : m_.vf_range(v))
+            if (!near_faces(m_.property(source_, v), replacement)) return false;
+            for (const auto f : m_.vf_range(v)) {
+                const bool gone = f == ci.fl || f == ci.fr;
+                const std::size_t first = gone ? 0 : replacement++;
                 for (const std::uint32_t q : m_.property(carried_, f))
-                    if (!near_faces(q)) return false;
+                    if (!near_faces(q, first)) return false;
+            }
             return true;
         };
-        if (!ring_near_faces(ci.v0) || (moved && !ring_near_faces(ci.v1)))
+        if (tris_.empty() || !ring_near_faces(ci.v0) || (moved && !ring_near_faces(ci.v1)))
             return refuse(stats_.refused_surface_to_mesh);
         // 2: every new face near the surface.
         for (const auto& t : next_)
@@ -305,7 +317,7 @@ private:
                     pending_.insert(pending_.end(), c.begin(), c.end());
                     c.clear();
                 }
-                grid_.erase(box(f), std::uint32_t(f.idx()));
+                leave(f);
             }
         };
         take_ring(ci.v0, true);
@@ -317,7 +329,7 @@ private:
                     pending_.insert(pending_.end(), c.begin(), c.end());
                     c.clear();
                 }
-                grid_.erase(box(f), std::uint32_t(f.idx()));
+                leave(f);
             }
         if (moved) pending_.push_back(m_.property(source_, ci.v1));
         m_.property(quadric_, ci.v1) += m_.property(quadric_, ci.v0);
@@ -331,7 +343,7 @@ private:
         tris_.clear();
         faces_.clear();
         for (const auto f : m_.vf_range(ci.v1)) {
-            grid_.insert(box(f), std::uint32_t(f.idx()));
+            enter(f);
             const auto c = corners(f);
             tris_.emplace_back(to_cgal(c[0]), to_cgal(c[1]), to_cgal(c[2]));
             faces_.push_back(f);
@@ -361,6 +373,22 @@ private:
         int i = 0;
         for (const auto v : m_.fv_range(f)) c[std::size_t(i++)] = to_eigen(m_.point(v));
         return c;
+    }
+
+    // A face into the crossing grid, its box and corners kept beside it so
+    // that the crossing test reads no mesh connectivity; and out again.
+    void enter(FaceHandle f) {
+        FacePlace& place = face_place_[std::size_t(f.idx())];
+        int i = 0;
+        place.box.setEmpty();
+        for (const auto v : m_.fv_range(f)) {
+            place.v[std::size_t(i++)] = v;
+            place.box.extend(to_eigen(m_.point(v)));
+        }
+        grid_.insert(place.box, std::uint32_t(f.idx()));
+    }
+    void leave(FaceHandle f) {
+        grid_.erase(face_place_[std::size_t(f.idx())].box, std::uint32_t(f.idx()));
     }
 
     Eigen::AlignedBox3d box(FaceHandle f) const {
@@ -418,20 +446,15 @@ private:
             for (const std::uint32_t g : *bucket) {
                 if (stamp_[g] == epoch_) continue;
                 stamp_[g] = epoch_;
-                const FaceHandle fg{int(g)};
-                std::array<VertexHandle, 3> gv;
-                std::array<Eigen::Vector3d, 3> gp;
-                int n = 0;
-                bool around_v0 = false;
-                for (const auto v : m_.fv_range(fg)) {
-                    around_v0 |= v == ci.v0 || (moved && v == ci.v1);
-                    gv[std::size_t(n)] = v;
-                    gp[std::size_t(n++)] = to_eigen(m_.point(v));
-                }
-                if (around_v0) continue;  // replaced by next_
-                Eigen::AlignedBox3d gb;
-                for (const auto& p : gp) gb.extend(p);
-                if (!gb.intersects(b)) continue;
+                const FacePlace& place = face_place_[g];
+                if (!place.box.intersects(b)) continue;
+                const auto& gv = place.v;
+                if (std::find(gv.begin(), gv.end(), ci.v0) != gv.end() ||
+                    (moved && std::find(gv.begin(), gv.end(), ci.v1) != gv.end()))
+                    continue;  // replaced by next_
+                const std::array<Eigen::Vector3d, 3> gp{to_eigen(m_.point(gv[0])),
+                                                        to_eigen(m_.point(gv[1])),
+                                                        to_eigen(m_.point(gv[2]))};
                 if (triangles_intersect(t.p, gp, shared_with(gv))) {
                     hit = true;
                     return;
@@ -451,7 +474,12 @@ private:
     OpenMesh::HPropHandleT<double> cost_;
     OpenMesh::HPropHandleT<int> position_;
     OpenMesh::Utils::HeapT<OpenMesh::HalfedgeHandle, HeapInterface> heap_;
+    struct FacePlace {
+        Eigen::AlignedBox3d box;
+        std::array<VertexHandle, 3> v;
+    };
     FaceGrid grid_;
+    std::vector<FacePlace> face_place_;  // by face index, while in grid_
     std::vector<std::uint32_t> stamp_;
     std::uint32_t epoch_ = 0;
     std::vector<NextFace> next_;

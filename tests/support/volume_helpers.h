@@ -167,6 +167,114 @@ inline double newton_distance_to_surface(const VolumeView& v, double iso,
     return best;
 }
 
+//! A second upper bound on the distance (voxels) from world point p to the
+//! trilinear surface f = iso of v, by search rather than descent, for the
+//! points newton_distance_to_surface may overestimate: every sample of a
+//! grid 1/32 voxel apart within `radius` of p (inside the volume) where f =
+//! iso, every sign change along that grid's edges (bisected to 1e-12 of
+//! an edge), and every sample, grid edge, cell face and cell of v whose
+//! corners all equal iso is on the surface; the nearest is then moved by up to 8
+//! foot-point steps (as in newton_distance_to_surface). +∞ if none.
+inline double searched_distance_to_surface(const VolumeView& v, double iso,
+                                           const Eigen::Vector3d& p_world, double radius) {
+    constexpr double kStep = 1.0 / 32;
+    const Eigen::Vector3d s = v.geometry.spacing_world, o = v.geometry.origin_world;
+    const Eigen::Vector3d p = (p_world - o).cwiseQuotient(s);
+    const auto value = [&](const Eigen::Vector3d& q) {
+        return trilinear_value(v, o + q.cwiseProduct(s)) - iso;
+    };
+    const int m = int(std::ceil(radius / kStep));
+    const int side = 2 * m + 1;
+    std::vector<double> f(std::size_t(side) * side * side);
+    std::vector<char> inside(f.size());
+    const auto point = [&](int i, int j, int k) {
+        return Eigen::Vector3d(p + kStep * Eigen::Vector3d(i - m, j - m, k - m));
+    };
+    const auto id = [&](int i, int j, int k) {
+        return (std::size_t(k) * side + std::size_t(j)) * side + std::size_t(i);
+    };
+    for (int k = 0; k < side; ++k)
+        for (int j = 0; j < side; ++j)
+            for (int i = 0; i < side; ++i) {
+                const Eigen::Vector3d q = point(i, j, k);
+                bool in = true;
+                for (int a = 0; a < 3; ++a) in &= q[a] >= 0 && q[a] <= v.dims()[a] - 1;
+                inside[id(i, j, k)] = in;
+                if (in) f[id(i, j, k)] = value(q);
+            }
+    double best = 1e300;
+    Eigen::Vector3d nearest = p;
+    const auto offer = [&](const Eigen::Vector3d& q) {
+        if ((q - p).norm() < best) {
+            best = (q - p).norm();
+            nearest = q;
+        }
+    };
+    for (int k = 0; k < side; ++k)
+        for (int j = 0; j < side; ++j)
+            for (int i = 0; i < side; ++i) {
+                if (!inside[id(i, j, k)]) continue;
+                const double fa = f[id(i, j, k)];
+                const Eigen::Vector3d a = point(i, j, k);
+                if (fa == 0) offer(a);
+                const int next[3][3] = {{i + 1, j, k}, {i, j + 1, k}, {i, j, k + 1}};
+                for (const auto& n : next) {
+                    if (n[0] >= side || n[1] >= side || n[2] >= side ||
+                        !inside[id(n[0], n[1], n[2])])
+                        continue;
+                    const double fb = f[id(n[0], n[1], n[2])];
+                    if ((fa < 0) == (fb < 0)) continue;
+                    Eigen::Vector3d lo = a, hi = point(n[0], n[1], n[2]);
+                    for (int h = 0; h < 40; ++h) {
+                        const Eigen::Vector3d mid = 0.5 * (lo + hi);
+                        if ((value(mid) < 0) == (fa < 0)) lo = mid; else hi = mid;
+                    }
+                    offer(hi);
+                }
+            }
+    // On tie fields the surface has pieces no sign change shows: samples
+    // equal to iso where it touches iso and nowhere else around.
+    Eigen::Vector3i lo, hi;
+    for (int a = 0; a < 3; ++a) {
+        lo[a] = std::max(0, int(std::ceil(p[a] - radius)));
+        hi[a] = std::min(v.dims()[a] - 1, int(std::floor(p[a] + radius)));
+    }
+    // A grid edge, cell face or cell whose corners all equal iso lies on
+    // the surface (f is multilinear on it): its point nearest p.
+    const auto at_iso = [&](int i, int j, int k) {
+        return i >= 0 && j >= 0 && k >= 0 && i < v.dims().x() && j < v.dims().y() &&
+               k < v.dims().z() && v.value(i, j, k) == iso;
+    };
+    for (int k = lo.z() - 1; k <= hi.z(); ++k)
+        for (int j = lo.y() - 1; j <= hi.y(); ++j)
+            for (int i = lo.x() - 1; i <= hi.x(); ++i)
+                for (int box = 0; box < 8; ++box) {  // extent per axis: 0 or 1
+                    const int e[3] = {box & 1, (box >> 1) & 1, (box >> 2) & 1};
+                    bool flat = true;
+                    for (int c = 0; c < 8 && flat; ++c)
+                        flat = at_iso(i + (c & 1) * e[0], j + ((c >> 1) & 1) * e[1],
+                                      k + ((c >> 2) & 1) * e[2]);
+                    if (!flat) continue;
+                    const Eigen::Vector3d corner(i, j, k);
+                    Eigen::Vector3d q2 = corner;
+                    for (int a = 0; a < 3; ++a)
+                        q2[a] = std::clamp(p[a], corner[a], corner[a] + e[a]);
+                    offer(q2);
+                }
+    Eigen::Vector3d q;
+    for (int it = 0; it < 8 && best < 1e300; ++it) {
+        Eigen::Vector3d g;
+        trilinear_value_and_gradient(v, o + nearest.cwiseProduct(s), g);
+        if (!(g.norm() > 0)) break;
+        const Eigen::Vector3d n = g.normalized();
+        const Eigen::Vector3d foot = p - (p - nearest).dot(n) * n;
+        const double before = best;
+        if (newton_project(v, iso, foot, q)) offer(q);
+        if (!(best < before - 1e-9)) break;
+    }
+    return best;
+}
+
 //! v with one layer of `outside` around it (float64), origin moved by one
 //! spacing so that world positions are unchanged.
 inline Volume padded(const VolumeView& v, double outside) {

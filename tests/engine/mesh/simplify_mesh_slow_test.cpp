@@ -1,0 +1,69 @@
+// simplify_mesh on larger fields and real volumes (slow label): the
+// properties of simplify_mesh_test.cpp where sizes are closer to use.
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <string>
+
+#include "engine/io/read_volume.h"
+#include "tests/support/simplify_checks.h"
+
+namespace isoray {
+namespace {
+
+using test::Case;
+using test::generated;
+
+std::vector<Case> fields() {
+    std::vector<Case> c;
+    c.push_back({"sphere64", generated("gen:sphere:64"), 0.0, false});
+    c.push_back({"torus64", generated("gen:torus:64"), 0.0, false});
+    c.push_back({"gyroid32 closed", generated("gen:gyroid:32"), 0.0, true});
+    c.push_back({"marschner-lobb40", generated("gen:marschner-lobb:40"), 0.5, false});
+    for (int seed = 1; seed <= 3; ++seed)
+        c.push_back({"random 6 up 6 seed " + std::to_string(seed),
+                     test::upsampled_random(6, 6, seed), 0.5, false});
+    for (int seed = 1; seed <= 3; ++seed)
+        c.push_back({"quantised random seed " + std::to_string(seed),
+                     generated("gen:random:12:seed=" + std::to_string(seed) +
+                               ":levels=4:border=1"),
+                     0.5, false});
+    return c;
+}
+
+Case real(const std::string& name, double iso) {
+    const std::filesystem::path file =
+        std::filesystem::path(ISORAY_SHARED_DATA_DIR) / (name + ".nhdr");
+    return {name, read_volume(file.string()).volume, iso, true};
+}
+
+TEST(SimplifyMeshLarger, KeepTopologyAndStayWithinTheTolerance) {
+    for (const Case& c : fields())
+        for (const double tol : {0.25, 0.5, 1.0}) {
+            SCOPED_TRACE(c.name + " tolerance " + std::to_string(tol));
+            test::expect_topology_kept(test::simplify(c, tol));
+            test::expect_within_tolerance(c, tol);
+            if (HasFailure()) return;
+        }
+}
+
+TEST(SimplifyMeshRealVolumes, NutKeepsTopologyAndStaysWithinTheTolerance) {
+    const Case nut = real("nut", 127.5);
+    for (const double tol : {0.5, 1.0}) {
+        SCOPED_TRACE("nut tolerance " + std::to_string(tol));
+        test::expect_topology_kept(test::simplify(nut, tol));
+        test::expect_within_tolerance(nut, tol);
+    }
+}
+
+TEST(SimplifyMeshRealVolumes, BrainsmallKeepsTopologyAlsoAtAnIsovalueOfTies) {
+    // 30 equals many samples exactly (ties), 30.5 none.
+    for (const double iso : {30.5, 30.0}) {
+        SCOPED_TRACE("brainsmall iso " + std::to_string(iso));
+        test::expect_topology_kept(test::simplify(real("brainsmall", iso), 0.5));
+    }
+}
+
+}  // namespace
+}  // namespace isoray
