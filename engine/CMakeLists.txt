@@ -41,6 +41,7 @@ add_library(isoray_core
   cell/cell_census.cpp
   mesh/split_quads.cpp
   mesh/triangles_intersect.cpp
+  mesh/remove_small_components.cpp
   uniform/plan_cell_vertices.cpp
   uniform/dual_contour.cpp
   uniform/find_active_cells.cpp

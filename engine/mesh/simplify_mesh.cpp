@@ -138,23 +138,22 @@ public:
         m_.remove_property(position_);
     }
 
+    // Collapses, cheapest first, until none passes.
     void run(const std::function<void(double)>& progress) {
         std::size_t removable = 0;
-        for (const auto v : m_.vertices()) {
-            removable += !m_.status(v).locked();
-            enqueue_outgoing(v);
-        }
+        for (const auto v : m_.vertices()) removable += !m_.status(v).locked();
         const std::size_t report_every = std::max<std::size_t>(1, removable / 100);
+        for (const auto v : m_.vertices()) enqueue_outgoing(v);
         while (!heap_.empty()) {
             const OpenMesh::HalfedgeHandle h = heap_.front();
             heap_.pop_front();
             const CollapseInfo ci(m_, h);
             if (!topology_allows(ci)) continue;
             const std::optional<Eigen::Vector3d> placed = placement(ci);
-            if (placed && exact_checks_pass(ci, *placed)) {
+            if (placed && exact_checks_pass(Change(ci), *placed)) {
                 collapse(ci, *placed);
                 ++stats_.placed_collapses;
-            } else if (exact_checks_pass(ci, to_eigen(ci.p1))) {
+            } else if (exact_checks_pass(Change(ci), to_eigen(ci.p1))) {
                 collapse(ci, to_eigen(ci.p1));
             } else {
                 continue;
@@ -166,6 +165,16 @@ public:
 
 private:
     using CollapseInfo = OpenMesh::Decimater::CollapseInfoT<TriMesh>;
+
+    // What the exact checks judge: v0 merged into v1, which was at p1; fl
+    // and fr the faces that vanish with v0.
+    struct Change {
+        VertexHandle v0, v1;
+        FaceHandle fl, fr;
+        Eigen::Vector3d p1;
+        explicit Change(const CollapseInfo& ci)
+            : v0(ci.v0), v1(ci.v1), fl(ci.fl), fr(ci.fr), p1(to_eigen(ci.p1)) {}
+    };
 
     // The heap's view of a half-edge: its collapse cost and heap position
     // as properties; ties go to the lower half-edge, so the order is total.
@@ -245,8 +254,8 @@ private:
     }
 
     // Checks 1–4 of the file comment for merging v0 into v1 at `target`.
-    bool exact_checks_pass(const CollapseInfo& ci, const Eigen::Vector3d& target) {
-        const bool moved = target != to_eigen(ci.p1);
+    bool exact_checks_pass(const Change& ci, const Eigen::Vector3d& target) {
+        const bool moved = target != ci.p1;
         gather(ci, target, moved);
         // 4: no turn, no degenerate face.
         for (std::size_t i = 0; i < next_.size(); ++i) {
@@ -340,9 +349,18 @@ private:
             m_.set_point(ci.v1, {target.x(), target.y(), target.z()});
             m_.property(moved_, ci.v1) = true;
         }
+        settle(ci.v1);
+        // Every vertex whose faces changed: v1 and its ring.
+        enqueue_outgoing(ci.v1);
+        for (const auto v : m_.vv_range(ci.v1)) enqueue_outgoing(v);
+    }
+
+    // After v's faces changed: they go back into the crossing grid, and
+    // the points in pending_ to the nearest of them.
+    void settle(VertexHandle v) {
         tris_.clear();
         faces_.clear();
-        for (const auto f : m_.vf_range(ci.v1)) {
+        for (const auto f : m_.vf_range(v)) {
             enter(f);
             const auto c = corners(f);
             tris_.emplace_back(to_cgal(c[0]), to_cgal(c[1]), to_cgal(c[2]));
@@ -358,9 +376,6 @@ private:
             }
             m_.property(carried_, faces_[best]).push_back(q);
         }
-        // Every vertex whose faces changed: v1 and its ring.
-        enqueue_outgoing(ci.v1);
-        for (const auto v : m_.vv_range(ci.v1)) enqueue_outgoing(v);
     }
 
     bool refuse(std::size_t& count) {
@@ -399,7 +414,7 @@ private:
 
     // next_: the faces around v0 but fl and fr with v0 merged into v1 at
     // `target`, and when v1 moves, the faces around v1 too.
-    void gather(const CollapseInfo& ci, const Eigen::Vector3d& target, bool moved) {
+    void gather(const Change& ci, const Eigen::Vector3d& target, bool moved) {
         next_.clear();
         normal_before_.clear();
         const auto add_ring = [&](VertexHandle centre) {
@@ -424,7 +439,7 @@ private:
 
     // Whether new face i crosses another of next_ or any face that stays
     // (one around neither v0 nor, when it moves, v1).
-    bool crosses(const CollapseInfo& ci, bool moved, std::size_t i) {
+    bool crosses(const Change& ci, bool moved, std::size_t i) {
         const NextFace& t = next_[i];
         const auto shared_with = [&](const std::array<VertexHandle, 3>& other) {
             std::array<int, 3> shared{-1, -1, -1};

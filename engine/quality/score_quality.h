@@ -1,6 +1,6 @@
 #pragma once
 //! \file
-//! \brief Stage 7 (score, docs/method.md): mesh quality scoring — topology,
+//! \brief Stage 8 (score, docs/method.md): mesh quality scoring — topology,
 //! triangle shape, accuracy against the volume's trilinear isosurface or an
 //! analytic field, and self-intersections. Works on any `IndexedMesh` (from an
 //! extractor or read from a PLY/OBJ/OFF file), including non-manifold polygon

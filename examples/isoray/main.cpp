@@ -27,6 +27,7 @@
 #include <vector>
 
 #include "engine/adaptive/adaptive_contour.h"
+#include "engine/mesh/remove_small_components.h"
 #include "engine/mesh/simplify_mesh.h"
 #include "engine/io/atomic_file.h"
 #include "engine/baselines/marching_cubes.h"
@@ -104,6 +105,7 @@ struct MeshOptions {
     bool allow_crossings = false;
     std::optional<double> adaptive;
     std::optional<double> simplify;
+    std::optional<double> min_feature;
     int brick = 0;
     int threads = 0;
     std::string stats_json;
@@ -135,10 +137,14 @@ int run_mesh(const MeshOptions& o) {
     if (o.adaptive && o.method != "dual")
         throw UsageError("--adaptive needs --method dual");
     if (o.brick != 0 && !o.adaptive) throw UsageError("--brick needs --adaptive");
+    if (o.min_feature && !(*o.min_feature >= 0 && std::isfinite(*o.min_feature)))
+        throw UsageError("--min-feature needs a size in voxels >= 0");
     if (o.simplify && !(*o.simplify >= 0 && std::isfinite(*o.simplify)))
         throw UsageError("--simplify needs a tolerance in voxels >= 0");
-    if (o.simplify && (o.method != "dual" || o.adaptive))
-        throw UsageError("--simplify needs --method dual without --adaptive");
+    if (o.simplify && (o.method != "dual" || o.adaptive || o.allow_crossings ||
+                       o.faces == "quads"))
+        throw UsageError("--simplify needs the exact embedded triangle mesh: --method dual "
+                         "without --adaptive, --allow-crossings or --faces quads");
     if (o.brick != 0 && (o.brick < 8 || (o.brick & (o.brick - 1)) != 0))
         throw UsageError("--brick needs a power of two >= 8 (cells per brick side)");
     if (o.method != "mc" && o.method != "dual")
@@ -273,6 +279,17 @@ int run_mesh(const MeshOptions& o) {
     }
     const double extract_seconds = seconds_since(t_extract);
 
+    nlohmann::json min_feature_stats;
+    if (o.min_feature) {
+        isoray::RemoveSmallComponentsResult pruned = isoray::remove_small_components(
+            view.geometry, mesh, {.min_size = *o.min_feature});
+        mesh = std::move(pruned.mesh);
+        min_feature_stats = {{"size_voxels", *o.min_feature},
+                             {"components", pruned.stats.components},
+                             {"removed_components", pruned.stats.removed_components},
+                             {"removed_faces", pruned.stats.removed_faces}};
+    }
+
     nlohmann::json simplify_stats;
     if (o.simplify) {
         const std::string simplifying = "simplifying";
@@ -329,6 +346,11 @@ int run_mesh(const MeshOptions& o) {
         std::cout << "adaptive:   tolerance " << *o.adaptive << " voxels, "
                   << method_stats["uniform_triangles"].get<std::size_t>()
                   << " triangles in the uniform mesh\n";
+    if (o.min_feature)
+        std::cout << "min-feature: removed "
+                  << min_feature_stats["removed_components"].get<std::size_t>() << " of "
+                  << min_feature_stats["components"].get<std::size_t>()
+                  << " components smaller than " << *o.min_feature << " voxels\n";
     if (o.simplify)
         std::cout << "simplified: tolerance " << *o.simplify << " voxels, "
                   << simplify_stats["uniform_triangles"].get<std::size_t>()
@@ -354,6 +376,7 @@ int run_mesh(const MeshOptions& o) {
         if (!method_stats.is_null())
             stats[o.adaptive ? "adaptive" : "dual"] = method_stats;
         if (!simplify_stats.is_null()) stats["simplify"] = simplify_stats;
+        if (!min_feature_stats.is_null()) stats["min_feature"] = min_feature_stats;
         stats["seconds"] = {{"read", read_seconds},
                             {"extract", extract_seconds},
                             {"write", write_seconds}};
@@ -489,6 +512,9 @@ int main(int argc, char** argv) {
                          "collapse edges of the exact mesh while every surface point "
                          "and face stays within this many voxels of the exact surface "
                          "(vertices stay exact; topology kept)");
+    mesh_cmd->add_option("--min-feature", mesh.min_feature,
+                         "remove closed components whose bounding box is smaller than "
+                         "this many voxels on every axis (before --simplify)");
     mesh_cmd->add_option("--threads", mesh.threads, "worker threads (0 = all)");
     mesh_cmd->add_option("--stats-json", mesh.stats_json,
                          "write timings and counts as JSON");

@@ -339,6 +339,11 @@ TEST_F(Cli, UsageErrorsAreExitTwo) {
              in + "--out " + path("o.ply") + " --method mc --faces quads",
              in + "--out " + path("o.ply") + " --method fancy",
              in + "--out " + path("o.ply") + " --threads -1",
+             in + "--out " + path("o.ply") + " --simplify -1",
+             in + "--out " + path("o.ply") + " --simplify 0.5 --adaptive 0.5",
+             in + "--out " + path("o.ply") + " --simplify 0.5 --method mc",
+             in + "--out " + path("o.ply") + " --simplify 0.5 --faces quads",
+             in + "--out " + path("o.ply") + " --simplify 0.5 --allow-crossings",
              std::string("mesh --iso 0 --out ") + path("o.ply"),
              std::string("frobnicate"),
          }) {
@@ -387,6 +392,37 @@ TEST_F(Cli, AdaptiveGivesFewerTrianglesAndReportsItsOctree) {
     EXPECT_EQ(j["adaptive"]["tolerance_voxels"].get<double>(), 0.5);
     EXPECT_GT(j["adaptive"]["coarse_vertices"].get<std::size_t>(), 0u);
     EXPECT_EQ(j["adaptive"]["pinched_faces"].get<std::size_t>(), 0u);
+}
+
+// The simplified mesh as written: closed, 2-manifold, the uniform mesh's
+// Euler characteristic, nondegenerate, far fewer triangles; the JSON
+// reports the collapses.
+TEST_F(Cli, SimplifyWritesAClosedManifoldWithTheUniformTopologyAndFewerTriangles) {
+    CliRun r = run("mesh --in gen:torus:48 --out " + path("u.off"));
+    ASSERT_EQ(r.status, 0) << r.out;
+    r = run("mesh --in gen:torus:48 --simplify 0.5 --out " + path("s.off") + " --stats-json " +
+            path("s.json"));
+    ASSERT_EQ(r.status, 0) << r.out;
+    EXPECT_NE(r.out.find("simplified: tolerance 0.5 voxels"), std::string::npos) << r.out;
+    const isoray::IsoMesh u = isoray::read_mesh(dir_ / "u.off");
+    const isoray::IsoMesh s = isoray::read_mesh(dir_ / "s.off");
+    std::size_t boundary = 0, non_manifold = 0;
+    for (const auto e : s.edges()) boundary += s.is_boundary(e);
+    for (const auto v : s.vertices()) non_manifold += !s.is_manifold(v);
+    EXPECT_EQ(boundary, 0u);
+    EXPECT_EQ(non_manifold, 0u);
+    const auto chi = [](const isoray::IsoMesh& m) {
+        return long(m.n_vertices()) - long(m.n_edges()) + long(m.n_faces());
+    };
+    EXPECT_EQ(chi(s), chi(u));
+    EXPECT_LT(10 * s.n_faces(), u.n_faces());
+    EXPECT_EQ(isoray::test::degenerate_faces_as_read(dir_ / "s.off"), 0u);
+    std::ifstream f(dir_ / "s.json");
+    const nlohmann::json j = nlohmann::json::parse(f);
+    EXPECT_EQ(j["simplify"]["tolerance_voxels"].get<double>(), 0.5);
+    EXPECT_EQ(j["simplify"]["uniform_triangles"].get<std::size_t>(), u.n_faces());
+    EXPECT_GT(j["simplify"]["collapses"].get<std::size_t>(), 0u);
+    EXPECT_EQ(j["triangles"].get<std::size_t>(), s.n_faces());
 }
 
 // gen:sphere:64 at TOL 1 folds once (projected placement): the JSON says
