@@ -7,6 +7,7 @@ add_executable(isoray_bench
   extract_compare_bench.cpp
   adaptive_bench.cpp
   region_bench.cpp
+  simplify_bench.cpp
 )
 target_link_libraries(isoray_bench PRIVATE isoray::engine benchmark::benchmark
   isoray_warnings)

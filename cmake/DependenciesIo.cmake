@@ -1,15 +1,11 @@
 # What isoray::io needs: OpenMesh (mesh files, the IsoMesh type in its
-# public headers; its Tools library for the decimater that simplify_mesh
-# drives) and Teem (NRRD). Shared by the build and by
-# isorayConfig.cmake.
+# public headers, the half-edge mesh and heap simplify_mesh runs on) and
+# Teem (NRRD). Shared by the build and by isorayConfig.cmake.
 include(CMakeFindDependencyMacro)
 find_dependency(OpenMesh)
 if(NOT TARGET OpenMesh::Core)
   # Debian's OpenMesh config defines un-namespaced targets only.
   add_library(OpenMesh::Core ALIAS OpenMeshCore)
-endif()
-if(NOT TARGET OpenMesh::Tools)
-  add_library(OpenMesh::Tools ALIAS OpenMeshTools)
 endif()
 
 # Teem (NRRD) ships a config file with a non-relocatable layout on Debian;

@@ -84,7 +84,7 @@ add_library(isoray_io
 isoray_engine_layer(isoray_io io)
 target_link_libraries(isoray_io
   PUBLIC isoray::core OpenMesh::Core
-  PRIVATE OpenMesh::Tools isoray_teem $<BUILD_INTERFACE:CGAL::CGAL>)
+  PRIVATE isoray_teem $<BUILD_INTERFACE:CGAL::CGAL>)
 
 add_library(isoray_quality
   quality/score_quality.cpp

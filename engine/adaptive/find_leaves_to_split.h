@@ -27,10 +27,10 @@ struct LeavesToSplit {
     //! the exact surface inside it are farther apart than the tolerance
     //! (voxels), both ways: some exact surface point of the leaf
     //! (FineSurface::points of its fine cells: grid-edge crossings and fine
-    //! vertices) is farther from every one of its triangles, or some sample
-    //! of a triangle (a barycentric lattice at most 1 voxel apart) is
-    //! farther from the finest trilinear surface, by an upper bound (the
-    //! surface point Newton's steps along the gradient reach). Plain meshes
+    //! vertices) is farther from every one of its triangles, or some point
+    //! of a triangle may be farther from the finest trilinear surface
+    //! (triangle_near_surface: upper bounds at samples, and the distance's
+    //! Lipschitz bound between them). Plain meshes
     //! mark instead the coarsest leaves the failing leaf's faces reach, when
     //! they are coarser than it. All 0 when the tolerance is 0.
     std::vector<std::uint8_t> too_far;

@@ -46,6 +46,20 @@ CliRun run(const std::string& args, const fs::path& cwd = {}) {
     return r;
 }
 
+// `m` as read back: no boundary edge, every vertex manifold, the Euler
+// characteristic of `reference`.
+void expect_closed_manifold_like(const isoray::IsoMesh& m, const isoray::IsoMesh& reference) {
+    std::size_t boundary = 0, non_manifold = 0;
+    for (const auto e : m.edges()) boundary += m.is_boundary(e);
+    for (const auto v : m.vertices()) non_manifold += !m.is_manifold(v);
+    EXPECT_EQ(boundary, 0u);
+    EXPECT_EQ(non_manifold, 0u);
+    const auto chi = [](const isoray::IsoMesh& x) {
+        return long(x.n_vertices()) - long(x.n_edges()) + long(x.n_faces());
+    };
+    EXPECT_EQ(chi(m), chi(reference));
+}
+
 class Cli : public ::testing::Test {
 protected:
     void SetUp() override {
@@ -406,15 +420,7 @@ TEST_F(Cli, SimplifyWritesAClosedManifoldWithTheUniformTopologyAndFewerTriangles
     EXPECT_NE(r.out.find("simplified: tolerance 0.5 voxels"), std::string::npos) << r.out;
     const isoray::IsoMesh u = isoray::read_mesh(dir_ / "u.off");
     const isoray::IsoMesh s = isoray::read_mesh(dir_ / "s.off");
-    std::size_t boundary = 0, non_manifold = 0;
-    for (const auto e : s.edges()) boundary += s.is_boundary(e);
-    for (const auto v : s.vertices()) non_manifold += !s.is_manifold(v);
-    EXPECT_EQ(boundary, 0u);
-    EXPECT_EQ(non_manifold, 0u);
-    const auto chi = [](const isoray::IsoMesh& m) {
-        return long(m.n_vertices()) - long(m.n_edges()) + long(m.n_faces());
-    };
-    EXPECT_EQ(chi(s), chi(u));
+    expect_closed_manifold_like(s, u);
     EXPECT_LT(10 * s.n_faces(), u.n_faces());
     EXPECT_EQ(isoray::test::degenerate_faces_as_read(dir_ / "s.off"), 0u);
     std::ifstream f(dir_ / "s.json");
@@ -457,15 +463,7 @@ TEST_F(Cli, AdaptiveByBricksWritesAClosedManifoldWithTheUniformTopology) {
     ASSERT_EQ(r.status, 0) << r.out;
     const isoray::IsoMesh b = isoray::read_mesh(dir_ / "b.off");
     const isoray::IsoMesh u = isoray::read_mesh(dir_ / "u.off");
-    std::size_t boundary = 0, non_manifold = 0;
-    for (const auto e : b.edges()) boundary += b.is_boundary(e);
-    for (const auto v : b.vertices()) non_manifold += !b.is_manifold(v);
-    EXPECT_EQ(boundary, 0u);
-    EXPECT_EQ(non_manifold, 0u);
-    const auto chi = [](const isoray::IsoMesh& m) {
-        return long(m.n_vertices()) - long(m.n_edges()) + long(m.n_faces());
-    };
-    EXPECT_EQ(chi(b), chi(u));
+    expect_closed_manifold_like(b, u);
     EXPECT_LT(b.n_faces(), u.n_faces());
     std::ifstream f(dir_ / "b.json");
     const nlohmann::json j = nlohmann::json::parse(f);

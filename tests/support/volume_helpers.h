@@ -99,6 +99,27 @@ inline bool newton_project(const VolumeView& v, double iso, Eigen::Vector3d q0,
     return false;
 }
 
+//! Up to 8 foot-point steps from surface point `nearest` (index units) of
+//! index-space point p: p moved onto the tangent plane at `nearest`, then
+//! newton_project; `offer` takes every surface point found and updates
+//! `best` and `nearest`, and the steps stop when one gains nothing.
+template <class Offer>
+void foot_point_steps(const VolumeView& v, double iso, const Eigen::Vector3d& p,
+                      const Eigen::Vector3d& nearest, const double& best, const Offer& offer) {
+    const Eigen::Vector3d s = v.geometry.spacing_world, o = v.geometry.origin_world;
+    Eigen::Vector3d q;
+    for (int it = 0; it < 8 && best < 1e300; ++it) {
+        Eigen::Vector3d g;
+        trilinear_value_and_gradient(v, o + nearest.cwiseProduct(s), g);
+        if (!(g.norm() > 0)) break;
+        const Eigen::Vector3d n = g.normalized();
+        const Eigen::Vector3d foot = p - (p - nearest).dot(n) * n;
+        const double before = best;
+        if (newton_project(v, iso, foot, q)) offer(q);
+        if (!(best < before - 1e-9)) break;
+    }
+}
+
 //! An upper bound on the distance (voxels, index space) from world point p to
 //! the trilinear surface f = iso of v: the nearest of the surface points
 //! found (any surface point bounds the distance to the nearest one). Found:
@@ -154,16 +175,7 @@ inline double newton_distance_to_surface(const VolumeView& v, double iso,
                 v0 = v1;
             }
         }
-    for (int it = 0; it < 8 && best < 1e300; ++it) {
-        Eigen::Vector3d g;
-        trilinear_value_and_gradient(v, o + nearest.cwiseProduct(s), g);
-        if (!(g.norm() > 0)) break;
-        const Eigen::Vector3d n = g.normalized();
-        const Eigen::Vector3d foot = p - (p - nearest).dot(n) * n;
-        const double before = best;
-        if (newton_project(v, iso, foot, q)) offer(q);
-        if (!(best < before - 1e-9)) break;
-    }
+    foot_point_steps(v, iso, p, nearest, best, offer);
     return best;
 }
 
@@ -261,17 +273,7 @@ inline double searched_distance_to_surface(const VolumeView& v, double iso,
                         q2[a] = std::clamp(p[a], corner[a], corner[a] + e[a]);
                     offer(q2);
                 }
-    Eigen::Vector3d q;
-    for (int it = 0; it < 8 && best < 1e300; ++it) {
-        Eigen::Vector3d g;
-        trilinear_value_and_gradient(v, o + nearest.cwiseProduct(s), g);
-        if (!(g.norm() > 0)) break;
-        const Eigen::Vector3d n = g.normalized();
-        const Eigen::Vector3d foot = p - (p - nearest).dot(n) * n;
-        const double before = best;
-        if (newton_project(v, iso, foot, q)) offer(q);
-        if (!(best < before - 1e-9)) break;
-    }
+    foot_point_steps(v, iso, p, nearest, best, offer);
     return best;
 }
 
