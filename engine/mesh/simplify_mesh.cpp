@@ -86,7 +86,7 @@ struct ExactSurface {
     std::vector<Eigen::Vector3d> reference;  // index space, per source vertex
 };
 
-// Greedy half-edge collapse, cheapest quadric error first, with the exact
+// Greedy edge collapse, cheapest quadric error first, with the exact
 // checks of the file comment run only on the candidate at the top of the
 // heap. OpenMesh's DecimaterT runs every check on every candidate each time
 // its neighbourhood changes; the exact checks cost far more than the

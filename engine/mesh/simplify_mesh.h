@@ -3,21 +3,24 @@
 //! \brief Stage 6 (simplify) of docs/method.md: fewer triangles within a
 //! two-sided distance of the exact surface, every vertex still exact.
 //!
-//! Greedy edge collapse with OpenMesh's decimater (a heap of half-edge
-//! collapses ordered by Garland & Heckbert's quadric error, SIGGRAPH 1997).
-//! A half-edge collapse removes one vertex and keeps the other where it is,
-//! so every vertex of the output is a vertex of the input: an exact point of
-//! the trilinear surface found by ray intersection. A collapse is taken only
-//! if, measured against the exact surface (never against the mesh it
-//! replaces, so errors do not add up):
+//! Greedy edge collapse, cheapest first by Garland & Heckbert's quadric
+//! error (SIGGRAPH 1997), on OpenMesh's half-edge mesh and addressable heap,
+//! with every check below run only on the candidate at the top of the heap.
+//! The merged vertex goes to the surface point that project_to_surface
+//! (engine/cell/surface_distance.h) reaches from the edge point of least
+//! summed quadric — a root of the cell's cubic along a ray — or, when that
+//! fails a check, stays at the kept end; so every output vertex is an exact
+//! point of the trilinear surface. A collapse is taken only if, measured
+//! against the exact surface (never against the mesh it replaces, so errors
+//! do not add up):
 //! 1. surface → mesh: every reference point (the input's vertices: for the
 //!    uniform mesher's output, every grid-edge crossing and cell vertex)
 //!    stays within `tolerance` of the faces around the kept vertex. Each
 //!    point is carried by the face it was last found nearest, as OpenMesh's
 //!    Hausdorff module does.
-//! 2. mesh → surface: every sample of every new face (a lattice at most
-//!    1 voxel apart, triangle_near_surface) is within `tolerance` of the
-//!    trilinear surface, by an upper bound.
+//! 2. mesh → surface: every point of every new face is within `tolerance`
+//!    of the trilinear surface (triangle_near_surface: upper bounds at
+//!    samples and the distance's Lipschitz bound between them).
 //! 3. no new face crosses any other face (triangles_intersect, exact), so
 //!    an input without self-intersections stays without;
 //! 4. no new face turns more than `max_normal_turn_degrees` from the face it
@@ -75,7 +78,9 @@ struct SimplifyMeshStats {
 };
 
 struct SimplifyMeshResult {
-    IndexedMesh mesh;  //!< triangles; vertices a subset of the input's, in its order
+    //! Triangles; vertices in the order of the input vertices they came
+    //! from, at the input's coordinates unless placed anew.
+    IndexedMesh mesh;
     SimplifyMeshStats stats;
 };
 
