@@ -13,6 +13,7 @@
 #include <limits>
 #include <set>
 #include <string>
+#include <utility>
 
 #include "engine/exceptions.h"
 #include "tests/support/simplify_checks.h"
@@ -40,13 +41,20 @@ std::vector<Case> fields() {
     return c;
 }
 
-TEST(SimplifyMesh, KeepsTopologyClosednessAndManifoldnessWithoutCrossings) {
-    for (const Case& c : fields())
-        for (const double tol : {0.5, 2.0}) {
-            SCOPED_TRACE(c.name + " tolerance " + std::to_string(tol));
-            test::expect_topology_kept(simplify(c, tol));
-            if (HasFailure()) return;
-        }
+// One ctest entry per field, so that ctest -j spreads them (the
+// sanitizer jobs run these at a tenth of the speed).
+class SimplifyMeshFields : public ::testing::TestWithParam<int> {
+protected:
+    Case field() const { return std::move(fields()[std::size_t(GetParam())]); }
+};
+
+TEST_P(SimplifyMeshFields, KeepsTopologyClosednessAndManifoldnessWithoutCrossings) {
+    const Case c = field();
+    for (const double tol : {0.5, 2.0}) {
+        SCOPED_TRACE(c.name + " tolerance " + std::to_string(tol));
+        test::expect_topology_kept(simplify(c, tol));
+        if (HasFailure()) return;
+    }
 }
 
 TEST(SimplifyMesh, EveryVertexLiesOnTheTrilinearSurface) {
@@ -72,13 +80,15 @@ TEST(SimplifyMesh, EveryVertexLiesOnTheTrilinearSurface) {
     }
 }
 
-TEST(SimplifyMesh, LargestDistanceBothWaysIsBetweenHalfTheToleranceAndTheTolerance) {
-    for (const Case& c : fields())
-        for (const double tol : {0.25, 1.0}) {
-            SCOPED_TRACE(c.name + " tolerance " + std::to_string(tol));
-            test::expect_within_tolerance(c, tol);
-        }
+TEST_P(SimplifyMeshFields, LargestDistanceBothWaysIsBetweenHalfTheToleranceAndTheTolerance) {
+    const Case c = field();
+    for (const double tol : {0.25, 1.0}) {
+        SCOPED_TRACE(c.name + " tolerance " + std::to_string(tol));
+        test::expect_within_tolerance(c, tol);
+    }
 }
+
+INSTANTIATE_TEST_SUITE_P(Fields, SimplifyMeshFields, ::testing::Range(0, 6));
 
 TEST(SimplifyMesh, ZeroToleranceGivesTheInputTriangles) {
     const Case c{"sphere24", generated("gen:sphere:24"), 0.0, false};
