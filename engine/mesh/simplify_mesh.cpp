@@ -406,12 +406,6 @@ private:
         grid_.erase(face_place_[std::size_t(f.idx())].box, std::uint32_t(f.idx()));
     }
 
-    Eigen::AlignedBox3d box(FaceHandle f) const {
-        Eigen::AlignedBox3d b;
-        for (const auto& p : corners(f)) b.extend(p);
-        return b;
-    }
-
     // next_: the faces around v0 but fl and fr with v0 merged into v1 at
     // `target`, and when v1 moves, the faces around v1 too.
     void gather(const Change& ci, const Eigen::Vector3d& target, bool moved) {
