@@ -5,6 +5,7 @@
 #include <cmath>
 #include <iterator>
 #include <limits>
+#include <stdexcept>
 #include <tuple>
 
 #include "engine/region/mesh_adaptive_region.h"
@@ -70,8 +71,9 @@ ChunkedMesher::ChunkedMesher(const SampleSource& source,
     stats_.bricks = boxes_.size();
     if (params_.adaptive) {
         leaves_.resize(boxes_.size());
-        ChunkUpdate u;
-        remesh_adaptive(all, all, u);
+        StagedUpdate u = stage(all, all, params_.adaptive->brick_tolerance);
+        advance(u, 0);
+        commit(std::move(u));
     } else {
         remesh(all);
     }
@@ -132,6 +134,7 @@ ChunkUpdate ChunkedMesher::update(const SampleBox& changed) {
     const Eigen::Vector3i lo = changed.lo.cwiseMax(0);
     const Eigen::Vector3i hi = (changed.lo + changed.dims).cwiseMin(dims);  // exclusive
     if ((hi.array() <= lo.array()).any()) return u;
+    ++generation_;  // a staged update read the old samples
     // Ranges of the bricks holding a changed sample (brick cells c hold
     // samples c..c+1).
     const double old_padding = padding_;
@@ -158,8 +161,9 @@ ChunkUpdate ChunkedMesher::update(const SampleBox& changed) {
                                     (c.hi.array() == grid_.hi.array()).any());
             if (near_edit || near_padding) again.push_back(b);
         }
-        remesh_adaptive(again, again, u);
-        return u;
+        StagedUpdate staged = stage(again, again, params_.adaptive->brick_tolerance);
+        advance(staged, 0);
+        return commit(std::move(staged));
     }
     // Owner cells that can change: within kReach of a changed sample's cells.
     const CellBox reach{lo.array() - 1 - kReach, hi.array() + kReach};
@@ -185,111 +189,168 @@ CellBox ChunkedMesher::copy_box(std::size_t b) const {
     return brick_copy_cells(grid_, boxes_[b]);
 }
 
-double ChunkedMesher::tolerance(std::size_t b) const {
-    const AdaptiveRegionParams& a = *params_.adaptive;
-    return a.brick_tolerance ? a.brick_tolerance(boxes_[b]) : a.adaptive.tolerance;
+double ChunkedMesher::tolerance(std::size_t b,
+                                const std::function<double(const CellBox&)>& field) const {
+    return field ? field(boxes_[b]) : params_.adaptive->adaptive.tolerance;
 }
 
-void ChunkedMesher::remesh_adaptive(const std::vector<std::size_t>& decide,
-                                    std::vector<std::size_t> mesh, ChunkUpdate& u) {
-    AdaptiveRegionParams inner = *params_.adaptive;
-    inner.adaptive.policy = ExecutionPolicy::Sequential;  // parallel over bricks
-    const ExecutionPolicy outer = params_.adaptive->adaptive.policy;
-    std::vector<BrickLeaves> fresh(decide.size());
-    parallel_for(outer, decide.size(), kBrickGrain, [&](std::size_t b, std::size_t e) {
-        for (std::size_t i = b; i < e; ++i) {
-            const std::size_t k = decide[i];
-            if (may_hold_surface(k)) {
-                fresh[i] = decide_brick_leaves(source_, boxes_[k], inner, padding_);
-            } else {
-                fresh[i].stats.skipped = true;
-                fresh[i].stats.tolerance = tolerance(k);
-            }
+StagedUpdate ChunkedMesher::stage(std::vector<std::size_t> decide, std::vector<std::size_t> mesh,
+                                  std::function<double(const CellBox&)> field) const {
+    StagedUpdate u;
+    u.owner_ = this;
+    u.generation_ = generation_;
+    u.field_ = std::move(field);
+    u.fresh_.resize(decide.size());
+    u.fresh_of_.assign(boxes_.size(), -1);
+    for (std::size_t i = 0; i < decide.size(); ++i) u.fresh_of_[decide[i]] = std::ptrdiff_t(i);
+    u.decide_ = std::move(decide);
+    u.mesh_ = std::move(mesh);
+    if (u.decide_.empty()) plan(u);
+    return u;
+}
+
+void ChunkedMesher::check_staged(const StagedUpdate& u) const {
+    if (u.owner_ != this)
+        throw std::logic_error("chunked mesher: a staged update of another mesher");
+    if (u.generation_ != generation_)
+        throw std::logic_error("chunked mesher: a staged update from before the mesher's "
+                               "last change (stage it again)");
+}
+
+void ChunkedMesher::plan(StagedUpdate& u) const {
+    std::vector<std::size_t>& mesh = u.mesh_;
+    const auto before = [](const BrickLeaf& a, const BrickLeaf& b) {
+        return std::tie(a.lo.z(), a.lo.y(), a.lo.x(), a.size) <
+               std::tie(b.lo.z(), b.lo.y(), b.lo.x(), b.size);
+    };
+    for (std::size_t i = 0; i < u.decide_.size(); ++i) {
+        const std::size_t k = u.decide_[i];
+        const std::vector<BrickLeaf>& now = u.fresh_[i].leaves;
+        const std::vector<BrickLeaf>& was = leaves_[k].leaves;
+        if (now == was) continue;
+        ++u.leaves_changed_;
+        // The leaves in one list and not the other reach the copies of the
+        // bricks around that hold them (collapse_region reads only the
+        // leaves inside its copy).
+        std::vector<BrickLeaf> differ;
+        std::set_symmetric_difference(now.begin(), now.end(), was.begin(), was.end(),
+                                      std::back_inserter(differ), before);
+        // Same cells, another vertex: in neither difference.
+        for (const BrickLeaf& a : now) {
+            const auto it = std::lower_bound(was.begin(), was.end(), a, before);
+            if (it != was.end() && !before(a, *it) && !(*it == a)) differ.push_back(a);
         }
-    });
-    stats_.decided = decide.size();
-    stats_.leaves_changed = 0;
-    for (std::size_t i = 0; i < decide.size(); ++i) {
-        const std::size_t k = decide[i];
-        if (fresh[i].leaves != leaves_[k].leaves) {
-            ++stats_.leaves_changed;
-            // The leaves in one list and not the other reach the copies of
-            // the bricks around that hold them (collapse_region reads only
-            // the leaves inside its copy).
-            std::vector<BrickLeaf> differ;
-            const auto before = [](const BrickLeaf& a, const BrickLeaf& b) {
-                return std::tie(a.lo.z(), a.lo.y(), a.lo.x(), a.size) <
-                       std::tie(b.lo.z(), b.lo.y(), b.lo.x(), b.size);
-            };
-            std::set_symmetric_difference(fresh[i].leaves.begin(), fresh[i].leaves.end(),
-                                          leaves_[k].leaves.begin(), leaves_[k].leaves.end(),
-                                          std::back_inserter(differ), before);
-            // Same cells, another vertex: in neither difference.
-            for (const BrickLeaf& a : fresh[i].leaves) {
-                const auto it = std::lower_bound(leaves_[k].leaves.begin(),
-                                                 leaves_[k].leaves.end(), a, before);
-                if (it != leaves_[k].leaves.end() && !before(a, *it) && !(*it == a))
-                    differ.push_back(a);
-            }
-            for_each_neighbour(k, [&](std::size_t n) {
-                const CellBox c = copy_box(n);
-                for (const BrickLeaf& l : differ)
-                    if (c.contains(l.lo)) {
-                        mesh.push_back(n);
-                        return;
-                    }
-            });
-        }
-        leaves_[k] = std::move(fresh[i]);
+        for_each_neighbour(k, [&](std::size_t n) {
+            const CellBox c = copy_box(n);
+            for (const BrickLeaf& l : differ)
+                if (c.contains(l.lo)) {
+                    mesh.push_back(n);
+                    return;
+                }
+        });
     }
     std::sort(mesh.begin(), mesh.end());
     mesh.erase(std::unique(mesh.begin(), mesh.end()), mesh.end());
-    u.remeshed = mesh;
-    std::vector<RegionMesh> before(mesh.size());
-    for (std::size_t i = 0; i < mesh.size(); ++i) before[i] = std::move(meshes_[mesh[i]]);
-    std::atomic<std::size_t> skipped{0};
-    parallel_for(outer, mesh.size(), kBrickGrain, [&](std::size_t b, std::size_t e) {
-        for (std::size_t i = b; i < e; ++i) {
-            const std::size_t k = mesh[i];
+    u.meshes_.resize(mesh.size());
+    u.skipped_.assign(mesh.size(), 0);
+    u.planned_ = true;
+}
+
+std::size_t ChunkedMesher::advance(StagedUpdate& u, std::size_t jobs) const {
+    check_staged(u);
+    if (jobs == 0) jobs = std::numeric_limits<std::size_t>::max();
+    AdaptiveRegionParams inner = *params_.adaptive;
+    inner.brick_tolerance = u.field_;
+    inner.adaptive.policy = ExecutionPolicy::Sequential;  // parallel over bricks
+    const ExecutionPolicy outer = params_.adaptive->adaptive.policy;
+    std::size_t ran = 0;
+    if (u.decided_ < u.decide_.size()) {
+        const std::size_t first = u.decided_;
+        const std::size_t n = std::min(jobs, u.decide_.size() - first);
+        parallel_for(outer, n, kBrickGrain, [&](std::size_t b, std::size_t e) {
+            for (std::size_t i = first + b; i < first + e; ++i) {
+                const std::size_t k = u.decide_[i];
+                if (may_hold_surface(k)) {
+                    u.fresh_[i] = decide_brick_leaves(source_, boxes_[k], inner, padding_);
+                } else {
+                    u.fresh_[i].stats.skipped = true;
+                    u.fresh_[i].stats.tolerance = tolerance(k, u.field_);
+                }
+            }
+        });
+        u.decided_ += n;
+        ran += n;
+        if (u.decided_ == u.decide_.size()) plan(u);
+    }
+    if (!u.planned_ || ran == jobs || u.meshed_ == u.mesh_.size()) return ran;
+    const std::size_t first = u.meshed_;
+    const std::size_t n = std::min(jobs - ran, u.mesh_.size() - first);
+    const auto leaves_of = [&](std::size_t b) -> const std::vector<BrickLeaf>& {
+        return u.fresh_of_[b] >= 0 ? u.fresh_[std::size_t(u.fresh_of_[b])].leaves
+                                   : leaves_[b].leaves;
+    };
+    parallel_for(outer, n, kBrickGrain, [&](std::size_t b, std::size_t e) {
+        for (std::size_t i = first + b; i < first + e; ++i) {
+            const std::size_t k = u.mesh_[i];
             if (!may_hold_surface(k)) {
-                meshes_[k] = RegionMesh();
-                skipped.fetch_add(1, std::memory_order_relaxed);
+                u.skipped_[i] = 1;
                 continue;
             }
             std::vector<BrickLeaf> near;
-            for_each_neighbour(k, [&](std::size_t n) {
-                near.insert(near.end(), leaves_[n].leaves.begin(), leaves_[n].leaves.end());
+            for_each_neighbour(k, [&](std::size_t nb) {
+                const std::vector<BrickLeaf>& l = leaves_of(nb);
+                near.insert(near.end(), l.begin(), l.end());
             });
-            meshes_[k] =
+            u.meshes_[i] =
                 detail::collapse_region(source_, copy_box(k), boxes_[k], near, inner, padding_);
         }
     });
-    stats_.skipped = skipped.load();
-    stats_.meshed = mesh.size() - stats_.skipped;
-    u.changed.clear();
-    for (std::size_t i = 0; i < mesh.size(); ++i)
-        if (!same_mesh(before[i], meshes_[mesh[i]])) u.changed.push_back(mesh[i]);
+    u.meshed_ += n;
+    return ran + n;
+}
+
+ChunkUpdate ChunkedMesher::commit(StagedUpdate&& u) {
+    check_staged(u);
+    if (!u.ready()) throw std::logic_error("chunked mesher: commit of an update not ready");
+    params_.adaptive->brick_tolerance = std::move(u.field_);
+    for (std::size_t i = 0; i < u.decide_.size(); ++i)
+        leaves_[u.decide_[i]] = std::move(u.fresh_[i]);
+    ChunkUpdate out;
+    for (std::size_t i = 0; i < u.mesh_.size(); ++i) {
+        const std::size_t k = u.mesh_[i];
+        if (!same_mesh(meshes_[k], u.meshes_[i])) out.changed.push_back(k);
+        meshes_[k] = std::move(u.meshes_[i]);
+    }
+    stats_.decided = u.decide_.size();
+    stats_.leaves_changed = u.leaves_changed_;
+    stats_.skipped = std::size_t(std::count(u.skipped_.begin(), u.skipped_.end(), 1));
+    stats_.meshed = u.mesh_.size() - stats_.skipped;
+    out.remeshed = std::move(u.mesh_);
+    ++generation_;
+    u = StagedUpdate();
+    return out;
+}
+
+StagedUpdate ChunkedMesher::stage_level_of_detail(
+    std::function<double(const CellBox&)> brick_tolerance) const {
+    if (!params_.adaptive)
+        throw InvalidInput("chunked mesher: a level of detail needs the adaptive mesher");
+    std::vector<std::size_t> again;
+    for (std::size_t b = 0; b < boxes_.size(); ++b) {
+        const double t = tolerance(b, brick_tolerance);
+        if (!(t >= 0) || !std::isfinite(t))
+            throw InvalidInput("adaptive regions: a brick's tolerance must be a finite "
+                               "number of voxels ≥ 0");
+        if (t != leaves_[b].stats.tolerance) again.push_back(b);
+    }
+    return stage(std::move(again), {}, std::move(brick_tolerance));
 }
 
 ChunkUpdate ChunkedMesher::set_level_of_detail(
     std::function<double(const CellBox&)> brick_tolerance) {
-    if (!params_.adaptive)
-        throw InvalidInput("chunked mesher: a level of detail needs the adaptive mesher");
-    const std::function<double(const CellBox&)> old = params_.adaptive->brick_tolerance;
-    params_.adaptive->brick_tolerance = std::move(brick_tolerance);
-    std::vector<std::size_t> again;
-    for (std::size_t b = 0; b < boxes_.size(); ++b) {
-        const double t = tolerance(b);
-        if (!(t >= 0) || !std::isfinite(t)) {
-            params_.adaptive->brick_tolerance = old;
-            throw InvalidInput("adaptive regions: a brick's tolerance must be a finite "
-                               "number of voxels ≥ 0");
-        }
-        if (t != leaves_[b].stats.tolerance) again.push_back(b);
-    }
-    ChunkUpdate u;
-    remesh_adaptive(again, {}, u);
-    return u;
+    StagedUpdate u = stage_level_of_detail(std::move(brick_tolerance));
+    advance(u, 0);
+    return commit(std::move(u));
 }
 
 RegionMesh ChunkedMesher::stitched() const { return stitch_regions(meshes_); }

@@ -17,6 +17,7 @@
 //! the test combines its 26 neighbours' (and the padding value).
 
 #include <cstddef>
+#include <cstdint>
 #include <functional>
 #include <optional>
 #include <vector>
@@ -52,6 +53,41 @@ struct ChunkedMesherStats {
     std::size_t leaves_changed = 0;
 };
 
+class ChunkedMesher;
+
+//! An adaptive change computed a few bricks at a time, to fit a frame
+//! budget (ChunkedMesher::stage_level_of_detail, advance, commit). Its jobs
+//! are first the bricks whose leaves are decided again, then the bricks
+//! those leaves reach, meshed again. Until it is committed the mesher
+//! shows its old meshes, whole and crack-free; once committed, its meshes
+//! are bit for bit those set_level_of_detail gives.
+class StagedUpdate {
+public:
+    bool ready() const { return planned_ && meshed_ == mesh_.size(); }
+    std::size_t jobs_done() const { return decided_ + meshed_; }
+    //! The decides left, plus the meshes once they are known (after the
+    //! last decide; until then, the bricks already known to be meshed).
+    std::size_t jobs_left() const {
+        return decide_.size() - decided_ + mesh_.size() - meshed_;
+    }
+
+private:
+    friend class ChunkedMesher;
+    const ChunkedMesher* owner_ = nullptr;
+    std::uint64_t generation_ = 0;  // the owner's when staged
+    std::function<double(const CellBox&)> field_;
+    std::vector<std::size_t> decide_;
+    std::vector<BrickLeaves> fresh_;           // per decide_ entry
+    std::vector<std::ptrdiff_t> fresh_of_;     // per brick: index into fresh_, or −1
+    std::size_t decided_ = 0;
+    bool planned_ = false;                     // mesh_ is final
+    std::vector<std::size_t> mesh_;            // ascending once planned
+    std::vector<RegionMesh> meshes_;           // per mesh_ entry
+    std::vector<char> skipped_;                // per mesh_ entry: by the min/max test
+    std::size_t meshed_ = 0;
+    std::size_t leaves_changed_ = 0;
+};
+
 class ChunkedMesher {
 public:
     //! Meshes every brick of `source` (which must outlive this object).
@@ -81,6 +117,22 @@ public:
     //! tolerance (then nothing is changed).
     ChunkUpdate set_level_of_detail(std::function<double(const CellBox&)> brick_tolerance);
 
+    //! Adaptive: set_level_of_detail in steps. Evaluates the field on
+    //! every brick and stages the change; nothing changes yet. The source
+    //! must not change while an update is staged (an edit's update() makes
+    //! it stale).
+    //! \throw InvalidInput as set_level_of_detail (then nothing is staged).
+    StagedUpdate stage_level_of_detail(std::function<double(const CellBox&)> brick_tolerance) const;
+    //! Runs up to `jobs` (0: all) of `u`'s jobs, those of one kind in
+    //! parallel as the mesher's policy says; returns how many ran.
+    //! \throw std::logic_error if `u` is another mesher's, or was staged
+    //! before this mesher last changed (update, commit, set_level_of_detail).
+    std::size_t advance(StagedUpdate& u, std::size_t jobs) const;
+    //! Makes a ready update the mesher's meshes and leaves, and its field
+    //! the level of detail. \throw std::logic_error as advance, or if `u`
+    //! is not ready.
+    ChunkUpdate commit(StagedUpdate&& u);
+
     //! Adaptive: brick b's coarse leaves (phase 1).
     const BrickLeaves& brick_leaves(std::size_t b) const { return leaves_[b]; }
 
@@ -92,12 +144,16 @@ private:
     ValueRange read_range(std::size_t b) const;
     bool may_hold_surface(std::size_t b) const;
     void remesh(const std::vector<std::size_t>& bricks);
-    // Adaptive: decides the leaves of `decide`, then meshes `mesh` and the
-    // bricks next to one whose leaves changed; fills u.remeshed.
-    void remesh_adaptive(const std::vector<std::size_t>& decide,
-                         std::vector<std::size_t> mesh, ChunkUpdate& u);
+    // Adaptive: an update that decides the leaves of `decide` with `field`,
+    // then meshes `mesh` and the bricks whose copies hold a leaf that
+    // changed.
+    StagedUpdate stage(std::vector<std::size_t> decide, std::vector<std::size_t> mesh,
+                       std::function<double(const CellBox&)> field) const;
+    void check_staged(const StagedUpdate& u) const;
+    void plan(StagedUpdate& u) const;  // after the last decide: the bricks to mesh
     CellBox copy_box(std::size_t b) const;  // the brick with its halo
-    double tolerance(std::size_t b) const;  // the brick's, adaptive
+    // The brick's tolerance under `field` (empty: the fixed tolerance).
+    double tolerance(std::size_t b, const std::function<double(const CellBox&)>& field) const;
     // Calls f(n) for brick b and each of its (up to 26) neighbours n.
     template <class F>
     void for_each_neighbour(std::size_t b, const F& f) const {
@@ -121,6 +177,7 @@ private:
     std::vector<RegionMesh> meshes_;
     std::vector<BrickLeaves> leaves_;  // adaptive only
     ChunkedMesherStats stats_;
+    std::uint64_t generation_ = 0;  // counts the changes, for staged updates
 };
 
 }  // namespace isoray

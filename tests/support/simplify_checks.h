@@ -113,10 +113,9 @@ inline void expect_topology_kept(const Simplified& s) {
     EXPECT_LT(m.triangles.size(), u.triangles.size());
 }
 
-// Within `tol` both ways (the faces to the stage's surface points' 1e-6),
-// and at least half of it one way.
-inline void expect_within_tolerance(const Case& c, double tol) {
-    const Simplified s = simplify(c, tol);
+// `s` (simplify(c, tol)) within `tol` both ways (the faces to the stage's
+// surface points' 1e-6), and at least half of it one way.
+inline void expect_within_tolerance(const Case& c, const Simplified& s, double tol) {
     const Largest d = largest_distances(c, s, tol);
     EXPECT_LE(d.surface_to_mesh, tol * (1 + 1e-9));
     EXPECT_LE(d.mesh_to_surface, tol + 1e-5);

@@ -46,8 +46,9 @@ TEST_P(SimplifyMeshLarger, KeepTopologyAndStayWithinTheTolerance) {
     const Case c = std::move(fields()[std::size_t(GetParam())]);
     for (const double tol : {0.25, 1.0}) {
         SCOPED_TRACE(c.name + " tolerance " + std::to_string(tol));
-        test::expect_topology_kept(test::simplify(c, tol));
-        test::expect_within_tolerance(c, tol);
+        const test::Simplified s = test::simplify(c, tol);
+        test::expect_topology_kept(s);
+        test::expect_within_tolerance(c, s, tol);
         if (HasFailure()) return;
     }
 }
@@ -58,8 +59,9 @@ TEST(SimplifyMeshRealVolumes, NutKeepsTopologyAndStaysWithinTheTolerance) {
     const Case nut = real("nut", 127.5);
     for (const double tol : {0.5, 1.0}) {
         SCOPED_TRACE("nut tolerance " + std::to_string(tol));
-        test::expect_topology_kept(test::simplify(nut, tol));
-        test::expect_within_tolerance(nut, tol);
+        const test::Simplified s = test::simplify(nut, tol);
+        test::expect_topology_kept(s);
+        test::expect_within_tolerance(nut, s, tol);
     }
 }
 

@@ -84,7 +84,7 @@ TEST_P(SimplifyMeshFields, LargestDistanceBothWaysIsBetweenHalfTheToleranceAndTh
     const Case c = field();
     for (const double tol : {0.25, 1.0}) {
         SCOPED_TRACE(c.name + " tolerance " + std::to_string(tol));
-        test::expect_within_tolerance(c, tol);
+        test::expect_within_tolerance(c, simplify(c, tol), tol);
     }
 }
 

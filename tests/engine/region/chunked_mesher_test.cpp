@@ -11,7 +11,9 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <random>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -150,6 +152,108 @@ TEST(ChunkedMesher, NewLevelOfDetailRemeshesOnlyTheBricksItReaches) {
     EXPECT_TRUE(none.remeshed.empty());
     EXPECT_THROW(m.set_level_of_detail([](const CellBox&) { return -1.0; }), InvalidInput);
     expect_whole_mesh(m, source, p);
+}
+
+// A level of detail staged and run a few jobs at a time (a frame budget):
+// the mesher shows its old meshes until the commit, then exactly what the
+// one-shot set_level_of_detail gives, on a smooth, a random and a tie field.
+TEST(ChunkedMesher, StagedLevelOfDetailShowsTheOldMeshesUntilCommittedThenTheOneShotOnes) {
+    struct Field {
+        std::string name;
+        Volume volume;
+        double iso;
+    };
+    std::vector<Field> fields;
+    {
+        GeneratedVolume g = generate_volume("gen:torus:32");
+        fields.push_back({"torus", std::move(g.volume), g.default_isovalue});
+    }
+    fields.push_back({"random", test::upsampled_random(6, 6, 31), 0.5});
+    Volume ties = test::upsampled_random(6, 6, 32);
+    for (double& x : ties.samples<double>()) x = std::round(4 * x) / 4;
+    fields.push_back({"quantised random", std::move(ties), 0.5});
+    std::size_t changed = 0;
+    for (const Field& f : fields) {
+        SCOPED_TRACE(f.name);
+        const VolumeSource source(f.volume.view());
+        const Eigen::Vector3d mid = 0.5 * f.volume.geometry().dims.cast<double>();
+        const auto rings = [](Eigen::Vector3d eye) {
+            return [eye](const CellBox& b) {
+                const double d = (0.5 * (b.lo + b.hi).cast<double>() - eye).norm();
+                return d < 10 ? 0.25 : d < 20 ? 1.0 : 4.0;
+            };
+        };
+        AdaptiveRegionParams p;
+        p.adaptive = {.isovalue = f.iso, .close_boundary = true};
+        p.brick = 8;
+        p.brick_tolerance = rings(Eigen::Vector3d::Zero());
+        for (const std::size_t batch : {std::size_t(1), std::size_t(3)}) {
+            SCOPED_TRACE("batch " + std::to_string(batch));
+            ChunkedMesher staged(source, {.adaptive = p});
+            ChunkedMesher oneshot(source, {.adaptive = p});
+            std::vector<RegionMesh> old;
+            for (std::size_t b = 0; b < staged.brick_count(); ++b)
+                old.push_back(staged.brick_mesh(b));
+            StagedUpdate u = staged.stage_level_of_detail(rings(mid));
+            std::size_t runs = 0;
+            while (!u.ready()) {
+                const std::size_t done = u.jobs_done();
+                EXPECT_THROW(staged.commit(std::move(u)), std::logic_error);
+                const std::size_t ran = staged.advance(u, batch);
+                ASSERT_GE(ran, 1u);
+                ASSERT_LE(ran, batch);
+                EXPECT_EQ(u.jobs_done(), done + ran);
+                if (u.ready()) EXPECT_EQ(u.jobs_left(), 0u);
+                else EXPECT_GT(u.jobs_left(), 0u);
+                ++runs;
+                for (std::size_t b = 0; b < staged.brick_count(); ++b)
+                    ASSERT_TRUE(same_mesh(old[b], staged.brick_mesh(b))) << "brick " << b;
+            }
+            EXPECT_GT(runs, 1u);
+            const ChunkUpdate a = staged.commit(std::move(u));
+            const ChunkUpdate b = oneshot.set_level_of_detail(rings(mid));
+            EXPECT_EQ(a.remeshed, b.remeshed);
+            EXPECT_EQ(a.changed, b.changed);
+            changed += a.changed.size();  // the tie field may keep every leaf
+            EXPECT_EQ(staged.stats().decided, oneshot.stats().decided);
+            EXPECT_EQ(staged.stats().leaves_changed, oneshot.stats().leaves_changed);
+            EXPECT_EQ(staged.stats().meshed, oneshot.stats().meshed);
+            for (std::size_t k = 0; k < staged.brick_count(); ++k) {
+                EXPECT_TRUE(same_mesh(staged.brick_mesh(k), oneshot.brick_mesh(k))) << k;
+                EXPECT_EQ(staged.brick_leaves(k).leaves, oneshot.brick_leaves(k).leaves) << k;
+            }
+            if (batch == 1) {  // the same meshes at batch 3
+                p.brick_tolerance = rings(mid);
+                expect_whole_mesh(staged, source, p);
+                p.brick_tolerance = rings(Eigen::Vector3d::Zero());
+            }
+        }
+    }
+    EXPECT_GT(changed, 0u);
+}
+
+// An update staged before the mesher changed, or by another mesher, is
+// refused; a bad field stages nothing.
+TEST(ChunkedMesher, StaleOrForeignStagedUpdatesAreRefused) {
+    const GeneratedVolume g = generate_volume("gen:sphere:24");
+    VolumeSource source(g.volume.view());
+    AdaptiveRegionParams p;
+    p.adaptive = {.isovalue = g.default_isovalue, .close_boundary = true};
+    p.brick = 8;
+    ChunkedMesher m(source, {.adaptive = p}), other(source, {.adaptive = p});
+    const auto fixed = [](double t) { return [t](const CellBox&) { return t; }; };
+    StagedUpdate u = m.stage_level_of_detail(fixed(2.0));
+    EXPECT_THROW(other.advance(u, 1), std::logic_error);
+    m.set_level_of_detail(fixed(1.0));
+    EXPECT_THROW(m.advance(u, 1), std::logic_error);
+    StagedUpdate v = m.stage_level_of_detail(fixed(2.0));
+    m.advance(v, 0);
+    m.update({{0, 0, 0}, {2, 2, 2}});  // an edit: v read the samples before it
+    EXPECT_THROW(m.commit(std::move(v)), std::logic_error);
+    EXPECT_THROW(m.stage_level_of_detail(fixed(-1.0)), InvalidInput);
+    StagedUpdate none = m.stage_level_of_detail(fixed(1.0));
+    EXPECT_TRUE(none.ready());
+    EXPECT_TRUE(m.commit(std::move(none)).remeshed.empty());
 }
 
 TEST(ChunkedMesher, OutputIsBitIdenticalForAnyThreadCount) {
