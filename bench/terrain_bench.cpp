@@ -13,6 +13,9 @@
 // `Terrain/step`: the 48 steps of the default circuit on one world built
 // before the timer: p50 / p95 / max of the steps' milliseconds, chunks
 // remeshed per step.
+// `Terrain/frame`: the circuit as 960 frames with a budget of 8 ms each
+// (TerrainWorld::frame): p50 / p95 / max of the frames' milliseconds, the
+// frames a change takes from staging to commit, commits, jobs a frame.
 // `Terrain/chunk`: each chunk with surface meshed alone from the kept
 // samples by mesh_region, one thread, at its ring's tolerance: from
 // nothing, so the leaves of every chunk its copy reaches (up to 27) are
@@ -112,13 +115,39 @@ void BM_Step(benchmark::State& state) {
         terrain::TerrainWorld world(f, {}, path.front());
         state.ResumeTiming();
         for (const auto& c : path) {
-            const terrain::StepReport r = world.move_camera(c);
+            const terrain::FrameReport r = world.move_camera(c);
             ms.push_back(r.ms);
             remeshed += double(r.remeshed);
         }
     }
     percentiles(state, ms, "step_");
     state.counters["remeshed_per_step"] = remeshed / double(ms.size());
+}
+
+// The default fly-through: 960 frames of the circuit, each meshing for at
+// most about `budget` ms; changes committed whole.
+void BM_Frame(benchmark::State& state) {
+    const isoray::ThreadLimit limit(int(state.range(0)));
+    const double budget = double(state.range(1));
+    const auto& f = field();
+    const auto path = terrain::circuit(f, 960);
+    std::vector<double> ms, latency;
+    double jobs = 0;
+    for (auto _ : state) {
+        state.PauseTiming();
+        terrain::TerrainWorld world(f, {}, path.front());
+        state.ResumeTiming();
+        for (const auto& c : path) {
+            const terrain::FrameReport r = world.frame(c, budget);
+            ms.push_back(r.ms);
+            jobs += double(r.jobs);
+            if (r.committed) latency.push_back(double(r.latency_frames));
+        }
+    }
+    percentiles(state, ms, "frame_");
+    percentiles(state, latency, "latency_frames_");
+    state.counters["commits"] = double(latency.size()) / double(state.iterations());
+    state.counters["jobs_per_frame"] = jobs / double(ms.size());
 }
 
 void BM_Chunk(benchmark::State& state) {
@@ -144,7 +173,7 @@ void BM_Chunk(benchmark::State& state) {
     terrain::TerrainWorld flying(f, {}, terrain::circuit(f, 48).front());
     std::vector<double> per_chunk;
     for (const auto& c : terrain::circuit(f, 48)) {
-        const terrain::StepReport r = flying.move_camera(c);
+        const terrain::FrameReport r = flying.move_camera(c);
         if (r.remeshed > 0) per_chunk.push_back(r.ms / double(r.remeshed));
     }
     percentiles(state, per_chunk, "in_step_");
@@ -155,6 +184,8 @@ void BM_Chunk(benchmark::State& state) {
 BENCHMARK(BM_FirstMesh)->Name("Terrain/first_mesh")->ArgName("threads")->Arg(1)->Arg(2)
     ->Iterations(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_Step)->Name("Terrain/step")->ArgName("threads")->Arg(2)
+    ->Iterations(1)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_Frame)->Name("Terrain/frame")->ArgNames({"threads", "budget_ms"})->Args({2, 8})
     ->Iterations(1)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_Chunk)->Name("Terrain/chunk")->ArgName("threads")->Arg(1)
     ->Iterations(1)->Unit(benchmark::kMillisecond)->UseRealTime();

@@ -130,6 +130,18 @@ decltype(auto) with_threads(int threads, F&& f) {
     return std::forward<F>(f)();
 }
 
+//! \brief The threads a parallel_for called here may use: the current
+//! arena's, capped by any ThreadLimit (1 without TBB).
+inline int available_threads() {
+#ifdef ISORAY_WITH_TBB
+    const std::size_t cap = tbb::global_control::active_value(
+        tbb::global_control::max_allowed_parallelism);
+    return int(std::min<std::size_t>(cap, std::size_t(tbb::this_task_arena::max_concurrency())));
+#else
+    return 1;
+#endif
+}
+
 //! \brief Limits the number of worker threads while alive (0 = no limit).
 class ThreadLimit {
 public:

@@ -10,7 +10,7 @@
 
 namespace terrain {
 
-std::vector<Eigen::Vector3d> circuit(const TerrainField& field, int steps) {
+std::vector<Eigen::Vector3d> circuit(const TerrainField& field, int frames) {
     const auto& g = field.geometry();
     const Eigen::Vector3d extent = (g.dims.cast<double>().array() - 1) * g.spacing_world.array();
     const Eigen::Vector3d centre = g.origin_world + extent / 2;
@@ -19,8 +19,8 @@ std::vector<Eigen::Vector3d> circuit(const TerrainField& field, int steps) {
         for (int i = 0; i < g.dims.x(); i += 4)
             top = std::max(top, field.ground(i * field.voxel(), j * field.voxel()));
     std::vector<Eigen::Vector3d> path;
-    for (int s = 0; s < steps; ++s) {
-        const double a = 2 * std::numbers::pi * s / steps;
+    for (int s = 0; s < frames; ++s) {
+        const double a = 2 * std::numbers::pi * s / frames;
         path.emplace_back(centre.x() + extent.x() / 3 * std::cos(a),
                           centre.y() + extent.y() / 3 * std::sin(a), top + extent.z() / 10);
     }

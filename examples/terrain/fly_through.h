@@ -1,5 +1,5 @@
 #pragma once
-// A camera path over the terrain and what flying it costs, step by step.
+// A camera path over the terrain and what flying it costs, frame by frame.
 
 #include <Eigen/Core>
 #include <filesystem>
@@ -11,9 +11,9 @@
 
 namespace terrain {
 
-// `steps` positions on an ellipse around the terrain's centre, a third of
+// `frames` positions on an ellipse around the terrain's centre, a third of
 // its extent out, a tenth of the grid's height above its highest ground.
-std::vector<Eigen::Vector3d> circuit(const TerrainField& field, int steps);
+std::vector<Eigen::Vector3d> circuit(const TerrainField& field, int frames);
 
 // A camera path file: one position "x y z" (world metres) a line; blank
 // lines and lines starting with '#' are skipped. Throws isoray::IoError if
@@ -22,7 +22,7 @@ std::vector<Eigen::Vector3d> read_camera_path(const std::filesystem::path& path)
 
 struct FlyStep {
     Eigen::Vector3d camera = Eigen::Vector3d::Zero();
-    StepReport report;
+    FrameReport report;
 };
 
 struct Percentiles {

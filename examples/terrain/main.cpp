@@ -1,6 +1,6 @@
 // terrain: a real elevation model as a volume with overhangs and caves,
 // meshed in chunks whose detail follows a camera, flown along a path;
-// writes the last step's chunks as .glb and the fly-through as JSON and a
+// writes the last frame's chunks as .glb and the fly-through as JSON and a
 // PNG plot. `terrain` alone does all of it on the shipped DEM.
 
 #include <unistd.h>
@@ -42,7 +42,8 @@ struct Options {
     int brick = 32;
     double tolerance = 0.5;
     int levels = 4;
-    int steps = 48;
+    int frames = 960;
+    double budget = 8;  // ms of meshing a frame; 0: no limit
     int threads = 0;
 };
 
@@ -84,7 +85,10 @@ void write_text(const fs::path& path, const std::string& text) {
 }
 
 int run(const Options& o) {
-    if (o.steps < 1 || o.steps > 100000) throw isoray::UsageError("--steps must be 1..100000");
+    if (o.frames < 1 || o.frames > 1000000)
+        throw isoray::UsageError("--frames must be 1..1000000");
+    if (!(o.budget >= 0 && o.budget <= 1e6))
+        throw isoray::UsageError("--budget must be 0 (no limit) to 1e6 ms");
     if (!(o.tolerance >= 0 && std::isfinite(o.tolerance)))
         throw isoray::UsageError("--tolerance must be a finite number of voxels >= 0");
     if (o.levels < 0 || o.levels > 8) throw isoray::UsageError("--levels must be 0..8");
@@ -109,7 +113,7 @@ int run(const Options& o) {
     const terrain::TerrainField field(
         dem, {.exaggeration = o.exaggeration, .voxel = o.voxel, .caves = !o.no_caves,
               .seed = o.seed});
-    if (path.empty()) path = terrain::circuit(field, o.steps);
+    if (path.empty()) path = terrain::circuit(field, o.frames);
     const auto& g = field.geometry();
     std::cout << "dem:        " << dem_path.string() << "  (" << dem.driver << ", " << dem.width
               << " x " << dem.height << " pixels of " << dem.cell_x << " x " << dem.cell_y
@@ -130,31 +134,46 @@ int run(const Options& o) {
     std::cout << "chunks:     " << world.mesher().brick_count() << " of " << o.brick
               << "^3 cells, " << world.triangles() << " triangles, first mesh "
               << world.initial_ms() << " ms\n";
-    std::vector<terrain::FlyStep> steps;
+    std::vector<terrain::FlyStep> frames;
     for (std::size_t s = 0; s < path.size(); ++s) {
         progress.show("flying", s, path.size());
-        steps.push_back({path[s], world.move_camera(path[s])});
+        frames.push_back({path[s], world.frame(path[s], o.budget)});
     }
+    // The last change in progress, committed so that what is written is
+    // the camera's last position's level of detail.
+    while (world.changing()) frames.push_back({path.back(), world.frame(path.back(), o.budget)});
     progress.show("writing", path.size(), path.size());
 
-    std::vector<double> ms, remeshed, triangles, x;
+    std::vector<double> ms, jobs, triangles, x, latency;
+    std::size_t commits = 0;
     nlohmann::json js = nlohmann::json::array();
-    for (std::size_t s = 0; s < steps.size(); ++s) {
-        const auto& r = steps[s].report;
+    for (std::size_t s = 0; s < frames.size(); ++s) {
+        const auto& r = frames[s].report;
         ms.push_back(r.ms);
-        remeshed.push_back(double(r.remeshed));
+        jobs.push_back(double(r.jobs));
         triangles.push_back(double(r.triangles));
         x.push_back(double(s));
-        js.push_back({{"step", s},
-                      {"camera", {steps[s].camera.x(), steps[s].camera.y(), steps[s].camera.z()}},
-                      {"decided", r.decided},
-                      {"leaves_changed", r.leaves_changed},
-                      {"remeshed", r.remeshed},
-                      {"changed", r.changed},
-                      {"ms", r.ms},
-                      {"triangles", r.triangles}});
+        nlohmann::json f = {
+            {"frame", s},
+            {"camera", {frames[s].camera.x(), frames[s].camera.y(), frames[s].camera.z()}},
+            {"ms", r.ms},
+            {"jobs", r.jobs},
+            {"pending", r.pending},
+            {"committed", r.committed},
+            {"triangles", r.triangles}};
+        if (r.committed) {
+            ++commits;
+            latency.push_back(double(r.latency_frames));
+            f["decided"] = r.decided;
+            f["leaves_changed"] = r.leaves_changed;
+            f["remeshed"] = r.remeshed;
+            f["changed"] = r.changed;
+            f["latency_frames"] = r.latency_frames;
+        }
+        js.push_back(f);
     }
     const terrain::Percentiles p = terrain::percentiles(ms);
+    const terrain::Percentiles lat = terrain::percentiles(latency);
     std::vector<std::size_t> per_level(std::size_t(o.levels) + 1, 0);
     for (std::size_t b = 0; b < world.mesher().brick_count(); ++b)
         ++per_level[std::size_t(world.level(b))];
@@ -164,34 +183,45 @@ int run(const Options& o) {
         {"volume", {{"dims", {g.dims.x(), g.dims.y(), g.dims.z()}}, {"voxel_m", field.voxel()},
                     {"exaggeration", o.exaggeration}, {"caves", !o.no_caves}}},
         {"chunks", {{"count", world.mesher().brick_count()}, {"brick_cells", o.brick},
-                    {"per_level_last_step", per_level}}},
+                    {"per_level_last_frame", per_level}}},
         {"lod", {{"base_tolerance_voxels", world.lod().base}, {"ring_m", world.lod().ring},
                  {"levels", world.lod().levels}}},
         {"first_mesh_ms", world.initial_ms()},
-        {"steps", js},
-        {"step_ms", {{"p50", p.p50}, {"p95", p.p95}, {"max", p.max}}},
-        {"triangles_last_step", world.triangles()}};
+        {"budget_ms", o.budget},
+        {"threads", isoray::available_threads()},
+        {"frames", js},
+        {"frame_ms", {{"p50", p.p50}, {"p95", p.p95}, {"max", p.max}}},
+        {"changes_committed", commits},
+        {"latency_frames", {{"p50", lat.p50}, {"p95", lat.p95}, {"max", lat.max}}},
+        {"triangles_last_frame", world.triangles()}};
 
     fs::create_directories(o.out);
     const terrain::TerrainWorld::ChunkNormals normals = world.all_normals();
     world.write_glb(fs::path(o.out) / "terrain.glb", normals);
     write_text(fs::path(o.out) / "fly-through.json", report.dump(2) + "\n");
     isoray::PlotSpec plot;
-    plot.title = "Fly-through: per step";
-    plot.x_label = "step";
-    plot.y_label = "ms / chunks remeshed / thousand triangles";
+    plot.title = "Fly-through: per frame";
+    plot.x_label = "frame";
+    plot.y_label = "ms / brick jobs / ten thousand triangles";
     std::vector<double> kilo;
-    for (const double t : triangles) kilo.push_back(t / 1000);
-    plot.series = {{"ms", x, ms, true, true},
-                   {"chunks remeshed", x, remeshed, true, false},
-                   {"thousand triangles", x, kilo, true, false}};
+    for (const double t : triangles) kilo.push_back(t / 10000);
+    plot.series = {{"ms", x, ms, true, false},
+                   {"brick jobs", x, jobs, true, false},
+                   {"ten thousand triangles", x, kilo, true, false}};
+    if (o.budget > 0)
+        plot.series.push_back({"budget", {0.0, x.back()}, {o.budget, o.budget}, true, false});
     isoray::write_plot_png(plot, fs::path(o.out) / "fly-through.png");
     terrain::render_png(world, normals, fs::path(o.out) / "terrain.png");
     terrain::render_png(world, normals, fs::path(o.out) / "terrain-lod.png", {.by_level = true});
 
-    std::cout << "fly-through: " << steps.size() << " steps, step ms p50 " << p.p50 << ", p95 "
-              << p.p95 << ", max " << p.max << "; " << world.triangles()
-              << " triangles at the last step\n"
+    std::cout << "fly-through: " << frames.size() << " frames, ";
+    if (o.budget > 0) std::cout << "a " << o.budget << " ms budget";
+    else std::cout << "no budget";
+    std::cout << " at " << isoray::available_threads() << " threads: frame ms p50 " << p.p50
+              << ", p95 " << p.p95 << ", max " << p.max << "\n"
+              << "lod:        " << commits << " changes committed, in p50 " << lat.p50
+              << ", max " << lat.max << " frames; " << world.triangles()
+              << " triangles at the last frame\n"
               << "output:     " << (fs::path(o.out) / "terrain.glb").string() << ", "
               << (fs::path(o.out) / "fly-through.json").string() << ", "
               << (fs::path(o.out) / "fly-through.png").string() << ", terrain.png, terrain-lod.png\n";
@@ -219,7 +249,9 @@ int main(int argc, char** argv) {
     app.add_option("--tolerance", o.tolerance, "voxels, the nearest ring's; doubling per ring")
         ->capture_default_str();
     app.add_option("--levels", o.levels, "rings beyond the nearest")->capture_default_str();
-    app.add_option("--steps", o.steps, "steps of the generated circuit")->capture_default_str();
+    app.add_option("--frames", o.frames, "frames of the generated circuit")->capture_default_str();
+    app.add_option("--budget", o.budget, "ms of meshing a frame (0: every change within its frame)")
+        ->capture_default_str();
     app.add_option("--camera-path", o.camera_path,
                    "camera positions, one 'x y z' (metres) a line, instead of the circuit");
     app.add_option("--threads", o.threads, "worker threads (0 = all)")->capture_default_str();

@@ -6,6 +6,7 @@
 #include <string>
 
 #include "engine/io/write_gltf.h"
+#include "octree/parallel.h"
 
 namespace terrain {
 namespace {
@@ -48,24 +49,47 @@ TerrainWorld::TerrainWorld(const TerrainField& field, const WorldParams& params,
     initial_ms_ = ms_since(t0);
 }
 
-double TerrainWorld::distance(const isoray::CellBox& box) const {
+double TerrainWorld::distance(const isoray::CellBox& box, const Eigen::Vector3d& camera) const {
     const auto& g = field_.geometry();
     const Eigen::Vector3d lo = g.origin_world + box.lo.cast<double>() * field_.voxel();
     const Eigen::Vector3d hi = g.origin_world + box.hi.cast<double>() * field_.voxel();
-    return (camera_.cwiseMax(lo).cwiseMin(hi) - camera_).norm();
+    return (camera.cwiseMax(lo).cwiseMin(hi) - camera).norm();
 }
 
-StepReport TerrainWorld::move_camera(const Eigen::Vector3d& camera) {
+FrameReport TerrainWorld::frame(const Eigen::Vector3d& camera, double budget_ms) {
     const auto t0 = std::chrono::steady_clock::now();
+    ++frame_;
     camera_ = camera;
-    const isoray::ChunkUpdate u = mesher_->set_level_of_detail(
-        [this](const isoray::CellBox& b) { return lod_.tolerance(distance(b)); });
-    StepReport r;
+    FrameReport r;
+    if (!pending_) {
+        pending_ = mesher_->stage_level_of_detail(
+            [this, at = camera](const isoray::CellBox& b) {
+                return lod_.tolerance(distance(b, at));
+            });
+        staged_frame_ = frame_;
+    }
+    // Rounds of one job per thread: another only while the estimate of a
+    // round still fits the budget.
+    const std::size_t round = std::size_t(std::max(1, isoray::available_threads()));
+    while (!pending_->ready()) {
+        if (budget_ms > 0 && r.jobs > 0 && ms_since(t0) + round_ms_ > budget_ms) break;
+        const auto t = std::chrono::steady_clock::now();
+        r.jobs += mesher_->advance(*pending_, budget_ms > 0 ? round : 0);
+        const double ms = ms_since(t);
+        if (budget_ms > 0) round_ms_ = round_ms_ == 0 ? ms : 0.75 * round_ms_ + 0.25 * ms;
+    }
+    r.pending = pending_->jobs_left();
+    if (pending_->ready()) {
+        const isoray::ChunkUpdate u = mesher_->commit(std::move(*pending_));
+        pending_.reset();
+        r.decided = mesher_->stats().decided;
+        r.leaves_changed = mesher_->stats().leaves_changed;
+        r.remeshed = u.remeshed.size();
+        r.changed = u.changed.size();
+        r.latency_frames = frame_ - staged_frame_ + 1;
+        r.committed = r.decided > 0;
+    }
     r.ms = ms_since(t0);
-    r.decided = mesher_->stats().decided;
-    r.leaves_changed = mesher_->stats().leaves_changed;
-    r.remeshed = u.remeshed.size();
-    r.changed = u.changed.size();
     r.triangles = triangles();
     return r;
 }
@@ -80,7 +104,8 @@ std::size_t TerrainWorld::triangles() const {
 }
 
 int TerrainWorld::level(std::size_t b) const {
-    return lod_.level(distance(mesher_->brick_box(b)));
+    const double t = mesher_->brick_leaves(b).stats.tolerance;
+    return int(std::lround(std::log2(t / lod_.base)));
 }
 
 std::vector<Eigen::Vector3f> TerrainWorld::normals(std::size_t b) const {

@@ -10,6 +10,7 @@
 #include <cstddef>
 #include <filesystem>
 #include <memory>
+#include <optional>
 #include <vector>
 
 #include "engine/region/chunked_mesher.h"
@@ -39,13 +40,26 @@ struct WorldParams {
     bool parallel = true;  // chunks meshed on all threads
 };
 
-struct StepReport {
-    std::size_t decided = 0;   // chunks whose leaves were decided again (ring changed)
-    std::size_t leaves_changed = 0;  // of those, whose leaves came out different
-    std::size_t remeshed = 0;  // chunks meshed again
-    std::size_t changed = 0;   // of those, whose mesh changed
-    double ms = 0;             // wall time of the step
-    std::size_t triangles = 0; // in all chunks after it
+// One frame of the camera's flight: the level of detail for where the
+// camera is staged (when no change is in progress), its brick jobs run
+// while the frame's budget lasts, and once all have run the change is
+// committed: every chunk it remeshed shows its new mesh at once, so the
+// chunks shown are always one crack-free state.
+struct FrameReport {
+    double ms = 0;              // wall time of the frame's meshing work
+    std::size_t jobs = 0;       // brick jobs (decides and meshes) run in it
+    std::size_t pending = 0;    // jobs left of the change in progress after it
+    bool committed = false;     // a change became visible at its end
+    // Of the committed change: chunks whose leaves were decided again
+    // (ring changed), of those whose leaves came out different, chunks
+    // meshed again, of those whose mesh changed, and the frames from its
+    // staging to its commit (1: within one frame).
+    std::size_t decided = 0;
+    std::size_t leaves_changed = 0;
+    std::size_t remeshed = 0;
+    std::size_t changed = 0;
+    std::size_t latency_frames = 0;
+    std::size_t triangles = 0;  // in all chunks shown after it
 };
 
 class TerrainWorld {
@@ -55,9 +69,14 @@ public:
     // The mesher's level-of-detail field points back at this object.
     TerrainWorld(const TerrainWorld&) = delete;
     TerrainWorld& operator=(const TerrainWorld&) = delete;
-    // Moves the camera: the rings' tolerances follow, and what they change
-    // is remeshed.
-    StepReport move_camera(const Eigen::Vector3d& camera);
+    // Moves the camera and meshes for at most about `budget_ms` (at least
+    // one round of jobs, one per thread, while a change is in progress;
+    // 0: no limit, the whole change within this frame).
+    FrameReport frame(const Eigen::Vector3d& camera, double budget_ms);
+    // The camera moved and every change it makes committed (frame(camera, 0)).
+    FrameReport move_camera(const Eigen::Vector3d& camera) { return frame(camera, 0); }
+    // True while a change is staged and not yet committed.
+    bool changing() const { return pending_.has_value(); }
 
     const isoray::ChunkedMesher& mesher() const { return *mesher_; }
     const TerrainField& field() const { return field_; }
@@ -65,10 +84,11 @@ public:
     const LodRings& lod() const { return lod_; }
     double initial_ms() const { return initial_ms_; }
     std::size_t triangles() const;
-    // The ring of chunk b for the current camera.
+    // The ring of the level of detail chunk b shows (its tolerance's).
     int level(std::size_t b) const;
     // Metres from the camera to a box of cells (0 inside it).
-    double distance(const isoray::CellBox& box) const;
+    double distance(const isoray::CellBox& box) const { return distance(box, camera_); }
+    double distance(const isoray::CellBox& box, const Eigen::Vector3d& camera) const;
     // Unit normals −∇f/|∇f| of the field at chunk b's vertices (out of the
     // ground; +z where the gradient vanishes).
     std::vector<Eigen::Vector3f> normals(std::size_t b) const;
@@ -91,6 +111,10 @@ private:
     std::unique_ptr<isoray::CachedSource> source_;
     std::unique_ptr<isoray::ChunkedMesher> mesher_;
     double initial_ms_ = 0;
+    std::optional<isoray::StagedUpdate> pending_;
+    std::size_t frame_ = 0;         // frames flown
+    std::size_t staged_frame_ = 0;  // the frame pending_ was staged in
+    double round_ms_ = 0;           // running estimate of a round of jobs' wall time
 };
 
 }  // namespace terrain

@@ -32,6 +32,8 @@
 #include "render.h"
 #include "terrain_field.h"
 #include "terrain_world.h"
+#include "octree/parallel.h"
+#include "tests/support/chunked_checks.h"
 #include "tests/support/mesh_checks.h"
 #include "tests/support/temp_dir.h"
 
@@ -96,12 +98,58 @@ TEST(Terrain, EveryFlyThroughStepIsSeamlessWithTheUniformTopology) {
     std::set<int> levels;
     for (const auto& camera : path) {
         SCOPED_TRACE(camera.transpose());
-        const StepReport r = world.move_camera(camera);
+        const FrameReport r = world.move_camera(camera);
         EXPECT_EQ(r.triangles, world.triangles());
         for (std::size_t b = 0; b < world.mesher().brick_count(); ++b) levels.insert(world.level(b));
         expect_seamless(world.mesher(), uniform, field.geometry());
     }
     EXPECT_GE(levels.size(), 3u);  // several rings took part
+}
+
+// Frames with a budget of one round of jobs: a change in progress never
+// shows (every frame shows the meshes of the last commit), each commit is
+// seamless with the uniform topology, a change takes several frames, and
+// once settled the chunks are bit for bit a world built at the last camera.
+TEST(Terrain, BudgetedFramesShowOnlyCommittedSeamlessStates) {
+    const TerrainField field = coarse_field();
+    const auto path = circuit(field, 4);
+    const WorldParams params{.brick = 8, .lod = {.base = 0.5, .ring = 4000, .levels = 4}};
+    TerrainWorld world(field, params, path.front());
+    const isoray::IndexedMesh uniform = uniform_mesh(world.source());
+    const auto shown = [&] {
+        std::vector<isoray::RegionMesh> m;
+        for (std::size_t b = 0; b < world.mesher().brick_count(); ++b)
+            m.push_back(world.mesher().brick_mesh(b));
+        return m;
+    };
+    std::vector<isoray::RegionMesh> last = shown();
+    const std::size_t round = std::size_t(isoray::available_threads());
+    std::size_t commits = 0, longest = 0;
+    for (const auto& camera : path) {
+        SCOPED_TRACE(camera.transpose());
+        do {
+            const FrameReport r = world.frame(camera, 1e-6);
+            EXPECT_LE(r.jobs, round);
+            EXPECT_EQ(r.triangles, world.triangles());
+            if (r.committed) {
+                ++commits;
+                longest = std::max(longest, r.latency_frames);
+                expect_seamless(world.mesher(), uniform, field.geometry());
+                last = shown();
+            } else {
+                const auto now = shown();
+                for (std::size_t b = 0; b < now.size(); ++b)
+                    ASSERT_TRUE(isoray::test::same_mesh(now[b], last[b])) << "chunk " << b;
+            }
+        } while (world.changing());
+    }
+    EXPECT_GE(commits, 2u);
+    EXPECT_GT(longest, 1u);
+    const TerrainWorld direct(field, params, path.back());
+    for (std::size_t b = 0; b < world.mesher().brick_count(); ++b)
+        EXPECT_TRUE(isoray::test::same_mesh(world.mesher().brick_mesh(b),
+                                            direct.mesher().brick_mesh(b)))
+            << "chunk " << b;
 }
 
 TEST(Terrain, ToleranceJumpsOfSeveralLevelsBetweenChunksLeaveNoCrack) {
@@ -333,7 +381,7 @@ CliRun run(const std::string& args) {
 TEST(TerrainCli, WritesTheGlbJsonAndPlotOfAFlyThrough) {
     const isoray::test::TempDir dir;
     const fs::path out = dir.path() / "out";
-    const CliRun r = run("--voxel 500 --brick 16 --steps 4 --out '" + out.string() + "'");
+    const CliRun r = run("--voxel 500 --brick 16 --frames 4 --out '" + out.string() + "'");
     ASSERT_EQ(r.status, 0) << r.out;
     EXPECT_NE(r.out.find("cropped to the largest rectangle"), std::string::npos) << r.out;
     for (const char* f : {"terrain.glb", "fly-through.json", "fly-through.png", "terrain.png",
@@ -341,12 +389,23 @@ TEST(TerrainCli, WritesTheGlbJsonAndPlotOfAFlyThrough) {
         EXPECT_TRUE(fs::is_regular_file(out / f)) << f;
     std::ifstream f(out / "fly-through.json");
     const nlohmann::json j = nlohmann::json::parse(f);
-    ASSERT_EQ(j["steps"].size(), 4u);
-    for (const auto& s : j["steps"]) {
+    // Four frames of the circuit, and as many at its end as the last
+    // change needs.
+    ASSERT_GE(j["frames"].size(), 4u);
+    std::size_t commits = 0;
+    for (const auto& s : j["frames"]) {
         EXPECT_GE(s["ms"].get<double>(), 0);
         EXPECT_GT(s["triangles"].get<std::size_t>(), 0u);
+        if (s["committed"].get<bool>()) {
+            ++commits;
+            EXPECT_GE(s["latency_frames"].get<std::size_t>(), 1u);
+            EXPECT_GE(s["remeshed"].get<std::size_t>(), s["changed"].get<std::size_t>());
+        }
     }
-    EXPECT_EQ(j["steps"][3]["triangles"], j["triangles_last_step"]);
+    EXPECT_EQ(j["changes_committed"].get<std::size_t>(), commits);
+    EXPECT_EQ(j["frames"].back()["pending"], 0);
+    EXPECT_EQ(j["frames"].back()["triangles"], j["triangles_last_frame"]);
+    EXPECT_EQ(j["budget_ms"].get<double>(), 8.0);
     const tinygltf::Model m = load_glb(out / "terrain.glb");
     EXPECT_GT(m.nodes.size(), 1u);
 }
@@ -368,6 +427,8 @@ TEST(TerrainCli, BadInputIsAClearErrorWithNothingWritten) {
              Case{"--dem '" + kDem.string() + "'", 1, "no-data pixels"},
              Case{"--nodata sometimes", 2, "--nodata"},
              Case{"--brick 12", 2, "--brick"},
+             Case{"--frames 0", 2, "--frames"},
+             Case{"--budget -1", 2, "--budget"},
              Case{"--camera-path '" + path_file.string() + "'", 2, "line 3"},
              Case{"--frobnicate", 2, ""},
          }) {
