@@ -1,5 +1,6 @@
-// The terrain example's costs (docs/terrain.md) on its default DEM, against
-// the uniform exact mesh of the same source in the same run.
+// The terrain example's costs (docs/terrain.md) on its default DEM and on a
+// synthetic 4096² one (`synthetic4096:1`), against the uniform exact mesh
+// of the same source in the same run.
 //
 // `Terrain/first_mesh`: the chunked world built from nothing (every sample
 // evaluated, every chunk decided and meshed) against `mesh_region` of the
@@ -16,14 +17,15 @@
 // `Terrain/frame`: the circuit as 960 frames with a budget of 8 ms each
 // (TerrainWorld::frame): p50 / p95 / max of the frames' milliseconds, the
 // frames a change takes from staging to commit, commits, jobs a frame.
-// `Terrain/chunk`: each chunk with surface meshed alone from the kept
+// `Terrain/chunk`: each chunk with surface (about 100 spread evenly when
+// there are more) meshed alone from the kept
 // samples by mesh_region, one thread, at its ring's tolerance: from
 // nothing, so the leaves of every chunk its copy reaches (up to 27) are
 // decided too: p50 / p95 / max milliseconds. And, within the steps of the
 // circuit at one thread, each step's milliseconds per chunk it remeshed
 // (`in_step_` counters): what a chunk costs the chunked mesher.
 //
-// Run with --benchmark_filter=Terrain; the thread count is the argument.
+// Run with --benchmark_filter=Terrain; `threads` is the thread count.
 
 #include <benchmark/benchmark.h>
 
@@ -35,6 +37,7 @@
 #include "engine/region/mesh_adaptive_region.h"
 #include "engine/region/mesh_region.h"
 #include "engine/volume/cached_source.h"
+#include "dem.h"
 #include "fly_through.h"
 #include "octree/parallel.h"
 #include "terrain_field.h"
@@ -47,7 +50,15 @@ double ms_since(Clock::time_point t0) {
     return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
 }
 
-const terrain::TerrainField& field() {
+// 0: the default DEM as the example meshes it; 1: a synthetic 4096² DEM
+// of 30 m pixels (terrain --synthetic 4096 --voxel 120 --exaggeration 4:
+// 1024 × 1024 × 27 samples).
+const terrain::TerrainField& field(int which = 0) {
+    if (which == 1) {
+        static const terrain::Dem dem = terrain::synthetic_dem(4096);
+        static const terrain::TerrainField f(dem, {.exaggeration = 4, .voxel = 120});
+        return f;
+    }
     static const terrain::Dem dem = terrain::read_dem(
         std::string(TERRAIN_DATA_DIR) + "/luxembourg-elev.tif", {.nodata = terrain::NoData::Crop});
     static const terrain::TerrainField f(dem, {});
@@ -63,7 +74,7 @@ void percentiles(benchmark::State& state, std::vector<double> ms, const char* pr
 
 void BM_FirstMesh(benchmark::State& state) {
     const isoray::ThreadLimit limit(int(state.range(0)));
-    const auto& f = field();
+    const auto& f = field(int(state.range(1)));
     const auto camera = terrain::circuit(f, 48).front();
     double own = 0, reference = 0;
     std::size_t triangles = 0, uniform = 0, chunks = 0;
@@ -129,7 +140,7 @@ void BM_Step(benchmark::State& state) {
 void BM_Frame(benchmark::State& state) {
     const isoray::ThreadLimit limit(int(state.range(0)));
     const double budget = double(state.range(1));
-    const auto& f = field();
+    const auto& f = field(int(state.range(2)));
     const auto path = terrain::circuit(f, 960);
     std::vector<double> ms, latency;
     double jobs = 0;
@@ -152,12 +163,18 @@ void BM_Frame(benchmark::State& state) {
 
 void BM_Chunk(benchmark::State& state) {
     const isoray::ThreadLimit limit(int(state.range(0)));
-    const auto& f = field();
+    const auto& f = field(int(state.range(1)));
     const terrain::TerrainWorld world(f, {}, terrain::circuit(f, 48).front());
+    // Every chunk with surface, or about 100 evenly spread when there are
+    // more.
+    std::vector<std::size_t> sample;
+    for (std::size_t b = 0; b < world.mesher().brick_count(); ++b)
+        if (world.mesher().brick_mesh(b).mesh.face_count() > 0) sample.push_back(b);
+    const std::size_t stride = std::max<std::size_t>(1, sample.size() / 100);
     std::vector<double> ms;
     for (auto _ : state) {
-        for (std::size_t b = 0; b < world.mesher().brick_count(); ++b) {
-            if (world.mesher().brick_mesh(b).mesh.face_count() == 0) continue;
+        for (std::size_t i = 0; i < sample.size(); i += stride) {
+            const std::size_t b = sample[i];
             isoray::AdaptiveRegionParams p;
             p.brick = 32;
             p.adaptive.tolerance = world.lod().tolerance(world.distance(world.mesher().brick_box(b)));
@@ -181,12 +198,15 @@ void BM_Chunk(benchmark::State& state) {
 
 }  // namespace
 
-BENCHMARK(BM_FirstMesh)->Name("Terrain/first_mesh")->ArgName("threads")->Arg(1)->Arg(2)
-    ->Iterations(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_FirstMesh)->Name("Terrain/first_mesh")->ArgNames({"threads", "synthetic4096"})
+    ->Args({1, 0})->Args({2, 0})->Args({2, 1})
+    ->Iterations(1)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_Step)->Name("Terrain/step")->ArgName("threads")->Arg(2)
     ->Iterations(1)->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK(BM_Frame)->Name("Terrain/frame")->ArgNames({"threads", "budget_ms"})->Args({2, 8})
+BENCHMARK(BM_Frame)->Name("Terrain/frame")
+    ->ArgNames({"threads", "budget_ms", "synthetic4096"})->Args({2, 8, 0})->Args({2, 8, 1})
     ->Iterations(1)->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK(BM_Chunk)->Name("Terrain/chunk")->ArgName("threads")->Arg(1)
+BENCHMARK(BM_Chunk)->Name("Terrain/chunk")->ArgNames({"threads", "synthetic4096"})
+    ->Args({1, 0})->Args({1, 1})
     ->Iterations(1)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK_MAIN();

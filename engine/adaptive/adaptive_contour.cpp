@@ -60,8 +60,30 @@ void assemble(std::vector<std::array<std::uint32_t, 3>>&& tris,
 
 namespace detail {
 
+FineMeshes fine_meshes(const VolumeView& volume, const AdaptiveContourParams& params) {
+    // The leaf rules and placement read the plain dual mesh (one vertex per
+    // surface piece per cell, quads around cut edges); an embedded mesh is
+    // the embedded fine mesh collapsed.
+    DualContourParams dp;
+    dp.isovalue = params.isovalue;
+    dp.placement = params.placement;
+    dp.faces = FaceKind::Quads;
+    dp.close_boundary = params.close_boundary;
+    dp.embedded = false;
+    dp.policy = params.policy;
+    FineMeshes out;
+    out.fine = detail::dual_contour_with_cells(volume, dp);
+    if (params.embedded) {
+        DualContourParams ep = dp;
+        ep.embedded = true;
+        out.emb = detail::dual_contour_with_cells(volume, ep);
+    }
+    return out;
+}
+
 AdaptiveRounds adaptive_rounds(const VolumeView& volume, const AdaptiveContourParams& params,
-                               const octree::IndexBox& coarsen_box) {
+                               const octree::IndexBox& coarsen_box,
+                               std::optional<FineMeshes> given) {
     if (!(params.tolerance >= 0) || !std::isfinite(params.tolerance))
         throw InvalidInput("adaptive_contour: the tolerance must be a finite "
                            "number of voxels ≥ 0");
@@ -71,23 +93,10 @@ AdaptiveRounds adaptive_rounds(const VolumeView& volume, const AdaptiveContourPa
     using detail::Clock;
     auto t = Clock::now();
 
-    // Step 1. The leaf rules and placement read the plain dual mesh (one
-    // vertex per surface piece per cell, quads around cut edges); an
-    // embedded mesh is the embedded fine mesh collapsed.
-    DualContourParams dp;
-    dp.isovalue = params.isovalue;
-    dp.placement = params.placement;
-    dp.faces = FaceKind::Quads;
-    dp.close_boundary = params.close_boundary;
-    dp.embedded = false;
-    dp.policy = params.policy;
-    detail::FineMesh fine = detail::dual_contour_with_cells(volume, dp);
-    detail::FineMesh emb;
-    if (params.embedded) {
-        DualContourParams ep = dp;
-        ep.embedded = true;
-        emb = detail::dual_contour_with_cells(volume, ep);
-    }
+    // Step 1.
+    FineMeshes meshes = given ? std::move(*given) : fine_meshes(volume, params);
+    detail::FineMesh& fine = meshes.fine;
+    detail::FineMesh& emb = meshes.emb;
     st.fine = params.embedded ? emb.stats : fine.stats;
     st.seconds.fine_mesh = detail::seconds_since(t);
     t = Clock::now();

@@ -5,6 +5,7 @@
 #include <optional>
 #include <stdexcept>
 #include <utility>
+#include <vector>
 
 #include "engine/detail/union_find.h"
 #include "octree/cell_key.h"
@@ -39,12 +40,31 @@ public:
         n_[0] = long(d[0]);
         n_[1] = long(d[1]);
         n_[2] = long(d[2]);
+        // Small boxes (a region's brick copy): every cell's leaf in a
+        // dense array, filled leaf by leaf (the leaves tile the box), as
+        // the rings ask for most cells near the surface several times.
+        if (n_[0] * n_[1] * n_[2] <= kDenseCells) {
+            dense_.assign(std::size_t(n_[0] * n_[1] * n_[2]), kOutside);
+            const int depth = tree.depth();
+            for (std::size_t l = 0; l < tree.leaf_count(); ++l) {
+                const octree::IndexXyz m = octree::min_corner_finest(tree.leaves()[l], depth);
+                const long s = long(octree::size_finest(tree.leaves()[l], depth));
+                const long z1 = std::min(long(m[2]) + s, n_[2]);
+                const long y1 = std::min(long(m[1]) + s, n_[1]);
+                const long x1 = std::min(long(m[0]) + s, n_[0]);
+                for (long z = long(m[2]); z < z1; ++z)
+                    for (long y = long(m[1]); y < y1; ++y)
+                        for (long x = long(m[0]); x < x1; ++x)
+                            dense_[std::size_t(x + n_[0] * (y + n_[1] * z))] = std::uint32_t(l);
+            }
+        }
     }
 
     // The leaf of cell (x, y, z), or kOutside.
     std::uint32_t label(long x, long y, long z) const {
         if (x < 0 || y < 0 || z < 0 || x >= n_[0] || y >= n_[1] || z >= n_[2])
             return kOutside;
+        if (!dense_.empty()) return dense_[std::size_t(x + n_[0] * (y + n_[1] * z))];
         const auto l = tree_.find_leaf({std::uint32_t(x), std::uint32_t(y),
                                         std::uint32_t(z)});
         return l ? std::uint32_t(l->index) : kOutside;
@@ -128,6 +148,9 @@ private:
     const octree::Octree& tree_;
     std::span<const std::int64_t> cell_, edge_;
     std::span<const std::uint32_t> leaf_vertex_;
+    // Cells up to which the dense leaf array is built (4 bytes each).
+    static constexpr long kDenseCells = long(1) << 21;
+    std::vector<std::uint32_t> dense_;
     long n_[3] = {0, 0, 0};
 };
 

@@ -2,12 +2,15 @@
 
 #include <algorithm>
 #include <atomic>
+#include <chrono>
 #include <cmath>
 #include <iterator>
 #include <limits>
+#include <mutex>
 #include <stdexcept>
 #include <tuple>
 
+#include "engine/region/detail/brick_fine.h"
 #include "engine/region/mesh_adaptive_region.h"
 #include "octree/parallel.h"
 
@@ -29,6 +32,58 @@ bool same_mesh(const RegionMesh& a, const RegionMesh& b) {
 constexpr std::size_t kBrickGrain = 1;
 
 }  // namespace
+
+struct ChunkedMesher::Kept {
+    std::vector<detail::BrickFine> bricks;  // fine meshes
+    std::vector<std::uint64_t> used;  // per brick: the tick of its last use
+    std::uint64_t tick = 0;
+    std::size_t bytes = 0;  // held, after the last trim
+    // A typical job's wall time (ms) by kind, for deadlines: running mean
+    // and variance; a job is started when its mean plus two deviations
+    // fits (about 19 in 20 then do, for a bell-shaped spread).
+    struct JobCost {
+        double mean = 0, variance = 0;
+        bool known = false;
+        double estimate() const { return mean + 2 * std::sqrt(variance); }
+        void learn(const std::vector<double>& ms) {
+            constexpr double kWeight = 0.1;  // of each new job
+            for (const double x : ms) {
+                if (!known) {
+                    mean = x;
+                    known = true;
+                    continue;
+                }
+                const double d = x - mean;
+                mean += kWeight * d;
+                variance = (1 - kWeight) * (variance + kWeight * d * d);
+            }
+        }
+    };
+    JobCost decide_cost, mesh_cost;
+};
+
+ChunkedMesher::~ChunkedMesher() = default;
+
+void ChunkedMesher::trim_fine_cache() const {
+    Kept& c = *kept_;
+    std::vector<std::size_t> bytes(c.bricks.size());
+    std::size_t total = 0;
+    for (std::size_t b = 0; b < c.bricks.size(); ++b)
+        total += bytes[b] = detail::held_bytes(c.bricks[b]);
+    if (total > params_.fine_cache_bytes) {
+        std::vector<std::size_t> order;
+        for (std::size_t b = 0; b < c.bricks.size(); ++b)
+            if (bytes[b] > 0) order.push_back(b);
+        std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+            return std::tie(c.used[a], a) < std::tie(c.used[b], b);
+        });
+        for (std::size_t i = 0; i < order.size() && total > params_.fine_cache_bytes; ++i) {
+            total -= bytes[order[i]];
+            c.bricks[order[i]] = {};
+        }
+    }
+    c.bytes = total;
+}
 
 ChunkedMesher::ChunkedMesher(const SampleSource& source,
                              const ChunkedMesherParams& params)
@@ -71,6 +126,9 @@ ChunkedMesher::ChunkedMesher(const SampleSource& source,
     stats_.bricks = boxes_.size();
     if (params_.adaptive) {
         leaves_.resize(boxes_.size());
+        kept_ = std::make_unique<Kept>();
+        kept_->bricks.resize(boxes_.size());
+        kept_->used.assign(boxes_.size(), 0);
         StagedUpdate u = stage(all, all, params_.adaptive->brick_tolerance);
         advance(u, 0);
         commit(std::move(u));
@@ -160,6 +218,11 @@ ChunkUpdate ChunkedMesher::update(const SampleBox& changed) {
                 padding_changed && ((c.lo.array() == grid_.lo.array()).any() ||
                                     (c.hi.array() == grid_.hi.array()).any());
             if (near_edit || near_padding) again.push_back(b);
+        }
+        // What their samples gave, and the meshes made of their leaves.
+        for (const std::size_t b : again) {
+            kept_->bricks[b] = {};
+            for_each_neighbour(b, [&](std::size_t n) { kept_->bricks[n].meshed.clear(); });
         }
         StagedUpdate staged = stage(again, again, params_.adaptive->brick_tolerance);
         advance(staged, 0);
@@ -256,55 +319,186 @@ void ChunkedMesher::plan(StagedUpdate& u) const {
     u.planned_ = true;
 }
 
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+// Runs jobs `first`.. `first + n − 1` (job(i) for each) on the threads
+// available, each worker claiming the next in order: while fewer than
+// `limit` are claimed and, with a deadline, while the time left exceeds
+// estimate(i) (ms) of the next job i — except that the call's first claim
+// is free when `free`. The claimed jobs all run, so they are a prefix.
+// Returns how many ran. job(i) says whether its time is typical of job i
+// (not a first run that computed the fine meshes), and then its
+// milliseconds go to measured(i, ms).
+template <class Job, class Estimate, class Measured>
+std::size_t run_claimed(ExecutionPolicy policy, std::size_t first, std::size_t n,
+                        std::size_t limit, const std::optional<Clock::time_point>& deadline,
+                        const Estimate& estimate, bool free, const Job& job,
+                        const Measured& measured) {
+    const std::size_t end = first + std::min(n, limit);
+    std::atomic<std::size_t> next{first};
+    std::atomic<bool> first_free{free};
+    const auto worker = [&] {
+        for (;;) {
+            bool take = true;
+            if (deadline) {
+                const std::size_t i = next.load();
+                if (i >= end) return;
+                const double left =
+                    std::chrono::duration<double, std::milli>(*deadline - Clock::now()).count();
+                take = left > estimate(i);
+            }
+            if (!take && !first_free.exchange(false)) return;
+            first_free.store(false);
+            const std::size_t i = next.fetch_add(1);
+            if (i >= end) return;
+            const auto t = Clock::now();
+            const bool typical = job(i);
+            if (typical)
+                measured(i, std::chrono::duration<double, std::milli>(Clock::now() - t).count());
+        }
+    };
+    const std::size_t workers =
+        policy == ExecutionPolicy::Parallel
+            ? std::min(end - first, std::size_t(std::max(1, available_threads())))
+            : 1;
+    parallel_for(policy, workers, 1, [&](std::size_t b, std::size_t e) {
+        for (std::size_t w = b; w < e; ++w) worker();
+    });
+    return std::min(next.load(), end) - first;
+}
+
+// The typical jobs' times of one call, gathered for JobCost::learn.
+struct JobTimes {
+    std::mutex mutex;
+    std::vector<double> ms;
+    void add(double t) {
+        const std::lock_guard lock(mutex);
+        ms.push_back(t);
+    }
+};
+
+}  // namespace
+
 std::size_t ChunkedMesher::advance(StagedUpdate& u, std::size_t jobs) const {
+    return advance_impl(u, jobs == 0 ? std::numeric_limits<std::size_t>::max() : jobs,
+                        std::nullopt);
+}
+
+std::size_t ChunkedMesher::advance_until(StagedUpdate& u, Clock::time_point deadline) const {
+    return advance_impl(u, std::numeric_limits<std::size_t>::max(), deadline);
+}
+
+std::size_t ChunkedMesher::advance_impl(StagedUpdate& u, std::size_t jobs,
+                                        std::optional<Clock::time_point> deadline) const {
     check_staged(u);
-    if (jobs == 0) jobs = std::numeric_limits<std::size_t>::max();
     AdaptiveRegionParams inner = *params_.adaptive;
     inner.brick_tolerance = u.field_;
     inner.adaptive.policy = ExecutionPolicy::Sequential;  // parallel over bricks
     const ExecutionPolicy outer = params_.adaptive->adaptive.policy;
+    Kept& kept = *kept_;
     std::size_t ran = 0;
+    // Each job touches only its own brick's kept meshes; the budget is
+    // kept after the jobs.
+    const bool keep = params_.fine_cache_bytes > 0;
+    std::atomic<std::size_t> reused{0};
+    const auto used = [&](const std::vector<std::size_t>& bricks, std::size_t first,
+                          std::size_t n) {
+        if (!keep) return;
+        ++kept.tick;
+        for (std::size_t i = first; i < first + n; ++i) kept.used[bricks[i]] = kept.tick;
+        trim_fine_cache();
+        u.fine_reused_ += reused.exchange(0);
+    };
     if (u.decided_ < u.decide_.size()) {
         const std::size_t first = u.decided_;
-        const std::size_t n = std::min(jobs, u.decide_.size() - first);
-        parallel_for(outer, n, kBrickGrain, [&](std::size_t b, std::size_t e) {
-            for (std::size_t i = first + b; i < first + e; ++i) {
+        const auto estimate = [&](std::size_t) { return kept.decide_cost.estimate(); };
+        JobTimes times;
+        const auto measured = [&](std::size_t, double ms) { times.add(ms); };
+        const std::size_t n = run_claimed(
+            outer, first, u.decide_.size() - first, jobs, deadline, estimate, true,
+            [&](std::size_t i) {
                 const std::size_t k = u.decide_[i];
-                if (may_hold_surface(k)) {
-                    u.fresh_[i] = decide_brick_leaves(source_, boxes_[k], inner, padding_);
-                } else {
+                if (!may_hold_surface(k)) {
                     u.fresh_[i].stats.skipped = true;
                     u.fresh_[i].stats.tolerance = tolerance(k, u.field_);
+                    return true;
                 }
-            }
-        });
+                detail::BrickFine* f = keep ? &kept.bricks[k] : nullptr;
+                if (f != nullptr) {
+                    const double t = tolerance(k, u.field_);
+                    for (const BrickLeaves& d : f->decided)
+                        if (d.stats.tolerance == t) {
+                            u.fresh_[i] = d;
+                            reused.fetch_add(1, std::memory_order_relaxed);
+                            return false;  // a look-up, not a decide
+                        }
+                }
+                const bool warm = f == nullptr || f->leaves.has_value();
+                if (f != nullptr && f->leaves) reused.fetch_add(1, std::memory_order_relaxed);
+                u.fresh_[i] = detail::decide_brick_leaves(source_, boxes_[k], inner, padding_, f);
+                if (f != nullptr) f->decided.push_back(u.fresh_[i]);
+                return warm;
+            },
+            measured);
+        kept.decide_cost.learn(times.ms);
+        used(u.decide_, first, n);
         u.decided_ += n;
         ran += n;
         if (u.decided_ == u.decide_.size()) plan(u);
     }
     if (!u.planned_ || ran == jobs || u.meshed_ == u.mesh_.size()) return ran;
     const std::size_t first = u.meshed_;
-    const std::size_t n = std::min(jobs - ran, u.mesh_.size() - first);
     const auto leaves_of = [&](std::size_t b) -> const std::vector<BrickLeaf>& {
         return u.fresh_of_[b] >= 0 ? u.fresh_[std::size_t(u.fresh_of_[b])].leaves
                                    : leaves_[b].leaves;
     };
-    parallel_for(outer, n, kBrickGrain, [&](std::size_t b, std::size_t e) {
-        for (std::size_t i = first + b; i < first + e; ++i) {
+    const auto estimate = [&](std::size_t) { return kept.mesh_cost.estimate(); };
+    JobTimes times;
+    const auto measured = [&](std::size_t, double ms) { times.add(ms); };
+    const std::size_t n = run_claimed(
+        outer, first, u.mesh_.size() - first, jobs - ran, deadline, estimate, ran == 0,
+        [&](std::size_t i) {
             const std::size_t k = u.mesh_[i];
             if (!may_hold_surface(k)) {
                 u.skipped_[i] = 1;
-                continue;
+                return true;
+            }
+            detail::BrickFine* f = keep ? &kept.bricks[k] : nullptr;
+            detail::BrickFine::Around around;
+            around.fill(-1);
+            if (f != nullptr) {
+                const Eigen::Vector3i at = (boxes_[k].lo - grid_.lo) / params_.brick;
+                for_each_neighbour(k, [&](std::size_t nb) {
+                    const Eigen::Vector3i d =
+                        (boxes_[nb].lo - grid_.lo) / params_.brick - at + Eigen::Vector3i::Ones();
+                    around[std::size_t((d.z() * 3 + d.y()) * 3 + d.x())] =
+                        u.fresh_of_[nb] >= 0 ? u.fresh_[std::size_t(u.fresh_of_[nb])].stats.tolerance
+                                             : leaves_[nb].stats.tolerance;
+                });
+                for (const auto& [a, m] : f->meshed)
+                    if (a == around) {
+                        u.meshes_[i] = m;
+                        reused.fetch_add(1, std::memory_order_relaxed);
+                        return false;  // a look-up, not a mesh
+                    }
             }
             std::vector<BrickLeaf> near;
             for_each_neighbour(k, [&](std::size_t nb) {
                 const std::vector<BrickLeaf>& l = leaves_of(nb);
                 near.insert(near.end(), l.begin(), l.end());
             });
-            u.meshes_[i] =
-                detail::collapse_region(source_, copy_box(k), boxes_[k], near, inner, padding_);
-        }
-    });
+            const bool warm = f == nullptr || f->faces.has_value();
+            if (f != nullptr && f->faces) reused.fetch_add(1, std::memory_order_relaxed);
+            u.meshes_[i] = detail::collapse_region(source_, copy_box(k), boxes_[k], near, inner,
+                                                   padding_, f);
+            if (f != nullptr) f->meshed.emplace_back(around, u.meshes_[i]);
+            return warm;
+        },
+        measured);
+    kept.mesh_cost.learn(times.ms);
+    used(u.mesh_, first, n);
     u.meshed_ += n;
     return ran + n;
 }
@@ -325,6 +519,8 @@ ChunkUpdate ChunkedMesher::commit(StagedUpdate&& u) {
     stats_.leaves_changed = u.leaves_changed_;
     stats_.skipped = std::size_t(std::count(u.skipped_.begin(), u.skipped_.end(), 1));
     stats_.meshed = u.mesh_.size() - stats_.skipped;
+    stats_.fine_reused = u.fine_reused_;
+    stats_.fine_bytes = kept_->bytes;
     out.remeshed = std::move(u.mesh_);
     ++generation_;
     u = StagedUpdate();

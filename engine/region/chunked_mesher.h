@@ -16,9 +16,11 @@
 //! isovalue is not meshed: each brick keeps its samples' min and max, and
 //! the test combines its 26 neighbours' (and the padding value).
 
+#include <chrono>
 #include <cstddef>
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <optional>
 #include <vector>
 
@@ -36,6 +38,14 @@ struct ChunkedMesherParams {
     //! The adaptive mesher instead, with its brick size (which replaces
     //! `brick`) and level-of-detail field; `mesh` is then unused.
     std::optional<AdaptiveRegionParams> adaptive{};
+    //! Adaptive: bytes of what the bricks' samples give kept between
+    //! changes — their fine meshes, and their leaves at each tolerance
+    //! asked — least recently used dropped first (0: none kept). A level of
+    //! detail changes only tolerances, so a brick it decides again at a
+    //! tolerance it had takes its leaves back, and a brick it decides or
+    //! meshes otherwise skips the fine meshing, most of the work; an edit
+    //! drops what the bricks it reaches kept. The meshes are the same.
+    std::size_t fine_cache_bytes = std::size_t(256) << 20;
 };
 
 struct ChunkUpdate {
@@ -51,6 +61,10 @@ struct ChunkedMesherStats {
     //! those whose leaves changed.
     std::size_t decided = 0;
     std::size_t leaves_changed = 0;
+    //! Adaptive: bytes of fine meshes kept (now), and the brick jobs of
+    //! the last pass that found theirs kept.
+    std::size_t fine_bytes = 0;
+    std::size_t fine_reused = 0;
 };
 
 class ChunkedMesher;
@@ -65,6 +79,8 @@ class StagedUpdate {
 public:
     bool ready() const { return planned_ && meshed_ == mesh_.size(); }
     std::size_t jobs_done() const { return decided_ + meshed_; }
+    //! The next job decides a brick's leaves (else it meshes a brick).
+    bool deciding() const { return decided_ < decide_.size(); }
     //! The decides left, plus the meshes once they are known (after the
     //! last decide; until then, the bricks already known to be meshed).
     std::size_t jobs_left() const {
@@ -86,6 +102,7 @@ private:
     std::vector<char> skipped_;                // per mesh_ entry: by the min/max test
     std::size_t meshed_ = 0;
     std::size_t leaves_changed_ = 0;
+    std::size_t fine_reused_ = 0;
 };
 
 class ChunkedMesher {
@@ -94,6 +111,9 @@ public:
     //! \throw InvalidInput for brick < 1, a non-finite isovalue, or as
     //! mesh_region.
     ChunkedMesher(const SampleSource& source, const ChunkedMesherParams& params);
+    ~ChunkedMesher();
+    ChunkedMesher(const ChunkedMesher&) = delete;
+    ChunkedMesher& operator=(const ChunkedMesher&) = delete;
 
     std::size_t brick_count() const { return boxes_.size(); }
     const CellBox& brick_box(std::size_t b) const { return boxes_[b]; }
@@ -128,6 +148,13 @@ public:
     //! \throw std::logic_error if `u` is another mesher's, or was staged
     //! before this mesher last changed (update, commit, set_level_of_detail).
     std::size_t advance(StagedUpdate& u, std::size_t jobs) const;
+    //! Runs `u`'s jobs until `deadline`, those of one kind in parallel:
+    //! a job starts only while the time left exceeds the running mean plus
+    //! two deviations of its kind's (decides, meshes: this mesher times
+    //! every job that found its brick's fine meshes kept), and at least one
+    //! runs. Returns how many ran. \throw as advance.
+    std::size_t advance_until(StagedUpdate& u,
+                              std::chrono::steady_clock::time_point deadline) const;
     //! Makes a ready update the mesher's meshes and leaves, and its field
     //! the level of detail. \throw std::logic_error as advance, or if `u`
     //! is not ready.
@@ -178,6 +205,13 @@ private:
     std::vector<BrickLeaves> leaves_;  // adaptive only
     ChunkedMesherStats stats_;
     std::uint64_t generation_ = 0;  // counts the changes, for staged updates
+    // Adaptive: the bricks' kept fine meshes and the jobs' running costs.
+    struct Kept;
+    std::unique_ptr<Kept> kept_;
+    std::size_t advance_impl(StagedUpdate& u, std::size_t jobs,
+                             std::optional<std::chrono::steady_clock::time_point> deadline) const;
+    // Drops kept fine meshes, least recently used first, to the budget.
+    void trim_fine_cache() const;
 };
 
 }  // namespace isoray

@@ -7,6 +7,7 @@
 
 #include "engine/adaptive/detail/adaptive_rounds.h"
 #include "engine/exceptions.h"
+#include "engine/region/detail/brick_fine.h"
 #include "engine/region/detail/region_copy.h"
 
 namespace isoray {
@@ -39,6 +40,12 @@ Eigen::Vector3i brick_count(const CellBox& grid, int brick) {
 BrickLeaves decide_brick_leaves(const SampleSource& source, const CellBox& brick,
                                 const AdaptiveRegionParams& params,
                                 std::optional<double> padding) {
+    return detail::decide_brick_leaves(source, brick, params, padding, nullptr);
+}
+
+BrickLeaves detail::decide_brick_leaves(const SampleSource& source, const CellBox& brick,
+                                        const AdaptiveRegionParams& params,
+                                        std::optional<double> padding, BrickFine* fine) {
     const VolumeGeometry& g = source.geometry();
     const AdaptiveContourParams& ap0 = params.adaptive;
     const CellBox grid = cell_grid(g, ap0.close_boundary);
@@ -77,7 +84,12 @@ BrickLeaves decide_brick_leaves(const SampleSource& source, const CellBox& brick
         inside.min[a] = std::uint32_t(brick.lo[axis] - halo.lo[axis]);
         inside.max[a] = std::uint32_t(brick.hi[axis] - halo.lo[axis]);
     }
-    const detail::AdaptiveRounds r = detail::adaptive_rounds(view, ap, inside);
+    std::optional<detail::FineMeshes> given;
+    if (fine != nullptr) {
+        if (!fine->leaves) fine->leaves = detail::fine_meshes(view, ap);
+        given = *fine->leaves;
+    }
+    const detail::AdaptiveRounds r = detail::adaptive_rounds(view, ap, inside, std::move(given));
     out.stats.adaptive = r.stats;
     const int depth = r.tree.depth();
     out.leaves.reserve(r.coarse.leaves.size());

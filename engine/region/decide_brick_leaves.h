@@ -86,6 +86,13 @@ BrickLeaves decide_brick_leaves(const SampleSource& source, const CellBox& brick
 namespace detail {
 //! \throw InvalidInput unless params.brick is a power of two ≥ kBrickHalo.
 void check_brick_size(const AdaptiveRegionParams& params);
+
+struct BrickFine;
+//! decide_brick_leaves with the brick's fine meshes kept in `fine`: taken
+//! from it when there, else computed and stored in it (null: neither).
+BrickLeaves decide_brick_leaves(const SampleSource& source, const CellBox& brick,
+                                const AdaptiveRegionParams& params,
+                                std::optional<double> padding, BrickFine* fine);
 }  // namespace detail
 
 }  // namespace isoray

@@ -18,6 +18,7 @@
 #include "engine/detail/stopwatch.h"
 #include "engine/mesh/compact_vertices.h"
 #include "engine/mesh/split_quads.h"
+#include "engine/region/detail/brick_fine.h"
 #include "engine/region/detail/region_copy.h"
 #include "octree/subdivide.h"
 
@@ -53,7 +54,7 @@ octree::Octree forest_tree(const octree::RootBox& box, const std::vector<std::ui
 RegionMesh collapse_region(const SampleSource& source, const CellBox& copy_cells,
                            const CellBox& owned, std::span<const BrickLeaf> leaves,
                            const AdaptiveRegionParams& params,
-                           std::optional<double> padding) {
+                           std::optional<double> padding, BrickFine* cached) {
     const VolumeGeometry& g = source.geometry();
     const AdaptiveContourParams& ap = params.adaptive;
     const CellBox grid = cell_grid(g, ap.close_boundary);
@@ -77,7 +78,10 @@ RegionMesh collapse_region(const SampleSource& source, const CellBox& copy_cells
     dp.close_boundary = false;
     dp.embedded = ap.embedded;
     dp.policy = ap.policy;
-    FineMesh fine = dual_contour_with_cells(view, dp, &frame);
+    FineMesh computed;
+    if (cached != nullptr && !cached->faces) cached->faces = dual_contour_with_cells(view, dp, &frame);
+    if (cached == nullptr) computed = dual_contour_with_cells(view, dp, &frame);
+    const FineMesh& fine = cached != nullptr ? *cached->faces : computed;
 
     // The octree over the copy's cells (octree index = cell − copy lo).
     const Eigen::Vector3i n = copy_cells.hi - copy_cells.lo;

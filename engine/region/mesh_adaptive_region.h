@@ -42,10 +42,13 @@ namespace detail {
 //! every brick leaf inside `copy`; those outside are ignored).
 //! \throw std::logic_error if `copy` is not on the lattice or a leaf's
 //! cells hold no surface.
+//! `fine`: the copy's fine meshes, taken from it when there, else computed
+//! and stored in it (null: neither).
+struct BrickFine;
 RegionMesh collapse_region(const SampleSource& source, const CellBox& copy,
                            const CellBox& owned, std::span<const BrickLeaf> leaves,
                            const AdaptiveRegionParams& params,
-                           std::optional<double> padding);
+                           std::optional<double> padding, BrickFine* fine = nullptr);
 
 }  // namespace detail
 }  // namespace isoray

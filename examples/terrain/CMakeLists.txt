@@ -13,8 +13,8 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(TERRAIN_OSMESA REQUIRED IMPORTED_TARGET osmesa)
 pkg_check_modules(TERRAIN_STB REQUIRED IMPORTED_TARGET GLOBAL stb)  # the tests read PNGs with it
 
-add_library(isoray_terrain STATIC read_dem.cpp terrain_field.cpp terrain_world.cpp
-  fly_through.cpp render.cpp)
+add_library(isoray_terrain STATIC read_dem.cpp synthetic_dem.cpp terrain_field.cpp
+  terrain_world.cpp fly_through.cpp render.cpp)
 target_include_directories(isoray_terrain PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
   ${TERRAIN_NOISE_INCLUDE_DIR})
 target_link_libraries(isoray_terrain PUBLIC isoray::engine ${TERRAIN_NOISE_LIBRARY}

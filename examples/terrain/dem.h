@@ -46,4 +46,16 @@ struct ReadDemParams {
 // gave one.
 Dem read_dem(const std::filesystem::path& path, const ReadDemParams& params = {});
 
+// A synthetic DEM of pixels × pixels: fractal hills (libnoise Perlin, an
+// eighth of the side across, octaves down to a few pixels) from 0 to
+// `relief` metres, for sizes no shipped DEM has. Throws isoray::UsageError
+// for a size outside 2..kMaxSyntheticPixels.
+inline constexpr int kMaxSyntheticPixels = 8192;
+struct SyntheticDemParams {
+    double cell = 30;     // metres a pixel (SRTM's 1 arc-second)
+    double relief = 300;  // metres, lowest to highest
+    int seed = 1;
+};
+Dem synthetic_dem(int pixels, const SyntheticDemParams& params = {});
+
 }  // namespace terrain

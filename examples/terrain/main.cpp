@@ -42,6 +42,7 @@ struct Options {
     int brick = 32;
     double tolerance = 0.5;
     int levels = 4;
+    int synthetic = 0;  // pixels a side of a synthetic DEM instead of a file
     int frames = 960;
     double budget = 8;  // ms of meshing a frame; 0: no limit
     int threads = 0;
@@ -96,7 +97,11 @@ int run(const Options& o) {
         throw isoray::UsageError("--brick must be a power of two from 8 to 256");
     if (o.threads < 0) throw isoray::UsageError("--threads must be >= 0");
     const isoray::ThreadLimit limit(o.threads);
-    const fs::path dem_path = o.dem.empty() ? default_dem() : fs::path(o.dem);
+    if (o.synthetic != 0 && !o.dem.empty())
+        throw isoray::UsageError("--synthetic and --dem are either-or");
+    const fs::path dem_path = o.synthetic != 0 ? fs::path("synthetic:" + std::to_string(o.synthetic))
+                              : o.dem.empty()  ? default_dem()
+                                               : fs::path(o.dem);
     // Everything that can be refused is, before any work.
     std::vector<Eigen::Vector3d> path;
     if (!o.camera_path.empty()) path = terrain::read_camera_path(o.camera_path);
@@ -109,7 +114,8 @@ int run(const Options& o) {
                                      ? terrain::NoData::Refuse
                                      : throw isoray::UsageError("--nodata must be refuse, fill or crop, not '" +
                                                                 nodata + "'");
-    const terrain::Dem dem = terrain::read_dem(dem_path, {.nodata = mode});
+    const terrain::Dem dem = o.synthetic != 0 ? terrain::synthetic_dem(o.synthetic, {.seed = o.seed})
+                                              : terrain::read_dem(dem_path, {.nodata = mode});
     const terrain::TerrainField field(
         dem, {.exaggeration = o.exaggeration, .voxel = o.voxel, .caves = !o.no_caves,
               .seed = o.seed});
@@ -169,6 +175,8 @@ int run(const Options& o) {
             f["remeshed"] = r.remeshed;
             f["changed"] = r.changed;
             f["latency_frames"] = r.latency_frames;
+            f["reused"] = r.reused;
+            f["kept_mib"] = double(r.kept_bytes) / double(1 << 20);
         }
         js.push_back(f);
     }
@@ -234,6 +242,9 @@ int main(int argc, char** argv) {
     CLI::App app{"terrain: a DEM as a volume with caves, meshed in chunks with camera-driven "
                  "level of detail, flown along a path"};
     Options o;
+    app.add_option("--synthetic", o.synthetic,
+                   "instead of a DEM, fractal hills of N x N pixels of 30 m, 300 m of relief "
+                   "(give --voxel: a quarter pixel is too fine for large N)");
     app.add_option("--dem", o.dem, "elevation model (GeoTIFF, SRTM .hgt, ASCII grid, any GDAL "
                                    "raster; default: the shipped Luxembourg DEM)");
     app.add_option("--out", o.out, "output folder")->capture_default_str();

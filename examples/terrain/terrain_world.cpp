@@ -6,7 +6,6 @@
 #include <string>
 
 #include "engine/io/write_gltf.h"
-#include "octree/parallel.h"
 
 namespace terrain {
 namespace {
@@ -68,15 +67,16 @@ FrameReport TerrainWorld::frame(const Eigen::Vector3d& camera, double budget_ms)
             });
         staged_frame_ = frame_;
     }
-    // Rounds of one job per thread: another only while the estimate of a
-    // round still fits the budget.
-    const std::size_t round = std::size_t(std::max(1, isoray::available_threads()));
-    while (!pending_->ready()) {
-        if (budget_ms > 0 && r.jobs > 0 && ms_since(t0) + round_ms_ > budget_ms) break;
-        const auto t = std::chrono::steady_clock::now();
-        r.jobs += mesher_->advance(*pending_, budget_ms > 0 ? round : 0);
-        const double ms = ms_since(t);
-        if (budget_ms > 0) round_ms_ = round_ms_ == 0 ? ms : 0.75 * round_ms_ + 0.25 * ms;
+    // Jobs start while the engine's estimate of one still fits the budget
+    // (at least one a frame).
+    if (!pending_->ready()) {
+        if (budget_ms > 0) {
+            const auto deadline = t0 + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                           std::chrono::duration<double, std::milli>(budget_ms));
+            r.jobs = mesher_->advance_until(*pending_, deadline);
+        } else {
+            r.jobs = mesher_->advance(*pending_, 0);
+        }
     }
     r.pending = pending_->jobs_left();
     if (pending_->ready()) {
@@ -87,10 +87,12 @@ FrameReport TerrainWorld::frame(const Eigen::Vector3d& camera, double budget_ms)
         r.remeshed = u.remeshed.size();
         r.changed = u.changed.size();
         r.latency_frames = frame_ - staged_frame_ + 1;
+        r.reused = mesher_->stats().fine_reused;
         r.committed = r.decided > 0;
     }
     r.ms = ms_since(t0);
     r.triangles = triangles();
+    r.kept_bytes = mesher_->stats().fine_bytes;
     return r;
 }
 

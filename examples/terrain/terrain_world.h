@@ -59,7 +59,9 @@ struct FrameReport {
     std::size_t remeshed = 0;
     std::size_t changed = 0;
     std::size_t latency_frames = 0;
+    std::size_t reused = 0;     // of its jobs, those that found their brick's work kept
     std::size_t triangles = 0;  // in all chunks shown after it
+    std::size_t kept_bytes = 0; // the engine keeps between changes (fine meshes, leaves, meshes)
 };
 
 class TerrainWorld {
@@ -69,9 +71,10 @@ public:
     // The mesher's level-of-detail field points back at this object.
     TerrainWorld(const TerrainWorld&) = delete;
     TerrainWorld& operator=(const TerrainWorld&) = delete;
-    // Moves the camera and meshes for at most about `budget_ms` (at least
-    // one round of jobs, one per thread, while a change is in progress;
-    // 0: no limit, the whole change within this frame).
+    // Moves the camera and meshes for about `budget_ms`: brick jobs start
+    // while the engine's estimate of one still fits (at least one while a
+    // change is in progress; ChunkedMesher::advance_until); 0: no limit,
+    // the whole change within this frame.
     FrameReport frame(const Eigen::Vector3d& camera, double budget_ms);
     // The camera moved and every change it makes committed (frame(camera, 0)).
     FrameReport move_camera(const Eigen::Vector3d& camera) { return frame(camera, 0); }
@@ -114,7 +117,6 @@ private:
     std::optional<isoray::StagedUpdate> pending_;
     std::size_t frame_ = 0;         // frames flown
     std::size_t staged_frame_ = 0;  // the frame pending_ was staged in
-    double round_ms_ = 0;           // running estimate of a round of jobs' wall time
 };
 
 }  // namespace terrain

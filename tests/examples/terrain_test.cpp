@@ -13,6 +13,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <set>
@@ -106,7 +107,7 @@ TEST(Terrain, EveryFlyThroughStepIsSeamlessWithTheUniformTopology) {
     EXPECT_GE(levels.size(), 3u);  // several rings took part
 }
 
-// Frames with a budget of one round of jobs: a change in progress never
+// Frames with a budget too small for any job (one runs): a change in progress never
 // shows (every frame shows the meshes of the last commit), each commit is
 // seamless with the uniform topology, a change takes several frames, and
 // once settled the chunks are bit for bit a world built at the last camera.
@@ -123,13 +124,12 @@ TEST(Terrain, BudgetedFramesShowOnlyCommittedSeamlessStates) {
         return m;
     };
     std::vector<isoray::RegionMesh> last = shown();
-    const std::size_t round = std::size_t(isoray::available_threads());
     std::size_t commits = 0, longest = 0;
     for (const auto& camera : path) {
         SCOPED_TRACE(camera.transpose());
         do {
             const FrameReport r = world.frame(camera, 1e-6);
-            EXPECT_LE(r.jobs, round);
+            EXPECT_EQ(r.jobs, world.changing() || r.committed ? 1u : 0u);
             EXPECT_EQ(r.triangles, world.triangles());
             if (r.committed) {
                 ++commits;
@@ -263,6 +263,25 @@ TEST(Terrain, TheFieldIsPositiveInTheGroundAndItsSurfaceIsNoHeightField) {
     EXPECT_TRUE(folded);
     const TerrainField plain(dem(), {.voxel = 500, .caves = false});
     EXPECT_DOUBLE_EQ(plain({x, y, 100.0}), plain.ground(x, y) - 100.0);
+}
+
+// The synthetic DEM: the size asked, heights within [0, relief] using
+// most of it, the same for the same seed and another for another, and a
+// size out of range is a usage error.
+TEST(Terrain, SyntheticDemsSpanTheirReliefAndFollowTheirSeed) {
+    const Dem a = synthetic_dem(64, {.cell = 30, .relief = 300, .seed = 3});
+    ASSERT_EQ(a.width, 64);
+    ASSERT_EQ(a.height, 64);
+    ASSERT_EQ(a.elevation.size(), 64u * 64u);
+    EXPECT_EQ(a.cell_x, 30);
+    const auto [lo, hi] = std::minmax_element(a.elevation.begin(), a.elevation.end());
+    EXPECT_GE(*lo, 0);
+    EXPECT_LE(*hi, 300);
+    EXPECT_GT(*hi - *lo, 100);
+    EXPECT_EQ(synthetic_dem(64, {.seed = 3}).elevation, a.elevation);
+    EXPECT_NE(synthetic_dem(64, {.seed = 4}).elevation, a.elevation);
+    EXPECT_THROW(synthetic_dem(1), isoray::UsageError);
+    EXPECT_THROW(synthetic_dem(kMaxSyntheticPixels + 1), isoray::UsageError);
 }
 
 TEST(Terrain, TheShippedDemIsReadInMetresAndCroppedToItsData) {
@@ -410,6 +429,19 @@ TEST(TerrainCli, WritesTheGlbJsonAndPlotOfAFlyThrough) {
     EXPECT_GT(m.nodes.size(), 1u);
 }
 
+TEST(TerrainCli, MeshesASyntheticDemInsteadOfAFile) {
+    const isoray::test::TempDir dir;
+    const fs::path out = dir.path() / "out";
+    const CliRun r = run("--synthetic 48 --voxel 200 --brick 16 --frames 2 --out '" +
+                         out.string() + "'");
+    ASSERT_EQ(r.status, 0) << r.out;
+    std::ifstream f(out / "fly-through.json");
+    const nlohmann::json j = nlohmann::json::parse(f);
+    EXPECT_EQ(j["dem"]["driver"], "synthetic");
+    EXPECT_EQ(j["dem"]["pixels"][0], 48);
+    EXPECT_GT(j["triangles_last_frame"].get<std::size_t>(), 0u);
+}
+
 TEST(TerrainCli, BadInputIsAClearErrorWithNothingWritten) {
     const isoray::test::TempDir dir;
     const fs::path out = dir.path() / "out";
@@ -429,6 +461,8 @@ TEST(TerrainCli, BadInputIsAClearErrorWithNothingWritten) {
              Case{"--brick 12", 2, "--brick"},
              Case{"--frames 0", 2, "--frames"},
              Case{"--budget -1", 2, "--budget"},
+             Case{"--synthetic 1", 2, "--synthetic"},
+             Case{"--synthetic 64 --dem '" + kDem.string() + "'", 2, "either-or"},
              Case{"--camera-path '" + path_file.string() + "'", 2, "line 3"},
              Case{"--frobnicate", 2, ""},
          }) {

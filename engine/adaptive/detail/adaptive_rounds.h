@@ -28,10 +28,21 @@ struct AdaptiveRounds {
     AdaptiveContourStats stats;       // all but the output counts
 };
 
+// Step 1 of adaptive_contour: the fine meshes, a function of the samples
+// and the mesh options alone (not of the tolerance).
+struct FineMeshes {
+    FineMesh fine;  // plain
+    FineMesh emb;   // embedded meshes only
+};
+FineMeshes fine_meshes(const VolumeView& volume, const AdaptiveContourParams& params);
+
 // Steps 1–5 of adaptive_contour over `volume`; cells holding surface that
 // are not inside `coarsen_box` (octree index space; empty: none) stay finest.
+// `given`: step 1's result for this volume and these options, instead of
+// computing it.
 // \throw InvalidInput as adaptive_contour.
 AdaptiveRounds adaptive_rounds(const VolumeView& volume, const AdaptiveContourParams& params,
-                               const octree::IndexBox& coarsen_box = {});
+                               const octree::IndexBox& coarsen_box = {},
+                               std::optional<FineMeshes> given = std::nullopt);
 
 }  // namespace isoray::detail

@@ -11,6 +11,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <random>
 #include <stdexcept>
@@ -230,6 +231,95 @@ TEST(ChunkedMesher, StagedLevelOfDetailShowsTheOldMeshesUntilCommittedThenTheOne
         }
     }
     EXPECT_GT(changed, 0u);
+}
+
+// What the mesher keeps between changes (fine meshes, leaves by
+// tolerance, meshes by the tolerances around) changes no bit: level-of-
+// detail changes that come back to tolerances seen, and edits between
+// them, give the meshes of a mesher that keeps nothing and of one whose
+// budget drops all; a tolerance seen again finds its work kept.
+TEST(ChunkedMesher, KeptWorkGivesTheSameMeshesAfterChangesAndEdits) {
+    std::mt19937 rng(77);
+    for (int variant = 0; variant < 2; ++variant) {
+        SCOPED_TRACE(variant == 0 ? "random" : "quantised random");
+        Volume vol = test::upsampled_random(5, 6, 40 + variant);
+        if (variant == 1)
+            for (double& x : vol.samples<double>()) x = std::round(4 * x) / 4;
+        VolumeSource source(vol.view());
+        const auto rings = [](Eigen::Vector3d eye) {
+            return [eye](const CellBox& b) {
+                const double d = (0.5 * (b.lo + b.hi).cast<double>() - eye).norm();
+                return d < 8 ? 0.25 : d < 16 ? 1.0 : 4.0;
+            };
+        };
+        AdaptiveRegionParams p;
+        p.adaptive = {.isovalue = 0.5, .close_boundary = true};
+        p.brick = 8;
+        p.brick_tolerance = rings(Eigen::Vector3d::Zero());
+        ChunkedMesher kept(source, {.adaptive = p});
+        ChunkedMesher none(source, {.adaptive = p, .fine_cache_bytes = 0});
+        ChunkedMesher tiny(source, {.adaptive = p, .fine_cache_bytes = 1});
+        EXPECT_GT(kept.stats().fine_bytes, 0u);
+        EXPECT_EQ(none.stats().fine_bytes, 0u);
+        EXPECT_LE(tiny.stats().fine_bytes, 1u);
+        const std::vector<Eigen::Vector3d> eyes = {
+            {30, 30, 30}, {0, 0, 0}, {30, 30, 30}, {15, 0, 30}, {0, 0, 0}};
+        std::size_t reused = 0;
+        for (std::size_t step = 0; step < eyes.size(); ++step) {
+            SCOPED_TRACE("step " + std::to_string(step));
+            if (step >= 3)  // edits between changes
+                for (int e = 0; e < 3; ++e) {
+                    const SampleBox box = random_edit(vol, rng, 4, 4, false);
+                    source.samples_changed();
+                    kept.update(box);
+                    none.update(box);
+                    tiny.update(box);
+                }
+            const ChunkUpdate a = kept.set_level_of_detail(rings(eyes[step]));
+            const ChunkUpdate b = none.set_level_of_detail(rings(eyes[step]));
+            const ChunkUpdate c = tiny.set_level_of_detail(rings(eyes[step]));
+            EXPECT_EQ(a.changed, b.changed);
+            EXPECT_EQ(a.changed, c.changed);
+            if (step == 2 || step == 4) reused += kept.stats().fine_reused;
+            EXPECT_EQ(none.stats().fine_reused, 0u);
+            for (std::size_t k = 0; k < kept.brick_count(); ++k) {
+                ASSERT_TRUE(same_mesh(kept.brick_mesh(k), none.brick_mesh(k))) << k;
+                ASSERT_TRUE(same_mesh(tiny.brick_mesh(k), none.brick_mesh(k))) << k;
+                ASSERT_EQ(kept.brick_leaves(k).leaves, none.brick_leaves(k).leaves) << k;
+            }
+        }
+        EXPECT_GT(reused, 0u);
+        p.brick_tolerance = rings(eyes.back());
+        expect_whole_mesh(kept, source, p);
+    }
+}
+
+// advance_until: a deadline already past runs one job, a far one runs
+// them all, and the result is the one-shot change's.
+TEST(ChunkedMesher, DeadlinesRunAtLeastOneJobAndEndAtTheSameMeshes) {
+    const GeneratedVolume g = generate_volume("gen:torus:32");
+    const VolumeSource source(g.volume.view());
+    const auto fixed = [](double t) { return [t](const CellBox&) { return t; }; };
+    AdaptiveRegionParams p;
+    p.adaptive = {.isovalue = g.default_isovalue, .close_boundary = true};
+    p.brick = 8;
+    ChunkedMesher a(source, {.adaptive = p}), b(source, {.adaptive = p});
+    StagedUpdate u = a.stage_level_of_detail(fixed(2.0));
+    const auto past = std::chrono::steady_clock::now() - std::chrono::seconds(1);
+    ASSERT_TRUE(u.deciding());
+    EXPECT_EQ(a.advance_until(u, past), 1u);
+    EXPECT_EQ(a.advance_until(u, past), 1u);
+    EXPECT_EQ(u.jobs_done(), 2u);
+    const std::size_t left = u.jobs_left();
+    const auto far = std::chrono::steady_clock::now() + std::chrono::hours(1);
+    EXPECT_GE(a.advance_until(u, far), left);
+    ASSERT_TRUE(u.ready());
+    const ChunkUpdate x = a.commit(std::move(u));
+    const ChunkUpdate y = b.set_level_of_detail(fixed(2.0));
+    EXPECT_EQ(x.remeshed, y.remeshed);
+    EXPECT_EQ(x.changed, y.changed);
+    for (std::size_t k = 0; k < a.brick_count(); ++k)
+        EXPECT_TRUE(same_mesh(a.brick_mesh(k), b.brick_mesh(k))) << k;
 }
 
 // An update staged before the mesher changed, or by another mesher, is
