@@ -23,7 +23,8 @@
 // nothing, so the leaves of every chunk its copy reaches (up to 27) are
 // decided too: p50 / p95 / max milliseconds. And, within the steps of the
 // circuit at one thread, each step's milliseconds per chunk it remeshed
-// (`in_step_` counters): what a chunk costs the chunked mesher.
+// (`in_step_` counters, default DEM only): what a chunk costs the chunked
+// mesher.
 //
 // Run with --benchmark_filter=Terrain; `threads` is the thread count.
 
@@ -65,11 +66,12 @@ const terrain::TerrainField& field(int which = 0) {
     return f;
 }
 
-void percentiles(benchmark::State& state, std::vector<double> ms, const char* prefix) {
-    const terrain::Percentiles p = terrain::percentiles(std::move(ms));
-    state.counters[std::string(prefix) + "p50_ms"] = p.p50;
-    state.counters[std::string(prefix) + "p95_ms"] = p.p95;
-    state.counters[std::string(prefix) + "max_ms"] = p.max;
+void percentiles(benchmark::State& state, std::vector<double> values, const char* prefix,
+                 const char* unit = "_ms") {
+    const terrain::Percentiles p = terrain::percentiles(std::move(values));
+    state.counters[std::string(prefix) + "p50" + unit] = p.p50;
+    state.counters[std::string(prefix) + "p95" + unit] = p.p95;
+    state.counters[std::string(prefix) + "max" + unit] = p.max;
 }
 
 void BM_FirstMesh(benchmark::State& state) {
@@ -156,7 +158,7 @@ void BM_Frame(benchmark::State& state) {
         }
     }
     percentiles(state, ms, "frame_");
-    percentiles(state, latency, "latency_frames_");
+    percentiles(state, latency, "latency_", "_frames");
     state.counters["commits"] = double(latency.size()) / double(state.iterations());
     state.counters["jobs_per_frame"] = jobs / double(ms.size());
 }
@@ -187,6 +189,7 @@ void BM_Chunk(benchmark::State& state) {
     }
     percentiles(state, ms, "chunk_");
     state.counters["chunks"] = double(ms.size()) / double(state.iterations());
+    if (state.range(1) != 0) return;  // the large world's steps take minutes at one thread
     terrain::TerrainWorld flying(f, {}, terrain::circuit(f, 48).front());
     std::vector<double> per_chunk;
     for (const auto& c : terrain::circuit(f, 48)) {

@@ -40,10 +40,12 @@ struct Options {
     std::string nodata;  // refuse | fill | crop; default refuse, crop for the shipped DEM
     int seed = 1;
     int brick = 32;
-    double tolerance = 0.5;
+    double tolerance = terrain::LodRings{}.base;
     int levels = 4;
     int synthetic = 0;  // pixels a side of a synthetic DEM instead of a file
     int frames = 960;
+    double keep_mib = double(terrain::WorldParams{}.kept_bytes >> 20);
+    double cache_mib = double(terrain::WorldParams{}.cache_bytes >> 20);
     double budget = 8;  // ms of meshing a frame; 0: no limit
     int threads = 0;
 };
@@ -96,6 +98,10 @@ int run(const Options& o) {
     if (o.brick < 8 || o.brick > 256 || (o.brick & (o.brick - 1)) != 0)
         throw isoray::UsageError("--brick must be a power of two from 8 to 256");
     if (o.threads < 0) throw isoray::UsageError("--threads must be >= 0");
+    if (!(o.keep_mib >= 0 && o.keep_mib <= 1 << 20))
+        throw isoray::UsageError("--keep-mib must be 0 to 1048576");
+    if (!(o.cache_mib >= 0 && o.cache_mib <= 1 << 20))
+        throw isoray::UsageError("--cache-mib must be 0 to 1048576");
     const isoray::ThreadLimit limit(o.threads);
     if (o.synthetic != 0 && !o.dem.empty())
         throw isoray::UsageError("--synthetic and --dem are either-or");
@@ -135,7 +141,10 @@ int run(const Options& o) {
     Progress progress;
     progress.show("meshing chunks", 0, path.size());
     terrain::TerrainWorld world(
-        field, {.brick = o.brick, .lod = {.base = o.tolerance, .ring = 0, .levels = o.levels}},
+        field, {.brick = o.brick,
+                .cache_bytes = std::size_t(o.cache_mib * double(1 << 20)),
+                .kept_bytes = std::size_t(o.keep_mib * double(1 << 20)),
+                .lod = {.base = o.tolerance, .ring = 0, .levels = o.levels}},
         path.front());
     std::cout << "chunks:     " << world.mesher().brick_count() << " of " << o.brick
               << "^3 cells, " << world.triangles() << " triangles, first mesh "
@@ -265,6 +274,11 @@ int main(int argc, char** argv) {
         ->capture_default_str();
     app.add_option("--camera-path", o.camera_path,
                    "camera positions, one 'x y z' (metres) a line, instead of the circuit");
+    app.add_option("--cache-mib", o.cache_mib, "MiB of field samples kept between reads")
+        ->capture_default_str();
+    app.add_option("--keep-mib", o.keep_mib,
+                   "MiB the engine keeps of the chunks' work between changes of detail")
+        ->capture_default_str();
     app.add_option("--threads", o.threads, "worker threads (0 = all)")->capture_default_str();
     try {
         try {

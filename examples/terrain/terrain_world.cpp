@@ -43,6 +43,7 @@ TerrainWorld::TerrainWorld(const TerrainField& field, const WorldParams& params,
                                         : isoray::ExecutionPolicy::Sequential;
     a.brick_tolerance = [this](const isoray::CellBox& b) { return lod_.tolerance(distance(b)); };
     p.adaptive = a;
+    p.fine_cache_bytes = params.kept_bytes;
     const auto t0 = std::chrono::steady_clock::now();
     mesher_ = std::make_unique<isoray::ChunkedMesher>(*source_, p);
     initial_ms_ = ms_since(t0);

@@ -23,7 +23,7 @@ namespace terrain {
 // Tolerance (voxels) base·2^k in ring k: distances [r·(2^k − 1), r·(2^(k+1) − 1))
 // from the camera, k up to `levels`.
 struct LodRings {
-    double base = 0.25;  // voxels, ring 0's tolerance
+    double base = 0.5;   // voxels, ring 0's tolerance
     double ring = 0;     // metres, ring 0's radius
     int levels = 4;      // rings beyond the first
     int level(double distance) const;
@@ -36,6 +36,11 @@ struct WorldParams {
     // 16³): a chunk's halo and a chunk remeshed read them again instead of
     // evaluating the noise again.
     std::size_t cache_bytes = std::size_t(256) << 20;
+    // What the engine keeps of the chunks between changes of detail (their
+    // fine meshes, leaves and meshes: ChunkedMesherParams::fine_cache_bytes;
+    // what a chunk with surface needs is in docs/performance.md): a chunk
+    // whose share was dropped costs several times as much to remesh.
+    std::size_t kept_bytes = std::size_t(1) << 30;
     LodRings lod{};        // ring = 0: one chunk's width
     bool parallel = true;  // chunks meshed on all threads
 };
