@@ -11,6 +11,9 @@ endif()
 
 option(ISORAY_BUILD_TESTS "Build the GoogleTest suite" ${PROJECT_IS_TOP_LEVEL})
 option(ISORAY_BUILD_BENCH "Build the Google Benchmark binaries" ${PROJECT_IS_TOP_LEVEL})
+# The sanitizer jobs run the unit label only: building the slow-labelled
+# test programs there would cost build time for nothing.
+option(ISORAY_BUILD_SLOW_TESTS "Build the tests labelled slow" ON)
 option(ISORAY_BUILD_EXAMPLES "Build the isoray CLI and examples" ${PROJECT_IS_TOP_LEVEL})
 option(ISORAY_WERROR "Treat warnings as errors" OFF)
 option(ISORAY_SANITIZE "Build with AddressSanitizer + UBSan" OFF)

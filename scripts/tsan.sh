@@ -72,7 +72,7 @@ fi
 # -O1 -fsanitize=thread (every case fails its loop check; -O0 and -O2 do not).
 cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=Debug \
   -DCMAKE_CXX_FLAGS_DEBUG="-O2 -g1" -DISORAY_SANITIZE_THREAD=ON \
-  -DISORAY_WERROR=ON -DISORAY_BUILD_BENCH=OFF \
+  -DISORAY_WERROR=ON -DISORAY_BUILD_BENCH=OFF -DISORAY_BUILD_SLOW_TESTS=OFF \
   -DCMAKE_PREFIX_PATH="$tbb_prefix" -DTBB_DIR="$tbb_prefix/lib/cmake/TBB" \
   >/dev/null
 cmake --build "$build" -j2

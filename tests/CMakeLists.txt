@@ -9,6 +9,9 @@ target_link_libraries(isoray_test_main PUBLIC GTest::gtest
 
 # One executable per test source, named after it; `LABEL` is unit or slow.
 function(isoray_add_test source label)
+  if(label STREQUAL "slow" AND NOT ISORAY_BUILD_SLOW_TESTS)
+    return()
+  endif()
   get_filename_component(name ${source} NAME_WE)
   add_executable(${name} ${source})
   target_link_libraries(${name} PRIVATE isoray::engine isoray_test_support
@@ -104,6 +107,7 @@ target_link_libraries(compare_methods_test PRIVATE nlohmann_json::nlohmann_json)
 
 # Other CMake projects find_package(isoray) and link isoray::core alone (with
 # none of the other layers' dependencies found or linked) or isoray::engine.
+if(ISORAY_BUILD_SLOW_TESTS)
 add_test(NAME InstallConsumer.FindPackageAndLink
   COMMAND ${CMAKE_COMMAND} -DBINARY_DIR=${PROJECT_BINARY_DIR}
           -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/install
@@ -111,6 +115,7 @@ add_test(NAME InstallConsumer.FindPackageAndLink
           -P ${CMAKE_CURRENT_SOURCE_DIR}/install/run_consumer.cmake)
 set_tests_properties(InstallConsumer.FindPackageAndLink PROPERTIES
   LABELS slow TIMEOUT 600)
+endif()
 # The example apps' tests, when the examples are built.
 if(TARGET isoray_terrain)
   add_subdirectory(examples)

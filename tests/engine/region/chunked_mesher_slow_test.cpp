@@ -77,5 +77,21 @@ TEST(ChunkedMesher, AdaptiveRandomEditsKeepTheWholeMeshAndReportTheChangedBricks
     }
 }
 
+// Staged changes on a random and a tie field, one and three jobs at a
+// time (the torus is in chunked_mesher_test.cpp).
+TEST(ChunkedMesher, StagedLevelOfDetailOnRandomAndTieFieldsIsTheOneShotOne) {
+    test::expect_staged_is_one_shot(test::upsampled_random(6, 6, 31), 0.5, {1, 3});
+    Volume ties = test::upsampled_random(6, 6, 32);
+    for (double& x : ties.samples<double>()) x = std::round(4 * x) / 4;
+    test::expect_staged_is_one_shot(ties, 0.5, {1, 3});  // may keep every leaf
+}
+
+// Kept work on a tie field (the random field is in chunked_mesher_test.cpp).
+TEST(ChunkedMesher, KeptWorkOnATieFieldGivesTheSameMeshes) {
+    Volume ties = test::upsampled_random(5, 6, 41);
+    for (double& x : ties.samples<double>()) x = std::round(4 * x) / 4;
+    test::expect_kept_work_changes_no_bit(std::move(ties), 78);
+}
+
 }  // namespace
 }  // namespace isoray

@@ -155,143 +155,18 @@ TEST(ChunkedMesher, NewLevelOfDetailRemeshesOnlyTheBricksItReaches) {
     expect_whole_mesh(m, source, p);
 }
 
-// A level of detail staged and run a few jobs at a time (a frame budget):
-// the mesher shows its old meshes until the commit, then exactly what the
-// one-shot set_level_of_detail gives, on a smooth, a random and a tie field.
+// A level of detail staged and run a few jobs at a time (a frame budget)
+// shows the old meshes until the commit, then the one-shot result (the
+// random and tie fields are in chunked_mesher_slow_test.cpp).
 TEST(ChunkedMesher, StagedLevelOfDetailShowsTheOldMeshesUntilCommittedThenTheOneShotOnes) {
-    struct Field {
-        std::string name;
-        Volume volume;
-        double iso;
-    };
-    std::vector<Field> fields;
-    {
-        GeneratedVolume g = generate_volume("gen:torus:32");
-        fields.push_back({"torus", std::move(g.volume), g.default_isovalue});
-    }
-    fields.push_back({"random", test::upsampled_random(6, 6, 31), 0.5});
-    Volume ties = test::upsampled_random(6, 6, 32);
-    for (double& x : ties.samples<double>()) x = std::round(4 * x) / 4;
-    fields.push_back({"quantised random", std::move(ties), 0.5});
-    std::size_t changed = 0;
-    for (const Field& f : fields) {
-        SCOPED_TRACE(f.name);
-        const VolumeSource source(f.volume.view());
-        const Eigen::Vector3d mid = 0.5 * f.volume.geometry().dims.cast<double>();
-        const auto rings = [](Eigen::Vector3d eye) {
-            return [eye](const CellBox& b) {
-                const double d = (0.5 * (b.lo + b.hi).cast<double>() - eye).norm();
-                return d < 10 ? 0.25 : d < 20 ? 1.0 : 4.0;
-            };
-        };
-        AdaptiveRegionParams p;
-        p.adaptive = {.isovalue = f.iso, .close_boundary = true};
-        p.brick = 8;
-        p.brick_tolerance = rings(Eigen::Vector3d::Zero());
-        for (const std::size_t batch : {std::size_t(1), std::size_t(3)}) {
-            SCOPED_TRACE("batch " + std::to_string(batch));
-            ChunkedMesher staged(source, {.adaptive = p});
-            ChunkedMesher oneshot(source, {.adaptive = p});
-            std::vector<RegionMesh> old;
-            for (std::size_t b = 0; b < staged.brick_count(); ++b)
-                old.push_back(staged.brick_mesh(b));
-            StagedUpdate u = staged.stage_level_of_detail(rings(mid));
-            std::size_t runs = 0;
-            while (!u.ready()) {
-                const std::size_t done = u.jobs_done();
-                EXPECT_THROW(staged.commit(std::move(u)), std::logic_error);
-                const std::size_t ran = staged.advance(u, batch);
-                ASSERT_GE(ran, 1u);
-                ASSERT_LE(ran, batch);
-                EXPECT_EQ(u.jobs_done(), done + ran);
-                if (u.ready()) EXPECT_EQ(u.jobs_left(), 0u);
-                else EXPECT_GT(u.jobs_left(), 0u);
-                ++runs;
-                for (std::size_t b = 0; b < staged.brick_count(); ++b)
-                    ASSERT_TRUE(same_mesh(old[b], staged.brick_mesh(b))) << "brick " << b;
-            }
-            EXPECT_GT(runs, 1u);
-            const ChunkUpdate a = staged.commit(std::move(u));
-            const ChunkUpdate b = oneshot.set_level_of_detail(rings(mid));
-            EXPECT_EQ(a.remeshed, b.remeshed);
-            EXPECT_EQ(a.changed, b.changed);
-            changed += a.changed.size();  // the tie field may keep every leaf
-            EXPECT_EQ(staged.stats().decided, oneshot.stats().decided);
-            EXPECT_EQ(staged.stats().leaves_changed, oneshot.stats().leaves_changed);
-            EXPECT_EQ(staged.stats().meshed, oneshot.stats().meshed);
-            for (std::size_t k = 0; k < staged.brick_count(); ++k) {
-                EXPECT_TRUE(same_mesh(staged.brick_mesh(k), oneshot.brick_mesh(k))) << k;
-                EXPECT_EQ(staged.brick_leaves(k).leaves, oneshot.brick_leaves(k).leaves) << k;
-            }
-            if (batch == 1) {  // the same meshes at batch 3
-                p.brick_tolerance = rings(mid);
-                expect_whole_mesh(staged, source, p);
-                p.brick_tolerance = rings(Eigen::Vector3d::Zero());
-            }
-        }
-    }
-    EXPECT_GT(changed, 0u);
+    const GeneratedVolume g = generate_volume("gen:torus:24");
+    EXPECT_GT(test::expect_staged_is_one_shot(g.volume, g.default_isovalue, {1, 3}), 0u);
 }
 
-// What the mesher keeps between changes (fine meshes, leaves by
-// tolerance, meshes by the tolerances around) changes no bit: level-of-
-// detail changes that come back to tolerances seen, and edits between
-// them, give the meshes of a mesher that keeps nothing and of one whose
-// budget drops all; a tolerance seen again finds its work kept.
+// What the mesher keeps between changes changes no bit (a random field;
+// the tie field is in chunked_mesher_slow_test.cpp).
 TEST(ChunkedMesher, KeptWorkGivesTheSameMeshesAfterChangesAndEdits) {
-    std::mt19937 rng(77);
-    for (int variant = 0; variant < 2; ++variant) {
-        SCOPED_TRACE(variant == 0 ? "random" : "quantised random");
-        Volume vol = test::upsampled_random(5, 6, 40 + variant);
-        if (variant == 1)
-            for (double& x : vol.samples<double>()) x = std::round(4 * x) / 4;
-        VolumeSource source(vol.view());
-        const auto rings = [](Eigen::Vector3d eye) {
-            return [eye](const CellBox& b) {
-                const double d = (0.5 * (b.lo + b.hi).cast<double>() - eye).norm();
-                return d < 8 ? 0.25 : d < 16 ? 1.0 : 4.0;
-            };
-        };
-        AdaptiveRegionParams p;
-        p.adaptive = {.isovalue = 0.5, .close_boundary = true};
-        p.brick = 8;
-        p.brick_tolerance = rings(Eigen::Vector3d::Zero());
-        ChunkedMesher kept(source, {.adaptive = p});
-        ChunkedMesher none(source, {.adaptive = p, .fine_cache_bytes = 0});
-        ChunkedMesher tiny(source, {.adaptive = p, .fine_cache_bytes = 1});
-        EXPECT_GT(kept.stats().fine_bytes, 0u);
-        EXPECT_EQ(none.stats().fine_bytes, 0u);
-        EXPECT_LE(tiny.stats().fine_bytes, 1u);
-        const std::vector<Eigen::Vector3d> eyes = {
-            {30, 30, 30}, {0, 0, 0}, {30, 30, 30}, {15, 0, 30}, {0, 0, 0}};
-        std::size_t reused = 0;
-        for (std::size_t step = 0; step < eyes.size(); ++step) {
-            SCOPED_TRACE("step " + std::to_string(step));
-            if (step >= 3)  // edits between changes
-                for (int e = 0; e < 3; ++e) {
-                    const SampleBox box = random_edit(vol, rng, 4, 4, false);
-                    source.samples_changed();
-                    kept.update(box);
-                    none.update(box);
-                    tiny.update(box);
-                }
-            const ChunkUpdate a = kept.set_level_of_detail(rings(eyes[step]));
-            const ChunkUpdate b = none.set_level_of_detail(rings(eyes[step]));
-            const ChunkUpdate c = tiny.set_level_of_detail(rings(eyes[step]));
-            EXPECT_EQ(a.changed, b.changed);
-            EXPECT_EQ(a.changed, c.changed);
-            if (step == 2 || step == 4) reused += kept.stats().fine_reused;
-            EXPECT_EQ(none.stats().fine_reused, 0u);
-            for (std::size_t k = 0; k < kept.brick_count(); ++k) {
-                ASSERT_TRUE(same_mesh(kept.brick_mesh(k), none.brick_mesh(k))) << k;
-                ASSERT_TRUE(same_mesh(tiny.brick_mesh(k), none.brick_mesh(k))) << k;
-                ASSERT_EQ(kept.brick_leaves(k).leaves, none.brick_leaves(k).leaves) << k;
-            }
-        }
-        EXPECT_GT(reused, 0u);
-        p.brick_tolerance = rings(eyes.back());
-        expect_whole_mesh(kept, source, p);
-    }
+    test::expect_kept_work_changes_no_bit(test::upsampled_random(4, 6, 40), 77);
 }
 
 // advance_until: a deadline already past runs one job, a far one runs
