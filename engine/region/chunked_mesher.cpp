@@ -36,8 +36,18 @@ constexpr std::size_t kBrickGrain = 1;
 struct ChunkedMesher::Kept {
     std::vector<detail::BrickFine> bricks;  // fine meshes
     std::vector<std::uint64_t> used;  // per brick: the tick of its last use
+    std::vector<std::size_t> held;    // per brick: its bytes when last counted
     std::uint64_t tick = 0;
-    std::size_t bytes = 0;  // held, after the last trim
+    std::size_t bytes = 0;  // the sum of held
+    void recount(std::size_t b) {
+        bytes -= held[b];
+        held[b] = detail::held_bytes(bricks[b]);
+        bytes += held[b];
+    }
+    void drop(std::size_t b) {
+        bricks[b] = {};
+        recount(b);
+    }
     // A typical job's wall time (ms) by kind, for deadlines: running mean
     // and variance; a job is started when its mean plus two deviations
     // fits (about 19 in 20 then do, for a bell-shaped spread).
@@ -66,23 +76,15 @@ ChunkedMesher::~ChunkedMesher() = default;
 
 void ChunkedMesher::trim_fine_cache() const {
     Kept& c = *kept_;
-    std::vector<std::size_t> bytes(c.bricks.size());
-    std::size_t total = 0;
+    if (c.bytes <= params_.fine_cache_bytes) return;
+    std::vector<std::size_t> order;
     for (std::size_t b = 0; b < c.bricks.size(); ++b)
-        total += bytes[b] = detail::held_bytes(c.bricks[b]);
-    if (total > params_.fine_cache_bytes) {
-        std::vector<std::size_t> order;
-        for (std::size_t b = 0; b < c.bricks.size(); ++b)
-            if (bytes[b] > 0) order.push_back(b);
-        std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
-            return std::tie(c.used[a], a) < std::tie(c.used[b], b);
-        });
-        for (std::size_t i = 0; i < order.size() && total > params_.fine_cache_bytes; ++i) {
-            total -= bytes[order[i]];
-            c.bricks[order[i]] = {};
-        }
-    }
-    c.bytes = total;
+        if (c.held[b] > 0) order.push_back(b);
+    std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+        return std::tie(c.used[a], a) < std::tie(c.used[b], b);
+    });
+    for (std::size_t i = 0; i < order.size() && c.bytes > params_.fine_cache_bytes; ++i)
+        c.drop(order[i]);
 }
 
 ChunkedMesher::ChunkedMesher(const SampleSource& source,
@@ -129,6 +131,7 @@ ChunkedMesher::ChunkedMesher(const SampleSource& source,
         kept_ = std::make_unique<Kept>();
         kept_->bricks.resize(boxes_.size());
         kept_->used.assign(boxes_.size(), 0);
+        kept_->held.assign(boxes_.size(), 0);
         StagedUpdate u = stage(all, all, params_.adaptive->brick_tolerance);
         advance(u, 0);
         commit(std::move(u));
@@ -221,8 +224,11 @@ ChunkUpdate ChunkedMesher::update(const SampleBox& changed) {
         }
         // What their samples gave, and the meshes made of their leaves.
         for (const std::size_t b : again) {
-            kept_->bricks[b] = {};
-            for_each_neighbour(b, [&](std::size_t n) { kept_->bricks[n].meshed.clear(); });
+            kept_->drop(b);
+            for_each_neighbour(b, [&](std::size_t n) {
+                kept_->bricks[n].meshed.clear();
+                kept_->recount(n);
+            });
         }
         StagedUpdate staged = stage(again, again, params_.adaptive->brick_tolerance);
         advance(staged, 0);
@@ -407,7 +413,10 @@ std::size_t ChunkedMesher::advance_impl(StagedUpdate& u, std::size_t jobs,
                           std::size_t n) {
         if (!keep) return;
         ++kept.tick;
-        for (std::size_t i = first; i < first + n; ++i) kept.used[bricks[i]] = kept.tick;
+        for (std::size_t i = first; i < first + n; ++i) {
+            kept.used[bricks[i]] = kept.tick;
+            kept.recount(bricks[i]);
+        }
         trim_fine_cache();
         u.fine_reused_ += reused.exchange(0);
     };
