@@ -40,6 +40,7 @@
 #include "engine/volume/cached_source.h"
 #include "dem.h"
 #include "fly_through.h"
+#include "progress.h"
 #include "octree/parallel.h"
 #include "terrain_field.h"
 #include "terrain_world.h"
@@ -68,7 +69,7 @@ const terrain::TerrainField& field(int which = 0) {
 
 void percentiles(benchmark::State& state, std::vector<double> values, const char* prefix,
                  const char* unit = "_ms") {
-    const terrain::Percentiles p = terrain::percentiles(std::move(values));
+    const examples::Percentiles p = examples::percentiles(std::move(values));
     state.counters[std::string(prefix) + "p50" + unit] = p.p50;
     state.counters[std::string(prefix) + "p95" + unit] = p.p95;
     state.counters[std::string(prefix) + "max" + unit] = p.max;

@@ -1,6 +1,6 @@
 # The terrain example (docs/terrain.md): the engine's public API, GDAL for
 # the DEM, libnoise for the caves, tinygltf through the engine's .glb
-# writer, OSMesa and stb for the pictures. `isoray_terrain` is everything but main, for the tests.
+# writer, the examples' common OSMesa renderer for the pictures. `isoray_terrain` is everything but main, for the tests.
 find_package(GDAL REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
@@ -8,17 +8,13 @@ find_package(nlohmann_json 3 REQUIRED)
 # pkg-config file.
 find_library(TERRAIN_NOISE_LIBRARY NAMES noise REQUIRED)
 find_path(TERRAIN_NOISE_INCLUDE_DIR NAMES libnoise/noise.h REQUIRED)
-# Off-screen OpenGL (Debian libosmesa6-dev) and PNG writing (libstb-dev).
-find_package(PkgConfig REQUIRED)
-pkg_check_modules(TERRAIN_OSMESA REQUIRED IMPORTED_TARGET osmesa)
-pkg_check_modules(TERRAIN_STB REQUIRED IMPORTED_TARGET GLOBAL stb)  # the tests read PNGs with it
 
 add_library(isoray_terrain STATIC read_dem.cpp synthetic_dem.cpp terrain_field.cpp
   terrain_world.cpp fly_through.cpp render.cpp)
 target_include_directories(isoray_terrain PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
   ${TERRAIN_NOISE_INCLUDE_DIR})
-target_link_libraries(isoray_terrain PUBLIC isoray::engine ${TERRAIN_NOISE_LIBRARY}
-  PRIVATE GDAL::GDAL PkgConfig::TERRAIN_OSMESA PkgConfig::TERRAIN_STB isoray_warnings)
+target_link_libraries(isoray_terrain PUBLIC isoray::engine isoray_examples_common
+  ${TERRAIN_NOISE_LIBRARY} PRIVATE GDAL::GDAL isoray_warnings)
 
 add_executable(terrain main.cpp)
 target_link_libraries(terrain PRIVATE isoray_terrain CLI11::CLI11

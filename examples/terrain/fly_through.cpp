@@ -49,14 +49,4 @@ std::vector<Eigen::Vector3d> read_camera_path(const std::filesystem::path& path)
     return out;
 }
 
-Percentiles percentiles(std::vector<double> values) {
-    if (values.empty()) return {};
-    std::sort(values.begin(), values.end());
-    const auto rank = [&](double q) {
-        const auto k = std::size_t(std::ceil(q * double(values.size())));
-        return values[std::clamp<std::size_t>(k, 1, values.size()) - 1];
-    };
-    return {rank(0.5), rank(0.95), values.back()};
-}
-
 }  // namespace terrain

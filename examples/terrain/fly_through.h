@@ -25,10 +25,4 @@ struct FlyStep {
     FrameReport report;
 };
 
-struct Percentiles {
-    double p50 = 0, p95 = 0, max = 0;
-};
-// Nearest-rank percentiles of `values` (all zero when empty).
-Percentiles percentiles(std::vector<double> values);
-
 }  // namespace terrain

@@ -3,13 +3,8 @@
 // writes the last frame's chunks as .glb and the fly-through as JSON and a
 // PNG plot. `terrain` alone does all of it on the shipped DEM.
 
-#include <unistd.h>
-
 #include <CLI/CLI.hpp>
-#include <chrono>
-#include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <iostream>
 #include <nlohmann/json.hpp>
 #include <optional>
@@ -18,10 +13,11 @@
 
 #include "dem.h"
 #include "engine/exceptions.h"
-#include "engine/io/atomic_file.h"
 #include "engine/quality/plot_report.h"
 #include "fly_through.h"
 #include "octree/parallel.h"
+#include "cli_main.h"
+#include "progress.h"
 #include "render.h"
 #include "terrain_field.h"
 #include "terrain_world.h"
@@ -54,37 +50,6 @@ fs::path default_dem() {
     const fs::path here = fs::path(TERRAIN_DATA_DIR) / "luxembourg-elev.tif";
     if (fs::exists(here)) return here;
     return fs::path(TERRAIN_INSTALLED_DATA_DIR) / "luxembourg-elev.tif";
-}
-
-// The fraction done and the elapsed time on stderr, only on a terminal.
-class Progress {
-public:
-    Progress() : enabled_(::isatty(STDERR_FILENO) == 1) {}
-    void show(const std::string& what, std::size_t done, std::size_t total) {
-        if (!enabled_) return;
-        const double s =
-            std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count();
-        std::fprintf(stderr, "\r\033[K[terrain %6.2fs] %s %zu/%zu (%.0f%%)", s, what.c_str(),
-                     done, total, total ? 100.0 * double(done) / double(total) : 100.0);
-        std::fflush(stderr);
-    }
-    ~Progress() {
-        if (enabled_) std::fprintf(stderr, "\r\033[K");
-    }
-    Progress(const Progress&) = delete;
-    Progress& operator=(const Progress&) = delete;
-
-private:
-    bool enabled_;
-    std::chrono::steady_clock::time_point t0_ = std::chrono::steady_clock::now();
-};
-
-void write_text(const fs::path& path, const std::string& text) {
-    isoray::write_file_atomically(path, [&](const fs::path& tmp) {
-        std::ofstream f(tmp);
-        f << text;
-        return f.flush().good();
-    });
 }
 
 int run(const Options& o) {
@@ -138,7 +103,7 @@ int run(const Options& o) {
               << " samples, voxel " << field.voxel() << " m, exaggeration " << o.exaggeration
               << (o.no_caves ? ", no caves" : ", caves and overhangs") << "\n";
 
-    Progress progress;
+    examples::Progress progress("terrain");
     progress.show("meshing chunks", 0, path.size());
     terrain::TerrainWorld world(
         field, {.brick = o.brick,
@@ -189,8 +154,8 @@ int run(const Options& o) {
         }
         js.push_back(f);
     }
-    const terrain::Percentiles p = terrain::percentiles(ms);
-    const terrain::Percentiles lat = terrain::percentiles(latency);
+    const examples::Percentiles p = examples::percentiles(ms);
+    const examples::Percentiles lat = examples::percentiles(latency);
     std::vector<std::size_t> per_level(std::size_t(o.levels) + 1, 0);
     for (std::size_t b = 0; b < world.mesher().brick_count(); ++b)
         ++per_level[std::size_t(world.level(b))];
@@ -215,7 +180,7 @@ int run(const Options& o) {
     fs::create_directories(o.out);
     const terrain::TerrainWorld::ChunkNormals normals = world.all_normals();
     world.write_glb(fs::path(o.out) / "terrain.glb", normals);
-    write_text(fs::path(o.out) / "fly-through.json", report.dump(2) + "\n");
+    examples::write_text(fs::path(o.out) / "fly-through.json", report.dump(2) + "\n");
     isoray::PlotSpec plot;
     plot.title = "Fly-through: per frame";
     plot.x_label = "frame";
@@ -280,26 +245,5 @@ int main(int argc, char** argv) {
                    "MiB the engine keeps of the chunks' work between changes of detail")
         ->capture_default_str();
     app.add_option("--threads", o.threads, "worker threads (0 = all)")->capture_default_str();
-    try {
-        try {
-            app.parse(argc, argv);
-        } catch (const CLI::ParseError& e) {
-            if (e.get_exit_code() == 0) return app.exit(e);
-            std::cerr << "terrain: " << e.what() << " (see --help)\n";
-            return 2;
-        }
-        return run(o);
-    } catch (const isoray::UsageError& e) {
-        std::cerr << "terrain: " << e.what() << "\n";
-        return 2;
-    } catch (const isoray::InvalidInput& e) {
-        std::cerr << "terrain: " << e.what() << "\n";
-        return 1;
-    } catch (const isoray::IoError& e) {
-        std::cerr << "terrain: " << e.what() << "\n";
-        return 1;
-    } catch (const std::exception& e) {
-        std::cerr << "terrain: " << e.what() << "\n";
-        return 1;
-    }
+    return examples::cli_main("terrain", app, argc, argv, [&] { return run(o); });
 }

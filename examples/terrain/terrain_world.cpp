@@ -5,17 +5,10 @@
 #include <cmath>
 #include <string>
 
-#include "engine/io/write_gltf.h"
+#include "chunk_glb.h"
+#include "progress.h"
 
 namespace terrain {
-namespace {
-
-double ms_since(std::chrono::steady_clock::time_point t0) {
-    return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0)
-        .count();
-}
-
-}  // namespace
 
 int LodRings::level(double distance) const {
     const int k = int(std::floor(std::log2(1 + std::max(0.0, distance) / ring)));
@@ -46,7 +39,7 @@ TerrainWorld::TerrainWorld(const TerrainField& field, const WorldParams& params,
     p.fine_cache_bytes = params.kept_bytes;
     const auto t0 = std::chrono::steady_clock::now();
     mesher_ = std::make_unique<isoray::ChunkedMesher>(*source_, p);
-    initial_ms_ = ms_since(t0);
+    initial_ms_ = examples::ms_since(t0);
 }
 
 double TerrainWorld::distance(const isoray::CellBox& box, const Eigen::Vector3d& camera) const {
@@ -91,7 +84,7 @@ FrameReport TerrainWorld::frame(const Eigen::Vector3d& camera, double budget_ms)
         r.reused = mesher_->stats().fine_reused;
         r.committed = r.decided > 0;
     }
-    r.ms = ms_since(t0);
+    r.ms = examples::ms_since(t0);
     r.triangles = triangles();
     r.kept_bytes = mesher_->stats().fine_bytes;
     return r;
@@ -131,19 +124,10 @@ TerrainWorld::ChunkNormals TerrainWorld::all_normals() const {
 
 void TerrainWorld::write_glb(const std::filesystem::path& path,
                              const ChunkNormals& normals) const {
-    std::vector<isoray::GltfNode> nodes;
-    for (std::size_t b = 0; b < mesher_->brick_count(); ++b) {
-        const isoray::IndexedMesh& m = mesher_->brick_mesh(b).mesh;
-        if (m.face_count() == 0) continue;
-        const Eigen::Vector3i at = mesher_->brick_box(b).lo / params_.brick;
-        isoray::GltfNode node;
-        node.name = "chunk_" + std::to_string(at.x()) + "_" + std::to_string(at.y()) + "_" +
-                    std::to_string(at.z());
-        node.mesh = &m;
-        node.normals = normals.at(b);
-        nodes.push_back(std::move(node));
-    }
-    isoray::write_glb(nodes, path);
+    examples::write_chunk_glb(
+        *mesher_,
+        [this](std::size_t b) { return Eigen::Vector3i(mesher_->brick_box(b).lo / params_.brick); },
+        [&normals](std::size_t b) { return normals.at(b); }, path);
 }
 
 }  // namespace terrain

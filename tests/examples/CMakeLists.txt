@@ -4,7 +4,17 @@ find_package(nlohmann_json 3 REQUIRED)
 add_executable(terrain_test terrain_test.cpp)
 target_link_libraries(terrain_test PRIVATE isoray_terrain isoray_test_support
   isoray_test_main isoray_warnings nlohmann_json::nlohmann_json TinyGLTF::TinyGLTF
-  PkgConfig::TERRAIN_STB)
+  PkgConfig::EXAMPLES_STB)
 target_compile_definitions(terrain_test PRIVATE TERRAIN_CLI="$<TARGET_FILE:terrain>")
 add_dependencies(terrain_test terrain)
 gtest_discover_tests(terrain_test PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
+
+# The sculpt example: brushes, edits' invariants, the script and the command
+# line; the shipped script run with no arguments is in the slow program.
+add_executable(sculpt_test sculpt_test.cpp)
+target_link_libraries(sculpt_test PRIVATE isoray_sculpt isoray_test_support
+  isoray_test_main isoray_warnings nlohmann_json::nlohmann_json TinyGLTF::TinyGLTF
+  PkgConfig::EXAMPLES_STB)
+target_compile_definitions(sculpt_test PRIVATE SCULPT_CLI="$<TARGET_FILE:sculpt>")
+add_dependencies(sculpt_test sculpt)
+gtest_discover_tests(sculpt_test PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)

@@ -6,10 +6,7 @@
 // neighbours; the DEM reader's geometry and no-data rules; the command
 // line's files and exit codes.
 
-#include <sys/wait.h>
-
 #include <stb/stb_image.h>
-#include <tiny_gltf.h>
 
 #include <gtest/gtest.h>
 
@@ -35,7 +32,9 @@
 #include "terrain_world.h"
 #include "octree/parallel.h"
 #include "tests/support/chunked_checks.h"
+#include "tests/support/glb_checks.h"
 #include "tests/support/mesh_checks.h"
+#include "tests/support/run_command.h"
 #include "tests/support/temp_dir.h"
 
 namespace terrain {
@@ -173,14 +172,6 @@ TEST(Terrain, ToleranceJumpsOfSeveralLevelsBetweenChunksLeaveNoCrack) {
     EXPECT_GT(open_seams, 0u);
 }
 
-tinygltf::Model load_glb(const fs::path& file) {
-    tinygltf::Model model;
-    tinygltf::TinyGLTF loader;
-    std::string err, warn;
-    EXPECT_TRUE(loader.LoadBinaryFromFile(&model, &err, &warn, file.string())) << err;
-    return model;
-}
-
 // The .glb's chunks welded by float position, as any consumer would: the
 // seams close (no inner boundary edge), and the weld finds exactly the
 // stitched mesh's vertices.
@@ -190,45 +181,12 @@ TEST(Terrain, GlbChunksWeldByPositionIntoTheStitchedMesh) {
                        circuit(field, 4)[1]);
     const isoray::test::TempDir dir;
     world.write_glb(dir.path() / "t.glb");
-    const tinygltf::Model m = load_glb(dir.path() / "t.glb");
+    const isoray::test::WeldedGlb glb = isoray::test::weld_glb(dir.path() / "t.glb");
+    const isoray::IndexedMesh& welded = glb.mesh;
     std::size_t non_empty = 0;
     for (std::size_t b = 0; b < world.mesher().brick_count(); ++b)
         non_empty += world.mesher().brick_mesh(b).mesh.face_count() > 0;
-    ASSERT_EQ(m.nodes.size(), non_empty);
-
-    isoray::IndexedMesh welded;
-    std::map<std::array<float, 3>, std::uint32_t> index;
-    const auto data = [&](int accessor) {
-        const auto& a = m.accessors[std::size_t(accessor)];
-        const auto& v = m.bufferViews[std::size_t(a.bufferView)];
-        return m.buffers[std::size_t(v.buffer)].data.data() + v.byteOffset + a.byteOffset;
-    };
-    for (const auto& node : m.nodes) {
-        const auto& prim = m.meshes[std::size_t(node.mesh)].primitives.at(0);
-        const int pos = prim.attributes.at("POSITION");
-        const std::size_t n = m.accessors[std::size_t(pos)].count;
-        std::vector<std::uint32_t> local(n);
-        for (std::size_t i = 0; i < n; ++i) {
-            std::array<float, 3> p{};
-            std::memcpy(p.data(), data(pos) + 12 * i, 12);
-            const auto [it, fresh] = index.try_emplace(p, std::uint32_t(welded.points_world.size()));
-            if (fresh) welded.points_world.emplace_back(p[0], p[1], p[2]);
-            local[i] = it->second;
-        }
-        // Normals: unit, one per vertex.
-        const int nor = prim.attributes.at("NORMAL");
-        ASSERT_EQ(m.accessors[std::size_t(nor)].count, n);
-        for (std::size_t i = 0; i < n; ++i) {
-            std::array<float, 3> v{};
-            std::memcpy(v.data(), data(nor) + 12 * i, 12);
-            EXPECT_NEAR(std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]), 1.0, 1e-5);
-        }
-        const auto& ia = m.accessors[std::size_t(prim.indices)];
-        std::vector<std::uint32_t> idx(ia.count);
-        std::memcpy(idx.data(), data(prim.indices), 4 * ia.count);
-        for (std::size_t f = 0; f + 2 < idx.size(); f += 3)
-            welded.triangles.push_back({local[idx[f]], local[idx[f + 1]], local[idx[f + 2]]});
-    }
+    ASSERT_EQ(glb.nodes, non_empty);
     const isoray::IndexedMesh stitched = world.mesher().stitched().mesh;
     EXPECT_EQ(welded.points_world.size(), isoray::test::referenced_vertex_count(stitched));
     EXPECT_EQ(inner_boundary_edges(welded, field.geometry()), 0u);
@@ -380,22 +338,8 @@ TEST(Terrain, RendersAreNotBlank) {
     EXPECT_GT(differ, height.size() / 5);
 }
 
-struct CliRun {
-    int status = -1;
-    std::string out;
-};
-CliRun run(const std::string& args) {
-    const std::string cmd = std::string("'") + TERRAIN_CLI + "' " + args + " 2>&1";
-    CliRun r;
-    FILE* p = ::popen(cmd.c_str(), "r");
-    if (p == nullptr) return r;
-    std::array<char, 4096> buf{};
-    std::size_t n = 0;
-    while ((n = std::fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
-    const int w = ::pclose(p);
-    r.status = WIFEXITED(w) ? WEXITSTATUS(w) : 128 + WTERMSIG(w);
-    return r;
-}
+using CliRun = isoray::test::CommandRun;
+CliRun run(const std::string& args) { return isoray::test::run_command(TERRAIN_CLI, args); }
 
 TEST(TerrainCli, WritesTheGlbJsonAndPlotOfAFlyThrough) {
     const isoray::test::TempDir dir;
@@ -425,8 +369,7 @@ TEST(TerrainCli, WritesTheGlbJsonAndPlotOfAFlyThrough) {
     EXPECT_EQ(j["frames"].back()["pending"], 0);
     EXPECT_EQ(j["frames"].back()["triangles"], j["triangles_last_frame"]);
     EXPECT_EQ(j["budget_ms"].get<double>(), 8.0);
-    const tinygltf::Model m = load_glb(out / "terrain.glb");
-    EXPECT_GT(m.nodes.size(), 1u);
+    EXPECT_GT(isoray::test::weld_glb(out / "terrain.glb").nodes, 1u);
 }
 
 TEST(TerrainCli, MeshesASyntheticDemInsteadOfAFile) {
