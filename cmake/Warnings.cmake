@@ -10,10 +10,14 @@ target_compile_options(isoray_warnings INTERFACE -Wall -Wextra -Wpedantic
 # reason). GCC 12 at -O1 with the sanitizers reports
 # maybe-uninitialized inside OpenMesh's property vectors (its T() temporaries),
 # which the release build (-O3, same -Werror) does not: off here only.
+# -g1 (line tables, after CMAKE_CXX_FLAGS_DEBUG's -g on the command line, so
+# it is the level used): enough for symbolised sanitizer stack traces, and
+# full debug info (types, variables) costs compile time in the template-heavy
+# CGAL and Eigen units.
 if(ISORAY_SANITIZE)
   target_compile_options(isoray_warnings INTERFACE
     -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined
-    $<$<CONFIG:Debug>:-O1> $<$<CONFIG:Debug>:-Wno-maybe-uninitialized>)
+    $<$<CONFIG:Debug>:-O1> $<$<CONFIG:Debug>:-g1> $<$<CONFIG:Debug>:-Wno-maybe-uninitialized>)
   target_link_options(isoray_warnings INTERFACE -fsanitize=address,undefined)
   # engine/io/read_volume.cpp then tells LeakSanitizer of Teem's gzip leak.
   target_compile_definitions(isoray_warnings INTERFACE ISORAY_LSAN_TEEM_HOOK)
