@@ -44,3 +44,10 @@ if(TARGET isoray_terrain)
   target_compile_definitions(isoray_terrain_bench PRIVATE
     TERRAIN_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
 endif()
+
+# The sculpt example's costs (bench/sculpt_bench.cpp), when it is built.
+if(TARGET isoray_sculpt)
+  add_executable(isoray_sculpt_bench sculpt_bench.cpp)
+  target_link_libraries(isoray_sculpt_bench PRIVATE isoray_sculpt benchmark::benchmark
+    isoray_warnings)
+endif()

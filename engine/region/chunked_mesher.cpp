@@ -230,7 +230,11 @@ ChunkUpdate ChunkedMesher::update(const SampleBox& changed) {
                 kept_->recount(n);
             });
         }
-        StagedUpdate staged = stage(again, again, params_.adaptive->brick_tolerance);
+        StagedUpdate staged =
+            stage(again, again, params_.adaptive->brick_tolerance,
+                  padding_changed ? std::nullopt
+                                  : std::optional(CellBox{lo.array() - 1 - kReach,
+                                                          hi.array() + kReach}));
         advance(staged, 0);
         return commit(std::move(staged));
     }
@@ -264,8 +268,10 @@ double ChunkedMesher::tolerance(std::size_t b,
 }
 
 StagedUpdate ChunkedMesher::stage(std::vector<std::size_t> decide, std::vector<std::size_t> mesh,
-                                  std::function<double(const CellBox&)> field) const {
+                                  std::function<double(const CellBox&)> field,
+                                  std::optional<CellBox> edit_reach) const {
     StagedUpdate u;
+    u.edit_reach_ = edit_reach;
     u.owner_ = this;
     u.generation_ = generation_;
     u.field_ = std::move(field);
@@ -288,6 +294,30 @@ void ChunkedMesher::check_staged(const StagedUpdate& u) const {
 
 void ChunkedMesher::plan(StagedUpdate& u) const {
     std::vector<std::size_t>& mesh = u.mesh_;
+    const auto leaves_now = [&](std::size_t b) -> const std::vector<BrickLeaf>& {
+        return u.fresh_of_[b] >= 0 ? u.fresh_[std::size_t(u.fresh_of_[b])].leaves
+                                   : leaves_[b].leaves;
+    };
+    if (u.edit_reach_) {
+        // A brick whose copy holds no coarse leaf is meshed as the uniform
+        // mesher meshes it (collapse_region): from its own cells and one
+        // around them, so an edit beyond the uniform reach leaves it as it
+        // was. (Leaves that changed in its copy add it again below.)
+        const CellBox& reach = *u.edit_reach_;
+        std::erase_if(mesh, [&](std::size_t b) {
+            const CellBox& x = boxes_[b];
+            if (((x.lo.array() < reach.hi.array()) && (x.hi.array() > reach.lo.array())).all())
+                return false;
+            const CellBox c = copy_box(b);
+            bool coarse = false;
+            for_each_neighbour(b, [&](std::size_t n) {
+                for (const BrickLeaf& l : leaves_now(n))
+                    coarse = coarse || ((l.lo.array() >= c.lo.array()).all() &&
+                                        (l.lo.array() + l.size <= c.hi.array()).all());
+            });
+            return !coarse;
+        });
+    }
     const auto before = [](const BrickLeaf& a, const BrickLeaf& b) {
         return std::tie(a.lo.z(), a.lo.y(), a.lo.x(), a.size) <
                std::tie(b.lo.z(), b.lo.y(), b.lo.x(), b.size);

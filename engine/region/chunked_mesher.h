@@ -103,6 +103,9 @@ private:
     std::size_t meshed_ = 0;
     std::size_t leaves_changed_ = 0;
     std::size_t fine_reused_ = 0;
+    // An edit's: the cells whose owned faces its samples can change (the
+    // uniform mesher's reach), for bricks meshed without coarse leaves.
+    std::optional<CellBox> edit_reach_;
 };
 
 class ChunkedMesher {
@@ -173,9 +176,11 @@ private:
     void remesh(const std::vector<std::size_t>& bricks);
     // Adaptive: an update that decides the leaves of `decide` with `field`,
     // then meshes `mesh` and the bricks whose copies hold a leaf that
-    // changed.
+    // changed; of an edit, with the cells its samples reach (StagedUpdate::
+    // edit_reach_).
     StagedUpdate stage(std::vector<std::size_t> decide, std::vector<std::size_t> mesh,
-                       std::function<double(const CellBox&)> field) const;
+                       std::function<double(const CellBox&)> field,
+                       std::optional<CellBox> edit_reach = std::nullopt) const;
     void check_staged(const StagedUpdate& u) const;
     void plan(StagedUpdate& u) const;  // after the last decide: the bricks to mesh
     CellBox copy_box(std::size_t b) const;  // the brick with its halo

@@ -73,6 +73,9 @@ BrickLeaves detail::decide_brick_leaves(const SampleSource& source, const CellBo
         out.stats.skipped = true;
         return out;
     }
+    // At tolerance 0 every cell holding surface is split to the finest
+    // level (the octree's rule), so no leaf is coarse: nothing to decide.
+    if (tol <= 0) return out;
 
     AdaptiveContourParams ap = ap0;
     ap.tolerance = tol;

@@ -62,6 +62,28 @@ RegionMesh collapse_region(const SampleSource& source, const CellBox& copy_cells
     if (owned.empty()) return out;
     for (int a = 0; a < 3; ++a)
         if ((copy_cells.lo[a] - grid.lo[a]) % kBrickHalo != 0) throw std::logic_error("collapse_region: the copy is not on the block lattice");
+    // Without a coarse leaf in the copy the collapse changes nothing: the
+    // brick's mesh is the uniform mesh's faces it owns, which the uniform
+    // region mesher finds from the brick and one cell around it instead of
+    // the whole copy.
+    const bool any_coarse = std::any_of(leaves.begin(), leaves.end(), [&](const BrickLeaf& b) {
+        return (b.lo.array() >= copy_cells.lo.array()).all() &&
+               (b.lo.array() + b.size <= copy_cells.hi.array()).all();
+    });
+    if (!any_coarse) {
+        DualContourParams dp;
+        dp.isovalue = ap.isovalue;
+        dp.placement = ap.placement;
+        dp.faces = FaceKind::Quads;
+        dp.close_boundary = ap.close_boundary;
+        dp.embedded = ap.embedded;
+        dp.policy = ap.policy;
+        out = mesh_region(source, owned, dp, padding);
+        if (ap.faces == FaceKind::Triangles) split_quads(out.mesh, ap.policy);
+        out.stats.triangles = out.mesh.triangles.size();
+        out.stats.quads = out.mesh.quads.size();
+        return out;
+    }
     const CellsCopy copy = read_cells(source, copy_cells, ap.close_boundary, padding);
     out.stats.samples_read = copy.samples.count();
     const VolumeView view = copy.volume.view();

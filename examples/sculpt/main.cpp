@@ -5,6 +5,7 @@
 // chunk) and a picture of it. `sculpt` alone runs the shipped script.
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <chrono>
 #include <filesystem>
 #include <iostream>
@@ -33,6 +34,7 @@ struct Options {
     int brick = 32;
     double tolerance = sculpt::WorldParams{}.tolerance;
     bool uniform = false;
+    double near = sculpt::WorldParams{}.near;
     double keep_mib = double(sculpt::WorldParams{}.kept_bytes >> 20);
     int threads = 0;
 };
@@ -54,18 +56,20 @@ int run(const Options& o) {
     wp.brick = o.brick;
     wp.adaptive = !o.uniform;
     wp.tolerance = o.tolerance;
+    wp.near = o.near;
     wp.kept_bytes = std::size_t(o.keep_mib * double(1 << 20));
     // Everything that can be refused is, before any work.
     const fs::path script = o.script.empty() ? default_script() : fs::path(o.script);
     const std::vector<sculpt::ScriptEdit> edits = sculpt::read_script(script, wp.truncation);
-    if (edits.empty()) throw isoray::UsageError(script.string() + ": no edits");
+    if (std::none_of(edits.begin(), edits.end(), [](const auto& e) { return !e.player; }))
+        throw isoray::UsageError(script.string() + ": no edits");
 
     examples::Progress progress("sculpt");
     progress.show("meshing the world", 0, edits.size());
     sculpt::SculptWorld world(wp);
     std::size_t clipped = 0;
     for (const sculpt::ScriptEdit& e : edits)
-        if (!world.reaches_world(e.brush))
+        if (!e.player && !world.reaches_world(e.brush))
             throw isoray::UsageError(script.string() + ":" + std::to_string(e.line) +
                                      ": the brush lies outside the world's box");
     const auto& g = world.geometry();
@@ -79,16 +83,31 @@ int run(const Options& o) {
               << " ms\n";
 
     std::vector<char> edited(world.mesher().brick_count(), 0);
-    nlohmann::json steps = nlohmann::json::array();
-    std::vector<double> ms, remeshed, x;
+    nlohmann::json steps = nlohmann::json::array(), move_steps = nlohmann::json::array();
+    std::vector<double> ms, remeshed, x, move_ms;
+    std::size_t moves = 0;
     for (std::size_t s = 0; s < edits.size(); ++s) {
         progress.show("editing", s, edits.size());
+        if (edits[s].player) {
+            const Eigen::Vector3d& p = edits[s].at;
+            const sculpt::MoveReport m = world.move_player(p);
+            ++moves;
+            move_ms.push_back(m.ms);
+            move_steps.push_back({{"step", s},
+                             {"line", edits[s].line},
+                             {"player", {p.x(), p.y(), p.z()}},
+                             {"ms", m.ms},
+                             {"chunks_decided", m.decided},
+                             {"chunks_remeshed", m.remeshed},
+                             {"triangles", m.triangles}});
+            continue;
+        }
         const sculpt::Brush& b = edits[s].brush;
         const sculpt::EditReport r = world.edit(b);
         clipped += r.clipped;
         ms.push_back(r.ms);
         remeshed.push_back(double(r.remeshed));
-        x.push_back(double(s));
+        x.push_back(double(ms.size() - 1));
         steps.push_back({{"step", s},
                          {"line", edits[s].line},
                          {"mode", sculpt::name(b.mode)},
@@ -118,6 +137,7 @@ int run(const Options& o) {
     progress.show("writing", edits.size(), edits.size());
     const examples::Percentiles p = examples::percentiles(ms);
     const examples::Percentiles pr = examples::percentiles(remeshed);
+    const examples::Percentiles pm = examples::percentiles(move_ms);
     const nlohmann::json report = {
         {"script", script.string()},
         {"world", {{"samples", {g.dims.x(), g.dims.y(), g.dims.z()}},
@@ -125,7 +145,8 @@ int run(const Options& o) {
                    {"brick_cells", wp.brick},
                    {"adaptive", wp.adaptive},
                    {"tolerance_voxels", wp.adaptive ? wp.tolerance : 0.0},
-                   {"truncation_voxels", wp.truncation}}},
+                   {"truncation_voxels", wp.truncation},
+                   {"near_voxels", wp.near}}},
         {"threads", isoray::available_threads()},
         {"first_mesh_ms", world.initial_ms()},
         {"whole_world_remesh_ms", fresh_ms},
@@ -134,6 +155,8 @@ int run(const Options& o) {
         {"edit_ms", {{"p50", p.p50}, {"p95", p.p95}, {"max", p.max}}},
         {"chunks_remeshed", {{"p50", pr.p50}, {"p95", pr.p95}, {"max", pr.max}}},
         {"clipped_edits", clipped},
+        {"player_moves", move_steps},
+        {"player_move_ms", {{"p50", pm.p50}, {"p95", pm.p95}, {"max", pm.max}}},
         {"triangles", world.triangles()},
         {"vertices", joined.points_world.size()}};
 
@@ -148,9 +171,13 @@ int run(const Options& o) {
     isoray::write_plot_png(plot, fs::path(o.out) / "latency.png");
     sculpt::render_png(world, edited, fs::path(o.out) / "world.png");
 
-    std::cout << "edits:      " << edits.size() << " at " << isoray::available_threads()
+    std::cout << "edits:      " << ms.size() << " at " << isoray::available_threads()
               << " threads: edit-to-mesh ms p50 " << p.p50 << ", p95 " << p.p95 << ", max "
               << p.max << "; chunks remeshed p50 " << pr.p50 << ", max " << pr.max << "\n";
+    if (moves)
+        std::cout << "player:     " << moves << " moves, level of detail changed in ms p50 "
+                  << pm.p50 << ", max " << pm.max << " (chunks within " << wp.near
+                  << " voxels exact)\n";
     if (clipped) std::cout << "clipped:    " << clipped << " edits reached past the world's box\n";
     std::cout << "whole world remeshed: " << fresh_ms << " ms (the same mesh: "
               << world.triangles() << " triangles)\n"
@@ -173,6 +200,10 @@ int main(int argc, char** argv) {
     app.add_option("--tolerance", o.tolerance, "voxels, the adaptive chunks' tolerance")
         ->capture_default_str();
     app.add_flag("--uniform", o.uniform, "uniform exact chunks instead of adaptive");
+    app.add_option("--near", o.near,
+                   "voxels: chunks this near the player are exact (0: none; the script's "
+                   "player lines move it)")
+        ->capture_default_str();
     app.add_option("--keep-mib", o.keep_mib,
                    "MiB the engine keeps of the chunks' work between edits")
         ->capture_default_str();

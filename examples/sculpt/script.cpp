@@ -29,6 +29,14 @@ std::vector<ScriptEdit> parse_line(const std::string& text, int line, double tru
     std::istringstream words(text.substr(0, text.find('#')));
     for (std::string s; words >> s;) w.push_back(s);
     if (w.empty()) return {};
+    if (w[0] == "player") {
+        ScriptEdit e;
+        e.player = true;
+        e.at = triple(w, 1, "the player's position");
+        if (w.size() > 4) throw isoray::UsageError("player takes a position x y z only");
+        e.line = line;
+        return {e};
+    }
     Brush b;
     const std::string& mode = w[0];
     if (mode == "add") b.mode = Mode::Add;
@@ -36,7 +44,8 @@ std::vector<ScriptEdit> parse_line(const std::string& text, int line, double tru
     else if (mode == "smooth") b.mode = Mode::Smooth;
     else if (mode == "set") b.mode = Mode::Set;
     else
-        throw isoray::UsageError("unknown mode '" + mode + "' (add, subtract, smooth, set)");
+        throw isoray::UsageError("unknown mode '" + mode +
+                                 "' (add, subtract, smooth, set, or player)");
     if (w.size() < 2) throw isoray::UsageError("a shape must follow the mode (sphere, box)");
     if (w[1] == "sphere") b.shape = Shape::Sphere;
     else if (w[1] == "box") b.shape = Shape::Box;
@@ -90,7 +99,7 @@ std::vector<ScriptEdit> parse_line(const std::string& text, int line, double tru
         Brush e = b;
         e.centre = from + t * (to - from);
         check(e, truncation);
-        out.push_back({e, line});
+        out.push_back({.brush = e, .line = line});
     }
     return out;
 }

@@ -7,7 +7,9 @@
 // MODE is add, subtract, smooth or set; SHAPE sphere (radius=R) or box
 // (half=HX,HY,HZ); positions are voxels; blend=B (add, subtract) and
 // strength=S (smooth) are optional. A stroke places N ≥ 2 edits from the
-// first position to the second, both included. '#' starts a comment.
+// first position to the second, both included. `player X Y Z` moves the
+// player (the level of detail's centre, SculptWorld::move_player). '#'
+// starts a comment.
 
 #include <filesystem>
 #include <istream>
@@ -19,6 +21,8 @@
 namespace sculpt {
 
 struct ScriptEdit {
+    bool player = false;  // a move of the player to `at`, not an edit
+    Eigen::Vector3d at = Eigen::Vector3d::Zero();
     Brush brush;
     int line = 0;  // of the script, from 1
 };

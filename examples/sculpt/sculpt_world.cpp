@@ -8,6 +8,7 @@
 #include <string>
 
 #include "engine/exceptions.h"
+#include "octree/parallel.h"
 #include "chunk_glb.h"
 #include "progress.h"
 
@@ -86,6 +87,8 @@ SculptWorld::SculptWorld(const WorldParams& params) : params_(params) {
         throw isoray::UsageError("the truncation must be 2 to 64 voxels");
     if (!(params.quantum >= 0 && params.quantum <= params.truncation / 2))
         throw isoray::UsageError("the quantum must be 0 to half the truncation");
+    if (!(params.near >= 0 && params.near <= 1e6))
+        throw isoray::UsageError("the near radius must be 0 to 1e6 voxels");
     if (!(params.tolerance >= 0 && std::isfinite(params.tolerance)))
         throw isoray::UsageError("the tolerance must be a finite number of voxels >= 0");
     // close_boundary adds a layer of cells around the samples: chunks·brick
@@ -98,10 +101,16 @@ SculptWorld::SculptWorld(const WorldParams& params) : params_(params) {
     volume_ = isoray::Volume(g, isoray::DType::Float32);
     const std::span<float> v = volume_.samples<float>();
     const isoray::VolumeView view = volume_.view();
-    for (int k = 0; k < dims.z(); ++k)
-        for (int j = 0; j < dims.y(); ++j)
-            for (int i = 0; i < dims.x(); ++i)
-                v[view.index(i, j, k)] = stored(scene(Eigen::Vector3d(i, j, k), dims));
+    // Slices in parallel: each sample is written once, by one thread.
+    isoray::parallel_for(params.parallel ? isoray::ExecutionPolicy::Parallel
+                                         : isoray::ExecutionPolicy::Sequential,
+                         std::size_t(dims.z()), 1, [&](std::size_t k0, std::size_t k1) {
+                             for (int k = int(k0); k < int(k1); ++k)
+                                 for (int j = 0; j < dims.y(); ++j)
+                                     for (int i = 0; i < dims.x(); ++i)
+                                         v[view.index(i, j, k)] =
+                                             stored(scene(Eigen::Vector3d(i, j, k), dims));
+                         });
     source_ = std::make_unique<isoray::VolumeSource>(volume_.view());
 
     isoray::ChunkedMesherParams& p = mesher_params_;
@@ -117,12 +126,38 @@ SculptWorld::SculptWorld(const WorldParams& params) : params_(params) {
         a.adaptive.tolerance = params.tolerance;
         a.adaptive.close_boundary = true;
         a.adaptive.policy = p.mesh.policy;
+        a.brick_tolerance = [this](const isoray::CellBox& b) { return tolerance(b); };
         p.adaptive = a;
     }
     p.fine_cache_bytes = params.kept_bytes;
     const auto t0 = std::chrono::steady_clock::now();
     mesher_ = std::make_unique<isoray::ChunkedMesher>(*source_, p);
     initial_ms_ = examples::ms_since(t0);
+}
+
+double SculptWorld::tolerance(const isoray::CellBox& chunk) const {
+    if (!player_) return params_.tolerance;
+    // Cells are voxels; cell c spans samples c..c+1.
+    const Eigen::Vector3d lo = chunk.lo.cast<double>();
+    const Eigen::Vector3d hi = chunk.hi.cast<double>();
+    const double d = (player_->cwiseMax(lo).cwiseMin(hi) - *player_).norm();
+    return d < params_.near ? 0.0 : params_.tolerance;
+}
+
+MoveReport SculptWorld::move_player(const Eigen::Vector3d& p) {
+    if (!p.allFinite()) throw isoray::UsageError("the player's position must be finite");
+    MoveReport r;
+    const auto t0 = std::chrono::steady_clock::now();
+    player_ = p;
+    if (params_.adaptive) {
+        const isoray::ChunkUpdate u =
+            mesher_->set_level_of_detail([this](const isoray::CellBox& b) { return tolerance(b); });
+        r.decided = mesher_->stats().decided;
+        r.remeshed = u.remeshed.size();
+    }
+    r.ms = examples::ms_since(t0);
+    r.triangles = triangles();
+    return r;
 }
 
 bool SculptWorld::reaches_world(const Brush& b) const {

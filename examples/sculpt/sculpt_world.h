@@ -12,6 +12,7 @@
 #include <cstddef>
 #include <filesystem>
 #include <memory>
+#include <optional>
 #include <vector>
 
 #include "brush.h"
@@ -32,6 +33,11 @@ struct WorldParams {
     // > 0: every sample (the scene's and each edit's) is rounded to a
     // multiple of this, so that many sit exactly on the isovalue (ties).
     double quantum = 0;
+    // With a player (move_player): chunks nearer than this (voxels, box to
+    // player) are exact — tolerance 0, the uniform mesh, meshed and edited
+    // as fast as it — and the others adaptive at `tolerance`. Edits in a
+    // game happen near the player.
+    double near = 48;
     bool parallel = true;   // chunks meshed on all threads
     // What the adaptive mesher keeps between changes
     // (ChunkedMesherParams::fine_cache_bytes).
@@ -49,6 +55,13 @@ struct EditReport {
     std::vector<std::size_t> remeshed_chunks;  // which, ascending
     std::size_t changed_chunks = 0;  // of those, whose mesh differs
     std::size_t triangles = 0;  // in the whole world after the edit
+};
+
+struct MoveReport {
+    double ms = 0;               // the level-of-detail change, committed
+    std::size_t decided = 0;     // chunks whose tolerance changed
+    std::size_t remeshed = 0;    // chunks meshed again
+    std::size_t triangles = 0;   // in the whole world after it
 };
 
 // The field of the generated scene at p (voxels, positive inside, not yet
@@ -71,6 +84,12 @@ public:
     // refused, with nothing changed, when its reach misses the world) and
     // remeshes what it changed.
     EditReport edit(const Brush& brush);
+    // Adaptive: the chunks near `p` become exact, the others adaptive
+    // (WorldParams::near), and what that changes is remeshed; uniform
+    // chunks change nothing. Throws isoray::UsageError if p is not finite.
+    MoveReport move_player(const Eigen::Vector3d& p);
+    // The chunk's tolerance (voxels) under the current player.
+    double tolerance(const isoray::CellBox& chunk) const;
     // True if the brush's reach meets the world's samples.
     bool reaches_world(const Brush& brush) const;
 
@@ -103,6 +122,7 @@ private:
     isoray::ChunkedMesherParams mesher_params_;
     std::unique_ptr<isoray::ChunkedMesher> mesher_;
     double initial_ms_ = 0;
+    std::optional<Eigen::Vector3d> player_;
 };
 
 }  // namespace sculpt

@@ -155,6 +155,68 @@ TEST(ChunkedMesher, NewLevelOfDetailRemeshesOnlyTheBricksItReaches) {
     expect_whole_mesh(m, source, p);
 }
 
+// Bricks at tolerance 0 next to adaptive ones (a player's exact ring): the
+// leaves of exact bricks are none, the bricks whose copies hold no coarse
+// leaf are remeshed only within the uniform reach of an edit, and after
+// every random edit (smooth random and tie fields) the whole mesh is the
+// adaptive mesh of the edited grid; an edit deep among exact bricks
+// remeshes exactly the bricks the uniform chunked mesher remeshes.
+TEST(ChunkedMesher, EditsAmongExactBricksRemeshTheUniformReachAndKeepTheWholeMesh) {
+    std::mt19937 rng(77);
+    for (int variant = 0; variant < 2; ++variant) {
+        SCOPED_TRACE(variant);
+        Volume vol = test::upsampled_random(8, 5, 40 + variant);  // 36³ samples
+        if (variant == 1)
+            for (double& x : vol.samples<double>()) x = std::round(4 * x) / 4;
+        VolumeSource source(vol.view());
+        AdaptiveRegionParams p;
+        p.adaptive = {.isovalue = 0.5, .close_boundary = true};
+        p.brick = 8;
+        // Exact bricks below x = 31 (cells), 1 voxel beyond.
+        p.brick_tolerance = [](const CellBox& b) { return b.lo.x() < 31 ? 0.0 : 1.0; };
+        ChunkedMesher m(source, {.adaptive = p});
+        ChunkedMesher u(source, {.mesh = {.isovalue = 0.5, .close_boundary = true}, .brick = 8});
+        std::size_t coarse = 0;
+        for (std::size_t b = 0; b < m.brick_count(); ++b) {
+            if (m.brick_box(b).lo.x() < 31) {
+                EXPECT_TRUE(m.brick_leaves(b).leaves.empty());
+            } else {
+                coarse += m.brick_leaves(b).leaves.size();
+            }
+        }
+        if (variant == 0) {
+            EXPECT_GT(coarse, 0u);  // (ties keep most cells finest)
+        }
+        expect_whole_mesh(m, source, p);
+        if (HasFailure()) return;
+        for (int edit = 0; edit < 8; ++edit) {
+            SCOPED_TRACE("edit " + std::to_string(edit));
+            // Every other edit deep among the exact bricks: no copy it
+            // touches holds a coarse leaf.
+            const int x = 3 + edit / 2;
+            SampleBox box;
+            if (edit % 2 == 1) {
+                box = random_edit(vol, rng, 4, 4, false);
+            } else {
+                box = {Eigen::Vector3i(x, 10, 12), Eigen::Vector3i(3, 3, 3)};
+                auto v = vol.samples<double>();
+                for (int k = 12; k < 15; ++k)
+                    for (int j = 10; j < 13; ++j)
+                        for (int i = x; i < x + 3; ++i)
+                            v[vol.view().index(i, j, k)] = double(rng() % 5) / 4;
+            }
+            source.samples_changed();
+            const ChunkUpdate a = m.update(box);
+            const ChunkUpdate b = u.update(box);
+            expect_whole_mesh(m, source, p);
+            if (edit % 2 == 0) {
+                EXPECT_EQ(a.remeshed, b.remeshed) << "edit " << edit;
+            }
+            if (HasFailure()) return;
+        }
+    }
+}
+
 // A level of detail staged and run a few jobs at a time (a frame budget)
 // shows the old meshes until the commit, then the one-shot result (the
 // random and tie fields are in chunked_mesher_slow_test.cpp).
