@@ -309,9 +309,14 @@ TEST(SculptScript, StrokesExpandToEvenlySpacedEditsAndKeysAreRead) {
         "subtract sphere 1 2 3 radius=4 blend=1.5   # trailing comment\n"
         "add box 0 0 0 to 10 0 -5 steps 3 half=1,2,3\n"
         "smooth sphere 5 5 5 radius=2 strength=0.5\n"
-        "set box 1 1 1 half=2,2,2\n");
+        "set box 1 1 1 half=2,2,2\n"
+        "player 7 8 9\n");
     const std::vector<ScriptEdit> e = parse_script(in, "s", 4);
-    ASSERT_EQ(e.size(), 6u);
+    ASSERT_EQ(e.size(), 7u);
+    EXPECT_TRUE(e[6].player);
+    EXPECT_EQ(e[6].at, Eigen::Vector3d(7, 8, 9));
+    EXPECT_EQ(e[6].line, 7);
+    for (std::size_t i = 0; i < 6; ++i) EXPECT_FALSE(e[i].player);
     EXPECT_EQ(e[0].line, 3);
     EXPECT_EQ(e[0].brush.mode, Mode::Subtract);
     EXPECT_EQ(e[0].brush.radius, 4);
@@ -338,7 +343,8 @@ TEST(SculptScript, MalformedLinesAreRefusedNamingTheLine) {
              "smooth sphere 1 2 3 radius=1 strength=0", "add sphere 1 2 3 to 4 5 6 radius=1",
              "add sphere 1 2 3 to 4 5 6 steps 1 radius=1",
              "add sphere 1 2 3 to 4 5 6 steps 2.5 radius=1", "add sphere 1 2 3 radius",
-             "add sphere 1e400 2 3 radius=1", "\x01\x02 binary"}) {
+             "add sphere 1e400 2 3 radius=1", "\x01\x02 binary", "player 1 2",
+             "player 1 2 3 4", "player x 2 3"}) {
         SCOPED_TRACE(line);
         std::istringstream in("# ok\nadd sphere 1 2 3 radius=1\n" + line + "\n");
         try {
