@@ -57,7 +57,10 @@ BrickLeaves detail::decide_brick_leaves(const SampleSource& source, const CellBo
         throw InvalidInput("adaptive regions: a brick's tolerance must be a finite number "
                            "of voxels ≥ 0");
     out.stats.tolerance = tol;
-    if (brick.empty()) return out;
+    // At tolerance 0 every cell holding surface is split to the finest
+    // level (the octree's rule), so no leaf is coarse: nothing to decide,
+    // nor to read.
+    if (brick.empty() || tol <= 0) return out;
 
     // The brick and its halo, in their own frame (positions from the
     // copy's first sample): the copy is the same whichever region asks, so
@@ -73,9 +76,6 @@ BrickLeaves detail::decide_brick_leaves(const SampleSource& source, const CellBo
         out.stats.skipped = true;
         return out;
     }
-    // At tolerance 0 every cell holding surface is split to the finest
-    // level (the octree's rule), so no leaf is coarse: nothing to decide.
-    if (tol <= 0) return out;
 
     AdaptiveContourParams ap = ap0;
     ap.tolerance = tol;

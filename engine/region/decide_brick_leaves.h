@@ -54,7 +54,9 @@ struct BrickLeaf {
 };
 
 struct BrickLeavesStats {
-    bool skipped = false;  //!< the copy's samples do not straddle the isovalue
+    //! The copy's samples do not straddle the isovalue (not read at
+    //! tolerance 0, where no leaf is coarse whatever the samples).
+    bool skipped = false;
     double tolerance = 0;  //!< voxels, the brick's
     AdaptiveContourStats adaptive;  //!< of the run over the copy
 };
