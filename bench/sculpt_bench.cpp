@@ -8,7 +8,7 @@
 // the chunks remeshed) p50 / p95 / max, chunks remeshed per edit; and
 // `whole_ms`, the whole world meshed afresh from the same samples after
 // the edits (a new ChunkedMesher), with `p95_to_whole` = edit p95 / whole.
-// MODE 0: adaptive with the player walking along (chunks within 48
+// MODE 0: adaptive with the player walking along (chunks within 64
 // voxels exact; the player moves every 10 edits, those level-of-detail
 // changes timed apart: `move_p50_ms`, `move_max_ms`); 1: adaptive at 0.5
 // voxels everywhere, no player; 2: uniform exact chunks.

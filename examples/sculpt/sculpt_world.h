@@ -36,8 +36,9 @@ struct WorldParams {
     // With a player (move_player): chunks nearer than this (voxels, box to
     // player) are exact — tolerance 0, the uniform mesh, meshed and edited
     // as fast as it — and the others adaptive at `tolerance`. Edits in a
-    // game happen near the player.
-    double near = 48;
+    // game happen near the player; the radius covers an edit's reach, a
+    // chunk and its 8-cell halo (docs/sculpt.md).
+    double near = 64;
     bool parallel = true;   // chunks meshed on all threads
     // What the adaptive mesher keeps between changes
     // (ChunkedMesherParams::fine_cache_bytes).
