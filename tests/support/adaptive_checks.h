@@ -143,6 +143,28 @@ inline void expect_same_topology_as_uniform(const VolumeView& v, double iso,
     EXPECT_LE(a.mesh.triangles.size(), u.mesh.triangles.size());
 }
 
+// Each tolerance of 0.1, 0.25, 0.5 and 1 voxel gives fewer triangles than
+// the one before (the first fewer than the uniform mesh), and tolerance 1
+// under a quarter of the uniform mesh's (open, embedded, triangles): on a
+// surface flat enough for that reduction.
+inline void expect_fewer_triangles_as_tolerance_grows(const VolumeView& v, double iso) {
+    const std::size_t uniform =
+        dual_contour(v, {.isovalue = iso, .faces = FaceKind::Triangles,
+                         .close_boundary = false, .embedded = true})
+            .mesh.triangles.size();
+    std::size_t last = uniform;
+    for (double tol : {0.1, 0.25, 0.5, 1.0}) {
+        const std::size_t n =
+            adaptive_contour(v, {.isovalue = iso, .tolerance = tol,
+                                 .faces = FaceKind::Triangles,
+                                 .close_boundary = false, .embedded = true})
+                .mesh.triangles.size();
+        EXPECT_LT(n, last) << tol;
+        last = n;
+    }
+    EXPECT_LT(double(last), 0.25 * double(uniform));
+}
+
 // i.i.d. noise on an m³ lattice (bordered: the outer samples are 0, so
 // every surface is closed), trilinearly up-sampled by `factor`: a random
 // field with random topology and large smooth regions.

@@ -7,7 +7,9 @@
 #include <cmath>
 #include <filesystem>
 #include <string>
+#include <vector>
 
+#include "engine/io/read_volume.h"
 #include "engine/uniform/dual_contour.h"
 #include "tests/support/cell_graph_topology.h"
 #include "tests/support/mesh_checks.h"
@@ -72,6 +74,35 @@ inline void expect_glued_as_classified(const VolumeView& v, double iso,
 
 inline std::filesystem::path shared(const std::string& name) {
     return std::filesystem::path(ISORAY_SHARED_DATA_DIR) / name;
+}
+
+struct RealVolumeCase {
+    const char* file;  // in the shared data directory
+    double iso;
+};
+
+// Each shared volume at its isovalue: the open mesh clean, without
+// attachment fallbacks, every vertex exact or on the tie-perturbed surface;
+// the closed mesh clean and closed, likewise against the padded field.
+// Skips the test when the shared data is not present.
+inline void expect_real_volumes_clean_and_exact(const std::vector<RealVolumeCase>& cases) {
+    for (const RealVolumeCase& c : cases) {
+        SCOPED_TRACE(std::string(c.file) + " iso " + std::to_string(c.iso));
+        if (!std::filesystem::exists(shared(c.file)))
+            GTEST_SKIP() << "shared data not present";
+        const LoadedVolume in = read_volume(shared(c.file).string());
+        const VolumeView v = in.volume.view();
+        const DualContourResult open = dual_contour(v, {.isovalue = c.iso});
+        expect_clean(open.mesh);
+        EXPECT_EQ(open.stats.attachment_fallbacks, 0u);
+        expect_exact_or_tie_perturbed(v, c.iso, open);
+        const DualContourResult closed =
+            dual_contour(v, {.isovalue = c.iso, .close_boundary = true});
+        expect_clean_closed(closed.mesh);
+        const Volume p = padded(v, value_range(v).min);
+        expect_exact_or_tie_perturbed(p.view(), c.iso, closed);
+        if (::testing::Test::HasFailure()) return;
+    }
 }
 
 }  // namespace isoray::test

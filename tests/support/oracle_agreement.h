@@ -4,6 +4,8 @@
 //! compares regions, corner partition, components (as region pairs, hence
 //! also which cut edges each touches) and the centre's region.
 
+#include <gtest/gtest.h>
+
 #include <cstdlib>
 #include <random>
 #include <sstream>
@@ -116,6 +118,24 @@ inline OracleAgreement run_oracle_agreement(long long cells, std::uint64_t seed,
         }
     }
     return out;
+}
+
+//! classify_cell against the oracle on `cells` random cells of `seed`: no
+//! disagreement, no lattice artefact, under half the cells skipped, and
+//! (from 4096 cells on, 16 of each sign case) every sign case compared.
+inline OracleAgreement expect_agreement_with_the_lattice(long long cells, std::uint64_t seed) {
+    const OracleAgreement a = run_oracle_agreement(cells, seed);
+    EXPECT_EQ(a.agreed, a.compared) << a.first_failures;
+    EXPECT_EQ(a.artefacts, 0);
+    EXPECT_LT(a.skipped, a.cells / 2);
+    if (cells >= 4096) {
+        int seen = 0;
+        for (bool b : a.sign_case_seen) seen += b;
+        EXPECT_EQ(seen, 256);
+    }
+    ::testing::Test::RecordProperty("compared", std::to_string(a.compared));
+    ::testing::Test::RecordProperty("skipped", std::to_string(a.skipped));
+    return a;
 }
 
 }  // namespace isoray::testing

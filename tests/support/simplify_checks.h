@@ -122,4 +122,62 @@ inline void expect_within_tolerance(const Case& c, const Simplified& s, double t
     EXPECT_GE(std::max(d.surface_to_mesh, d.mesh_to_surface), tol / 2);
 }
 
+// The suites' properties at the tolerances they test: topology kept at
+// 0.5 and 2 voxels; within the tolerance both ways at 0.25 and 1.
+inline void expect_topology_kept_at_half_and_two(const Case& c) {
+    for (const double tol : {0.5, 2.0}) {
+        SCOPED_TRACE(c.name + " tolerance " + std::to_string(tol));
+        expect_topology_kept(simplify(c, tol));
+        if (::testing::Test::HasFailure()) return;
+    }
+}
+
+inline void expect_within_tolerance_at_a_quarter_and_one(const Case& c) {
+    for (const double tol : {0.25, 1.0}) {
+        SCOPED_TRACE(c.name + " tolerance " + std::to_string(tol));
+        expect_within_tolerance(c, simplify(c, tol), tol);
+    }
+}
+
+// At tolerance 1 every vertex not of the uniform mesh (kept ones are exact
+// or tie-perturbed as dual_contour's tests check) is a new root of the
+// trilinear field, within 1e-9 voxels; there are some.
+inline void expect_placed_vertices_on_the_trilinear_surface(const Case& c) {
+    SCOPED_TRACE(c.name);
+    const Simplified s = simplify(c, 1.0);
+    EXPECT_GT(s.simplified.stats.placed_collapses, 0u);
+    const Volume padded_ref = padded(c.volume.view(), value_range(c.volume.view()).min);
+    const VolumeView ref = c.close ? padded_ref.view() : c.volume.view();
+    std::set<std::array<double, 3>> input;
+    for (const auto& p : s.uniform.mesh.points_world) input.insert({p.x(), p.y(), p.z()});
+    double worst = 0;
+    std::size_t placed = 0;
+    for (const auto& p : s.simplified.mesh.points_world) {
+        if (input.count({p.x(), p.y(), p.z()})) continue;
+        ++placed;
+        worst = std::max(worst, voxel_distance_to_surface(ref, c.iso, p));
+    }
+    EXPECT_GT(placed, 0u);
+    EXPECT_LE(worst, 1e-9);
+}
+
+// An open case (its surface ends on the box) simplified at `tol` keeps
+// every vertex of the uniform mesh's boundary, and no other.
+inline void expect_boundary_on_the_box_kept(const Case& c, double tol) {
+    const Simplified s = simplify(c, tol);
+    const auto boundary_points = [](const IndexedMesh& m) {
+        std::set<std::array<double, 3>> out;
+        for (const auto& [edge, use] : edge_uses(m))
+            if (use.count == 1)
+                for (const std::uint32_t v : {edge.first, edge.second}) {
+                    const auto& p = m.points_world[v];
+                    out.insert({p.x(), p.y(), p.z()});
+                }
+        return out;
+    };
+    const auto before = boundary_points(s.uniform.mesh);
+    EXPECT_FALSE(before.empty());
+    EXPECT_EQ(boundary_points(s.simplified.mesh), before);
+}
+
 }  // namespace isoray::test

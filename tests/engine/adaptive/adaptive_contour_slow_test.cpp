@@ -64,6 +64,13 @@ TEST(AdaptiveContourTopology, TwentyFourRandomFields) {
     }
 }
 
+// A sphere of radius 38 voxels is flat enough for a 4× reduction at 1
+// (adaptive_contour_test.cpp has the 19-voxel one).
+TEST(AdaptiveContour, FewerTrianglesAsToleranceGrowsOnALargerSphere) {
+    const GeneratedVolume g = generate_volume("gen:sphere:96");
+    test::expect_fewer_triangles_as_tolerance_grows(g.volume.view(), 0.0);
+}
+
 // One test per volume so ctest spreads the table over the cores.
 class AdaptiveContourTable : public ::testing::TestWithParam<const char*> {};
 

@@ -266,17 +266,11 @@ TEST(AdaptiveContour, ProjectedMeshesDoNotSelfIntersect) {
         }
 }
 
+// A sphere of radius 19 voxels is flat enough for a 4× reduction at 1
+// (the 38-voxel one is in adaptive_contour_slow_test.cpp).
 TEST(AdaptiveContour, FewerTrianglesAsToleranceGrows) {
-    const GeneratedVolume g = generate_volume("gen:sphere:96");
-    const VolumeView v = g.volume.view();
-    std::size_t last = uniform(v, 0.0).mesh.triangles.size();
-    for (double tol : {0.1, 0.25, 0.5, 1.0}) {
-        const std::size_t n = adaptive(v, 0.0, tol).mesh.triangles.size();
-        EXPECT_LT(n, last) << tol;
-        last = n;
-    }
-    // A sphere of radius 38 voxels is flat enough for a 4× reduction at 1.
-    EXPECT_LT(double(last), 0.25 * double(uniform(v, 0.0).mesh.triangles.size()));
+    const GeneratedVolume g = generate_volume("gen:sphere:48");
+    test::expect_fewer_triangles_as_tolerance_grows(g.volume.view(), 0.0);
 }
 
 // Every polygon of the plain adaptive mesh is one crossing of the fine field with

@@ -1,11 +1,17 @@
-// The 200 000-cell oracle comparison (label `slow`): classify_cell against
-// the independent 65³ lattice reference over all 256 sign cases.
+// The 20 000- and 200 000-cell oracle comparisons (label `slow`):
+// classify_cell against the independent 65³ lattice reference over all 256
+// sign cases.
 #include <gtest/gtest.h>
 
 #include "tests/support/oracle_agreement.h"
 
 namespace isoray {
 namespace {
+
+// classify_cell_test's seed on 20 000 cells.
+TEST(ClassifyCellOracle, TwentyThousandRandomCellsMatchTheLattice) {
+    testing::expect_agreement_with_the_lattice(testing::oracle_cell_count(20000), 31);
+}
 
 TEST(ClassifyCellOracle, TwoHundredThousandRandomCellsMatchTheLattice) {
     const long long cells = testing::oracle_cell_count(200000);

@@ -239,21 +239,11 @@ TEST(ClassifyCellCensus, RandomSweepReachesAll31Configurations) {
 }
 
 // ---------------------------------------------------------------------------
-// Oracle agreement (the 200 000-cell run is in classify_cell_slow_test).
+// Oracle agreement on 16 cells of each sign case (the 20 000- and
+// 200 000-cell runs are in classify_cell_slow_test).
 
-TEST(ClassifyCellOracle, TwentyThousandRandomCellsMatchTheLattice) {
-    const long long cells = testing::oracle_cell_count(20000);
-    const testing::OracleAgreement a = testing::run_oracle_agreement(cells, 31);
-    EXPECT_EQ(a.agreed, a.compared) << a.first_failures;
-    EXPECT_EQ(a.artefacts, 0);
-    EXPECT_LT(a.skipped, a.cells / 2);
-    if (cells >= 20000) {
-        int seen = 0;
-        for (bool b : a.sign_case_seen) seen += b;
-        EXPECT_EQ(seen, 256);
-    }
-    RecordProperty("compared", std::to_string(a.compared));
-    RecordProperty("skipped", std::to_string(a.skipped));
+TEST(ClassifyCellOracle, RandomCellsOfEverySignCaseMatchTheLattice) {
+    testing::expect_agreement_with_the_lattice(testing::oracle_cell_count(4096), 31);
 }
 
 // ---------------------------------------------------------------------------

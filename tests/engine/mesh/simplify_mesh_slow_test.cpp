@@ -1,5 +1,6 @@
 // simplify_mesh on larger fields and real volumes (slow label): the
-// properties of simplify_mesh_test.cpp where sizes are closer to use.
+// properties of simplify_mesh_test.cpp where sizes are closer to use, and
+// its tests on the sizes its fields had before they were made smaller.
 
 #include <gtest/gtest.h>
 
@@ -54,6 +55,41 @@ TEST_P(SimplifyMeshLarger, KeepTopologyAndStayWithinTheTolerance) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Fields, SimplifyMeshLarger, ::testing::Range(0, 10));
+
+// simplify_mesh_test.cpp's fields at the sizes they are smaller than
+// there, under its tests.
+std::vector<Case> unit_fields_at_full_size() {
+    std::vector<Case> c;
+    c.push_back({"gyroid16 (open on the box)", generated("gen:gyroid:16"), 0.0, false});
+    c.push_back({"gyroid16 closed", generated("gen:gyroid:16"), 0.0, true});
+    c.push_back({"quantised random", generated("gen:random:8:seed=2:levels=4:border=1"), 0.5,
+                 false});
+    return c;
+}
+
+class SimplifyMeshFieldsAtFullSize : public ::testing::TestWithParam<int> {
+protected:
+    Case field() const { return std::move(unit_fields_at_full_size()[std::size_t(GetParam())]); }
+};
+
+TEST_P(SimplifyMeshFieldsAtFullSize, KeepsTopologyClosednessAndManifoldnessWithoutCrossings) {
+    test::expect_topology_kept_at_half_and_two(field());
+}
+
+TEST_P(SimplifyMeshFieldsAtFullSize, EveryVertexLiesOnTheTrilinearSurface) {
+    test::expect_placed_vertices_on_the_trilinear_surface(field());
+}
+
+TEST_P(SimplifyMeshFieldsAtFullSize,
+       LargestDistanceBothWaysIsBetweenHalfTheToleranceAndTheTolerance) {
+    test::expect_within_tolerance_at_a_quarter_and_one(field());
+}
+
+INSTANTIATE_TEST_SUITE_P(Fields, SimplifyMeshFieldsAtFullSize, ::testing::Range(0, 3));
+
+TEST(SimplifyMesh, BoundaryOnTheBoxKeepsEveryVertexOfALargerGyroid) {
+    test::expect_boundary_on_the_box_kept({"gyroid", generated("gen:gyroid:24"), 0.0, false}, 2.0);
+}
 
 TEST(SimplifyMeshRealVolumes, NutKeepsTopologyAndStaysWithinTheTolerance) {
     const Case nut = real("nut", 127.5);

@@ -11,7 +11,6 @@
 
 #include <cmath>
 #include <limits>
-#include <set>
 #include <string>
 #include <utility>
 
@@ -29,14 +28,16 @@ using test::Simplified;
 using test::simplify;
 using test::TempDir;
 
+// The gyroids and the quantised field are smaller than in the slow suite,
+// which runs these tests on the 16³ gyroids and an 8³ quantised field.
 std::vector<Case> fields() {
     std::vector<Case> c;
     c.push_back({"sphere24", generated("gen:sphere:24"), 0.0, false});
     c.push_back({"torus24", generated("gen:torus:24"), 0.0, false});
-    c.push_back({"gyroid16 (open on the box)", generated("gen:gyroid:16"), 0.0, false});
-    c.push_back({"gyroid16 closed", generated("gen:gyroid:16"), 0.0, true});
+    c.push_back({"gyroid12 (open on the box)", generated("gen:gyroid:12"), 0.0, false});
+    c.push_back({"gyroid12 closed", generated("gen:gyroid:12"), 0.0, true});
     c.push_back({"random 5 up 4", test::upsampled_random(5, 4, 1), 0.5, false});
-    c.push_back({"quantised random", generated("gen:random:8:seed=2:levels=4:border=1"), 0.5,
+    c.push_back({"quantised random", generated("gen:random:7:seed=2:levels=4:border=1"), 0.5,
                  false});
     return c;
 }
@@ -49,43 +50,15 @@ protected:
 };
 
 TEST_P(SimplifyMeshFields, KeepsTopologyClosednessAndManifoldnessWithoutCrossings) {
-    const Case c = field();
-    for (const double tol : {0.5, 2.0}) {
-        SCOPED_TRACE(c.name + " tolerance " + std::to_string(tol));
-        test::expect_topology_kept(simplify(c, tol));
-        if (HasFailure()) return;
-    }
+    test::expect_topology_kept_at_half_and_two(field());
 }
 
 TEST(SimplifyMesh, EveryVertexLiesOnTheTrilinearSurface) {
-    for (const Case& c : fields()) {
-        SCOPED_TRACE(c.name);
-        const Simplified s = simplify(c, 1.0);
-        EXPECT_GT(s.simplified.stats.placed_collapses, 0u);
-        const Volume padded_ref = test::padded(c.volume.view(), value_range(c.volume.view()).min);
-        const VolumeView ref = c.close ? padded_ref.view() : c.volume.view();
-        // Kept vertices are the uniform mesh's own (exact or tie-perturbed
-        // as dual_contour's tests check); placed ones are new roots.
-        std::set<std::array<double, 3>> input;
-        for (const auto& p : s.uniform.mesh.points_world) input.insert({p.x(), p.y(), p.z()});
-        double worst = 0;
-        std::size_t placed = 0;
-        for (const auto& p : s.simplified.mesh.points_world) {
-            if (input.count({p.x(), p.y(), p.z()})) continue;
-            ++placed;
-            worst = std::max(worst, test::voxel_distance_to_surface(ref, c.iso, p));
-        }
-        EXPECT_GT(placed, 0u);
-        EXPECT_LE(worst, 1e-9);
-    }
+    for (const Case& c : fields()) test::expect_placed_vertices_on_the_trilinear_surface(c);
 }
 
 TEST_P(SimplifyMeshFields, LargestDistanceBothWaysIsBetweenHalfTheToleranceAndTheTolerance) {
-    const Case c = field();
-    for (const double tol : {0.25, 1.0}) {
-        SCOPED_TRACE(c.name + " tolerance " + std::to_string(tol));
-        test::expect_within_tolerance(c, simplify(c, tol), tol);
-    }
+    test::expect_within_tolerance_at_a_quarter_and_one(field());
 }
 
 INSTANTIATE_TEST_SUITE_P(Fields, SimplifyMeshFields, ::testing::Range(0, 6));
@@ -121,22 +94,9 @@ TEST(SimplifyMesh, SameMeshBitForBitOnEveryRun) {
     EXPECT_EQ(a.simplified.mesh, b.simplified.mesh);
 }
 
+// A 16³ gyroid at tolerance 2 (simplify_mesh_slow_test.cpp: 24³).
 TEST(SimplifyMesh, BoundaryOnTheBoxKeepsEveryVertex) {
-    const Case c{"gyroid", generated("gen:gyroid:24"), 0.0, false};
-    const Simplified s = simplify(c, 2.0);
-    const auto boundary_points = [](const IndexedMesh& m) {
-        std::set<std::array<double, 3>> out;
-        for (const auto& [edge, use] : test::edge_uses(m))
-            if (use.count == 1)
-                for (const std::uint32_t v : {edge.first, edge.second}) {
-                    const auto& p = m.points_world[v];
-                    out.insert({p.x(), p.y(), p.z()});
-                }
-        return out;
-    };
-    const auto before = boundary_points(s.uniform.mesh);
-    EXPECT_FALSE(before.empty());
-    EXPECT_EQ(boundary_points(s.simplified.mesh), before);
+    test::expect_boundary_on_the_box_kept({"gyroid", generated("gen:gyroid:16"), 0.0, false}, 2.0);
 }
 
 TEST(SimplifyMesh, WrittenFileIsClosedManifoldAndNondegenerate) {

@@ -26,6 +26,7 @@
 #include "engine/io/read_volume.h"
 #include "engine/volume/generate_volume.h"
 #include "tests/support/adaptive_checks.h"
+#include "tests/support/adaptive_region_checks.h"
 #include "tests/support/adaptive_region_params.h"
 #include "tests/support/crossing_checks.h"
 #include "tests/support/mesh_checks.h"
@@ -69,6 +70,14 @@ std::vector<Input> inputs() {
     const ValueRange r = value_range(nut.volume.view());
     in.push_back({"nut", std::move(nut.volume), 0.5 * (r.min + r.max), 16});
     return in;
+}
+
+// mesh_adaptive_region_test.cpp's small grids at full size: a 20³ sphere
+// (three bricks a side) and the quantised random field.
+TEST(AdaptiveRegion, SmallGridsMatchTheUniformMeshTheForestAndTheirPartitionsAtFullSize) {
+    std::mt19937 rng(1221);
+    test::expect_grids_match_the_uniform_mesh_the_forest_and_their_partitions(
+        test::sphere_and_quantised_random(20), rng);
 }
 
 TEST(AdaptiveRegion, ZeroToleranceIsTheUniformRegionMesh) {

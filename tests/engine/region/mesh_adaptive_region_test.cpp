@@ -15,57 +15,22 @@
 
 #include "engine/exceptions.h"
 #include "engine/volume/generate_volume.h"
+#include "tests/support/adaptive_region_checks.h"
 #include "tests/support/adaptive_region_params.h"
-#include "tests/support/region_checks.h"
 
 namespace isoray {
 namespace {
 
-using test::canonical;
-using test::describe;
 using test::Input;
 using test::params_for;
 
+// A 16³ sphere (two and three bricks a side, open and closed) and a
+// quantised random field (the 20³ sphere is in
+// mesh_adaptive_region_slow_test.cpp).
 TEST(AdaptiveRegion, SmallGridsMatchTheUniformMeshTheForestAndTheirPartitions) {
-    std::vector<Input> in;
-    GeneratedVolume s = generate_volume("gen:sphere:20");
-    in.push_back({"sphere", std::move(s.volume), s.default_isovalue, 8});
-    GeneratedVolume q = generate_volume("gen:random:10:seed=3:levels=4:border=1");
-    in.push_back({"quantised random", std::move(q.volume), 0.5, 8, false});
     std::mt19937 rng(1221);
-    for (const Input& x : in) {
-        SCOPED_TRACE(x.name);
-        const VolumeSource source(x.volume.view());
-        for (bool close : {false, true})
-            for (bool embedded : {true, false}) {
-                const CellBox grid = cell_grid(x.volume.view().geometry, close);
-                // Tolerance 0: the uniform region mesh.
-                const AdaptiveRegionParams zero =
-                    params_for(x, 0.0, close, embedded, FaceKind::Quads);
-                SCOPED_TRACE(describe(zero));
-                EXPECT_TRUE(canonical(mesh_region(source, grid, zero)) ==
-                            canonical(mesh_region(
-                                source, grid,
-                                DualContourParams{.isovalue = x.iso, .faces = FaceKind::Quads,
-                                                  .close_boundary = close,
-                                                  .embedded = embedded})));
-                // Tolerance 2: one collapse over the forest, and partitions.
-                const AdaptiveRegionParams p = params_for(x, 2.0, close, embedded);
-                const std::vector<BrickLeaf> forest = test::forest_of(source, grid, p);
-                const RegionMesh whole = mesh_region(source, grid, p);
-                if (x.coarsens) {
-                    EXPECT_GT(forest.size(), 0u);
-                }
-                EXPECT_TRUE(canonical(whole) ==
-                            canonical(detail::collapse_region(source, grid, grid, forest, p,
-                                                              std::nullopt)));
-                std::vector<RegionMesh> parts;
-                for (const CellBox& b : test::random_partition(grid, 2, rng))
-                    parts.push_back(mesh_region(source, b, p));
-                EXPECT_TRUE(canonical(stitch_regions(parts)) == canonical(whole));
-                if (HasFailure()) return;
-            }
-    }
+    test::expect_grids_match_the_uniform_mesh_the_forest_and_their_partitions(
+        test::sphere_and_quantised_random(16), rng);
 }
 
 TEST(AdaptiveRegion, SameBitsForAnyThreadCount) {

@@ -152,32 +152,13 @@ TEST(DualContour, OpenSurfacesEndOnTheBoxWithCleanBoundaryLoops) {
     }
 }
 
+// The smaller shared volumes, and the heart at an isovalue its samples
+// take (ties); dual_contour_slow_test.cpp has the larger ones, brainsmall
+// also at an isovalue of ties.
 TEST(DualContour, RealVolumesAreCleanAndExact) {
-    struct Case {
-        const char* file;
-        double iso;
-    };
-    for (const Case c : {Case{"nut.nhdr", 127.5}, Case{"em_1c3w.nhdr", 0.09},
-                         Case{"heart.nhdr", 100.5}, Case{"water.nhdr", 0.05},
-                         Case{"imide.nhdr", 0.25}, Case{"dx_mri.nhdr", 10500.5},
-                         Case{"brainsmall.nhdr", 30.5},
-                         Case{"brainsmall.nhdr", 30.0}}) {
-        SCOPED_TRACE(std::string(c.file) + " iso " + std::to_string(c.iso));
-        if (!std::filesystem::exists(shared(c.file)))
-            GTEST_SKIP() << "shared data not present";
-        const LoadedVolume in = read_volume(shared(c.file).string());
-        const VolumeView v = in.volume.view();
-        const DualContourResult open = dual_contour(v, {.isovalue = c.iso});
-        expect_clean(open.mesh);
-        EXPECT_EQ(open.stats.attachment_fallbacks, 0u);
-        expect_exact_or_tie_perturbed(v, c.iso, open);
-        const DualContourResult closed =
-            dual_contour(v, {.isovalue = c.iso, .close_boundary = true});
-        expect_clean_closed(closed.mesh);
-        const Volume p = test::padded(v, value_range(v).min);
-        expect_exact_or_tie_perturbed(p.view(), c.iso, closed);
-        if (HasFailure()) return;
-    }
+    test::expect_real_volumes_clean_and_exact(
+        {{"nut.nhdr", 127.5}, {"heart.nhdr", 100.5}, {"heart.nhdr", 100.0},
+         {"water.nhdr", 0.05}, {"imide.nhdr", 0.25}});
 }
 
 TEST(DualContour, NutIsOneClosedGenusOneSurface) {
