@@ -21,7 +21,10 @@ if [[ ! -f "$build/CMakeCache.txt" ]]; then
     -DISORAY_BUILD_EXAMPLES=OFF -DCMAKE_BUILD_TYPE=RelWithDebInfo \
     -DISORAY_WERROR=ON
 fi
-cmake --build "$build" -j2
+# The fuzz targets and what they link, not the whole tree.
+fuzz_targets=()
+for src in tests/fuzz/fuzz_*.cpp; do fuzz_targets+=("$(basename "$src" .cpp)"); done
+cmake --build "$build" -j2 --target "${fuzz_targets[@]}"
 
 export ASAN_OPTIONS="${ASAN_OPTIONS:-detect_leaks=1}"
 export UBSAN_OPTIONS="${UBSAN_OPTIONS:-print_stacktrace=1}"

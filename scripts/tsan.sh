@@ -66,6 +66,10 @@ if [[ ! -f $tbb_prefix/lib/cmake/TBB/TBBConfig.cmake ]]; then
   echo "tsan: oneTBB built in $((SECONDS - start)) s"
 fi
 
+# Without the CLI and example apps: their parallel work is the engine's
+# (extract, the chunked mesher), run under TSan in the engine's own suites,
+# and GDAL and OSMesa (llvmpipe's threads) are not built with TSan; the
+# AddressSanitizer job builds and runs them.
 # Optimised, as TSan at -O0 makes the parallel tests several times slower,
 # with assertions on (Debug does not define NDEBUG) and line tables for the
 # reports. Not -O1: GCC 12 miscompiles the Marching Cubes table builder at
@@ -73,6 +77,7 @@ fi
 cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=Debug \
   -DCMAKE_CXX_FLAGS_DEBUG="-O2 -g1" -DISORAY_SANITIZE_THREAD=ON \
   -DISORAY_WERROR=ON -DISORAY_BUILD_BENCH=OFF -DISORAY_BUILD_SLOW_TESTS=OFF \
+  -DISORAY_BUILD_EXAMPLES=OFF \
   -DCMAKE_PREFIX_PATH="$tbb_prefix" -DTBB_DIR="$tbb_prefix/lib/cmake/TBB" \
   >/dev/null
 cmake --build "$build" -j2
@@ -93,11 +98,7 @@ fi
 serial_binaries=(classify_cell_test place_points_test cell_census_test
   solve_cubic_test marching_cubes_table_test trilinear_topology_test
   place_cell_vertices_test simplify_mesh_test remove_small_components_test
-  remove_small_handles_test
-  # the terrain example: its parallel part is the chunked mesher, run under
-  # TSan in its own suites; GDAL and OSMesa (llvmpipe's threads) are not
-  # built with TSan.
-  terrain_test)
+  remove_small_handles_test)
 # Tests of parallel stages whose time goes to serial checks of big meshes:
 # the other tests run the same stages, at the same thread counts.
 heavy_tests=(
@@ -119,6 +120,10 @@ heavy_tests=(
   # its time goes to remeshing every brick afresh as the oracle; the
   # chunked mesher's parallel path runs in its other tests.
   ChunkedMesher.RandomEditsKeepTheWholeMeshAndReportTheChangedBricks
+  # every small grid meshed whole, as a forest and as partitions, each the
+  # oracle of the others: AdaptiveRegion's thread-count test runs the same
+  # paths under TSan.
+  AdaptiveRegion.SmallGridsMatchTheUniformMeshTheForestAndTheirPartitions
 )
 suites=$(for b in "${serial_binaries[@]}"; do
   bin=$(find "$build/tests" -name "$b" -type f -perm -u+x -print -quit)

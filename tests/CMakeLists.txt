@@ -16,7 +16,19 @@ function(isoray_add_test source label)
   add_executable(${name} ${source})
   target_link_libraries(${name} PRIVATE isoray::engine isoray_test_support
     isoray_test_main isoray_warnings)
-  gtest_discover_tests(${name} PROPERTIES LABELS ${label}
+  isoray_discover_tests(${name} ${label})
+endfunction()
+
+# Each TEST of a program as a ctest test. Slow-labelled ones carry a higher
+# COST so that `ctest -j` starts them first: on a clean build dir (CI) ctest
+# has no timings yet and would otherwise start them in declaration order,
+# leaving a long test to run alone at the end.
+function(isoray_discover_tests name label)
+  set(cost 1)
+  if(label STREQUAL "slow")
+    set(cost 100)
+  endif()
+  gtest_discover_tests(${name} PROPERTIES LABELS ${label} COST ${cost}
     DISCOVERY_TIMEOUT 60)
 endfunction()
 
@@ -38,8 +50,7 @@ function(isoray_add_octree_test source label)
   add_executable(${name} ${source})
   target_link_libraries(${name} PRIVATE isoray::octree isoray_test_support
     isoray_test_main isoray_warnings)
-  gtest_discover_tests(${name} PROPERTIES LABELS ${label}
-    DISCOVERY_TIMEOUT 60)
+  isoray_discover_tests(${name} ${label})
 endfunction()
 isoray_add_octree_test(octree/cell_key_test.cpp unit)
 isoray_add_octree_test(octree/octree_test.cpp unit)
@@ -118,7 +129,7 @@ add_test(NAME InstallConsumer.FindPackageAndLink
           -DWORK=${CMAKE_CURRENT_BINARY_DIR}/install-check
           -P ${CMAKE_CURRENT_SOURCE_DIR}/install/run_consumer.cmake)
 set_tests_properties(InstallConsumer.FindPackageAndLink PROPERTIES
-  LABELS slow TIMEOUT 600)
+  LABELS slow COST 100 TIMEOUT 600)
 endif()
 # The example apps' tests, when the examples are built.
 if(TARGET isoray_terrain)

@@ -6,4 +6,4 @@ target_link_libraries(cli_test PRIVATE isoray::engine isoray_test_support
   GTest::gtest_main isoray_warnings nlohmann_json::nlohmann_json)
 target_compile_definitions(cli_test PRIVATE ISORAY_CLI="$<TARGET_FILE:isoray>")
 add_dependencies(cli_test isoray)
-gtest_discover_tests(cli_test PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
+isoray_discover_tests(cli_test unit)

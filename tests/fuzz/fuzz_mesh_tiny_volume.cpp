@@ -39,7 +39,6 @@
 #include "engine/baselines/marching_cubes.h"
 #include "engine/detail/tie_depth.h"
 #include "engine/uniform/dual_contour.h"
-#include "engine/quality/score_quality.h"
 #include "tests/fuzz/fuzz_support.h"
 #include "tests/support/cell_graph_topology.h"
 #include "tests/support/crossing_checks.h"

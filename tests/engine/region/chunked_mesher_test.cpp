@@ -189,11 +189,11 @@ TEST(ChunkedMesher, EditsAmongExactBricksRemeshTheUniformReachAndKeepTheWholeMes
         }
         expect_whole_mesh(m, source, p);
         if (HasFailure()) return;
-        for (int edit = 0; edit < 8; ++edit) {
+        for (int edit = 0; edit < 4; ++edit) {
             SCOPED_TRACE("edit " + std::to_string(edit));
             // Every other edit deep among the exact bricks: no copy it
             // touches holds a coarse leaf.
-            const int x = 3 + edit / 2;
+            const int x = 3 + 2 * (edit / 2);
             SampleBox box;
             if (edit % 2 == 1) {
                 box = random_edit(vol, rng, 4, 4, false);

@@ -33,20 +33,25 @@ TEST(AdaptiveRegion, SmallGridsMatchTheUniformMeshTheForestAndTheirPartitions) {
         test::sphere_and_quantised_random(16), rng);
 }
 
+// A torus and a quantised random field (ties at the isovalue), parallel
+// against sequential: also the adaptive region path's run under TSan.
 TEST(AdaptiveRegion, SameBitsForAnyThreadCount) {
-    const GeneratedVolume g = generate_volume("gen:torus:40");
-    const VolumeSource source(g.volume.view());
-    for (bool embedded : {true, false}) {
-        Input in{"torus", Volume(), g.default_isovalue, 8};
-        AdaptiveRegionParams p = params_for(in, 1.0, true, embedded);
-        const CellBox grid = cell_grid(g.volume.view().geometry, true);
-        const RegionMesh a = mesh_region(source, grid, p);
-        p.adaptive.policy = ExecutionPolicy::Sequential;
-        const RegionMesh b = mesh_region(source, grid, p);
-        EXPECT_GT(a.mesh.triangles.size(), 0u);
-        EXPECT_EQ(a.mesh.points_world, b.mesh.points_world);
-        EXPECT_EQ(a.mesh.triangles, b.mesh.triangles);
-        EXPECT_EQ(a.vertex_key, b.vertex_key);
+    for (const char* spec : {"gen:torus:40", "gen:random:14:seed=5:levels=4:border=1"}) {
+        SCOPED_TRACE(spec);
+        const GeneratedVolume g = generate_volume(spec);
+        const VolumeSource source(g.volume.view());
+        for (bool embedded : {true, false}) {
+            Input in{"field", Volume(), g.default_isovalue, 8};
+            AdaptiveRegionParams p = params_for(in, 1.0, true, embedded);
+            const CellBox grid = cell_grid(g.volume.view().geometry, true);
+            const RegionMesh a = mesh_region(source, grid, p);
+            p.adaptive.policy = ExecutionPolicy::Sequential;
+            const RegionMesh b = mesh_region(source, grid, p);
+            EXPECT_GT(a.mesh.triangles.size(), 0u);
+            EXPECT_EQ(a.mesh.points_world, b.mesh.points_world);
+            EXPECT_EQ(a.mesh.triangles, b.mesh.triangles);
+            EXPECT_EQ(a.vertex_key, b.vertex_key);
+        }
     }
 }
 
