@@ -67,6 +67,7 @@ add_library(isoray_core
   region/mesh_adaptive_region.cpp
   region/mesh_region.cpp
   region/chunked_mesher.cpp
+  region/stream_mesh.cpp
   baselines/marching_cubes_table.cpp
   baselines/marching_cubes.cpp
 )

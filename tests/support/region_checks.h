@@ -4,6 +4,7 @@
 
 #include <Eigen/Core>
 #include <algorithm>
+#include <array>
 #include <cstdint>
 #include <map>
 #include <random>
@@ -34,6 +35,37 @@ Canonical canonical(const RegionMesh& r) {
     std::sort(c.faces.begin(), c.faces.end());
     for (std::size_t v = 0; v < r.vertex_key.size(); ++v)
         c.position.emplace(r.vertex_key[v], r.mesh.points_world[v]);
+    return c;
+}
+
+// A mesh without keys (a stream's output, a file read back) in a canonical
+// form: each face as its vertices' positions, rotated to start at the
+// smallest (the orientation kept), sorted; and the sorted positions, so
+// that a duplicated or unused vertex shows.
+struct PositionCanonical {
+    using Point = std::array<double, 3>;
+    std::vector<std::vector<Point>> faces;
+    std::vector<Point> points;
+    bool operator==(const PositionCanonical&) const = default;
+};
+
+inline PositionCanonical canonical_by_position(const IndexedMesh& m) {
+    PositionCanonical c;
+    const auto point = [&](std::uint32_t v) {
+        const Eigen::Vector3d& p = m.points_world[v];
+        return PositionCanonical::Point{p.x(), p.y(), p.z()};
+    };
+    const auto add = [&](const auto& f) {
+        std::vector<PositionCanonical::Point> k;
+        for (auto v : f) k.push_back(point(v));
+        std::rotate(k.begin(), std::min_element(k.begin(), k.end()), k.end());
+        c.faces.push_back(k);
+    };
+    for (const auto& f : m.triangles) add(f);
+    for (const auto& f : m.quads) add(f);
+    std::sort(c.faces.begin(), c.faces.end());
+    for (std::uint32_t v = 0; v < m.points_world.size(); ++v) c.points.push_back(point(v));
+    std::sort(c.points.begin(), c.points.end());
     return c;
 }
 
