@@ -17,6 +17,12 @@ target_compile_definitions(isoray_bench PRIVATE
   ISORAY_REPO_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
 add_subdirectory(peers)
 
+# Streamed meshing's heap and time (bench/stream_bench.cpp): its own binary,
+# as it counts every allocation.
+add_executable(isoray_stream_bench stream_bench.cpp)
+target_link_libraries(isoray_stream_bench PRIVATE isoray::engine benchmark::benchmark
+  isoray_warnings)
+
 # Diagnostic: where the dual mesh's self-intersections come from (see the
 # file's comment); not run by CI.
 add_executable(isoray_census_self_intersections census_self_intersections.cpp)

@@ -79,9 +79,11 @@ target_link_libraries(isoray_core
 add_library(isoray_io
   io/atomic_file.cpp
   io/read_volume.cpp
+  io/file_source.cpp
   io/to_openmesh.cpp
   io/write_mesh.cpp
   io/write_gltf.cpp
+  io/write_streamed_mesh.cpp
   io/read_polygon_soup.cpp
   mesh/simplify_mesh.cpp
 )

@@ -9,7 +9,6 @@
 #include "engine/exceptions.h"
 
 namespace isoray {
-namespace {
 
 std::filesystem::path temporary_beside(const std::filesystem::path& target) {
     static std::atomic<unsigned> counter{0};
@@ -24,8 +23,6 @@ std::filesystem::path temporary_beside(const std::filesystem::path& target) {
     name += target.extension().string();
     return target.parent_path() / name;
 }
-
-}  // namespace
 
 void write_file_atomically(
     const std::filesystem::path& target,

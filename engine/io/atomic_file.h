@@ -9,6 +9,11 @@
 
 namespace isoray {
 
+//! A fresh path beside `target`, in its folder (hidden, named after it and
+//! this process, keeping its extension), for files that become `target`
+//! or are removed.
+std::filesystem::path temporary_beside(const std::filesystem::path& target);
+
 //! Calls `write(tmp)` with a fresh temporary path beside `target` that keeps
 //! the target's extension (writers that dispatch on it still work), then
 //! renames `tmp` to `target`.

@@ -7,6 +7,7 @@
 #include <cerrno>
 #include <charconv>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
@@ -156,14 +157,19 @@ struct NrrdLayout {
     DType dtype = DType::UInt8;
 };
 
+//! What will read the samples: Teem, decoding them all (any encoding
+//! isoray takes), or region reads of byte ranges (raw only).
+enum class NrrdReader { Whole, Regions };
+
 [[noreturn]] void unsupported(const fs::path& p, const std::string& what) {
     throw InvalidInput("unsupported NRRD " + quoted(p) + ": " + what);
 }
 
-//! Checks that the header describes a volume isoray can hold and returns
-//! its layout. Uses the header fields only, never `nrrd.data`.
+//! Checks that the header describes a volume isoray can hold, in an
+//! encoding `reader` takes, and returns its layout. Uses the header fields
+//! only, never `nrrd.data`.
 NrrdLayout describe_header(const Nrrd& nrrd, const NrrdIoState& nio,
-                           const fs::path& p) {
+                           const fs::path& p, NrrdReader reader) {
     if (nrrd.dim != 3)
         unsupported(p, "dimension " + std::to_string(nrrd.dim) + ", need 3");
 
@@ -178,6 +184,10 @@ NrrdLayout describe_header(const Nrrd& nrrd, const NrrdIoState& nio,
     // bzip2 is excluded because Teem 1.12 leaks its decoder state on corrupt
     // bzip2 data; zrl is a Teem extension outside the NRRD format.
     const NrrdEncoding* enc = nio.encoding;
+    if (reader == NrrdReader::Regions && enc != nrrdEncodingRaw)
+        unsupported(p, std::string("encoding ") + enc->name +
+                           "; region reads need raw encoding (samples at "
+                           "fixed byte offsets)");
     if (enc != nrrdEncodingRaw && enc != nrrdEncodingGzip &&
         enc != nrrdEncodingAscii && enc != nrrdEncodingHex)
         unsupported(p, std::string("encoding ") + enc->name +
@@ -459,16 +469,12 @@ std::uint64_t least_encoded_bytes(const NrrdEncoding* enc, std::uint64_t need,
 //! Teem's gzip reader, like zlib's, passes data without the gzip magic
 //! through as they are, so data declared gzip that are not would be read as
 //! raw bytes; they must start with the magic 1f 8b. They begin at `offset`
-//! of `data` (past an attached header), after `line_skip` lines.
+//! of `data` (past an attached header and the skipped lines).
 //! \throw InvalidInput if they do not.
 void check_gzip_magic(const fs::path& header, const fs::path& data,
-                      std::uint64_t offset, unsigned line_skip) {
+                      std::uint64_t offset) {
     std::ifstream in = open_binary(data);
     in.seekg(std::streamoff(offset));
-    std::string line;
-    std::uint64_t ignored = 0;
-    for (unsigned i = 0; i < line_skip && read_teem_line(in, line, ignored); ++i) {
-    }
     std::array<unsigned char, 2> magic{};
     in.read(reinterpret_cast<char*>(magic.data()), magic.size());
     if (in.gcount() == 2 && magic[0] == 0x1f && magic[1] == 0x8b) return;
@@ -478,75 +484,185 @@ void check_gzip_magic(const fs::path& header, const fs::path& data,
                        "magic bytes 1f 8b");
 }
 
+struct FileCloser {
+    void operator()(std::FILE* f) const { std::fclose(f); }
+};
+using FilePtr = std::unique_ptr<std::FILE, FileCloser>;
+
+//! A NRRD header as Teem reads it, without the samples.
+struct NrrdHeader {
+    NrrdLayout layout;
+    std::vector<std::string> comments;  //!< header comments, without "# "
+    const NrrdEncoding* encoding = nullptr;
+    std::optional<fs::path> data_file;  //!< a detached data file, if any
+    fs::path data;  //!< the file holding the data: `data_file` or the header
+    //! Bytes of `data` before the lines Teem skips end: the attached
+    //! header and the `line skip` lines.
+    std::uint64_t lines_end = 0;
+    //! Where Teem starts decoding: `lines_end`, then for raw, ascii and
+    //! hex data past `byte skip` bytes, or for a negative byte skip at the
+    //! samples' size before the end. Bytes of `data`.
+    std::uint64_t data_start = 0;
+    long byte_skip = 0;  //!< as the header says (default 0)
+    bool big_endian = false;  //!< byte order of raw multi-byte samples
+};
+
+//! Teem's only report of a data file that ends within the lines or bytes
+//! to skip before the samples (or, for a negative byte skip, that is
+//! shorter than the samples) is the message of nrrdLineSkip ("hit EOF
+//! skipping line") or nrrdByteSkip ("failed to fseek").
+bool ends_before_the_data(const std::string& teem_error) {
+    return teem_error.find("hit EOF skipping") != std::string::npos ||
+           teem_error.find("failed to fseek") != std::string::npos;
+}
+
+//! Reads and checks the header of the NRRD `p`, in an encoding `reader`
+//! takes, and finds where its data start, without reading the samples.
+//! \throw as `read_nrrd`, except for the checks on the data themselves.
+NrrdHeader read_nrrd_header(const fs::path& p, NrrdReader reader) {
+    require_regular_file(p);
+    const NrrdHeaderText text = checked_header_text(p);
+    NrrdHeader h;
+    h.data_file = checked_data_file(p, text);
+    h.data = h.data_file.value_or(p);
+
+    const std::lock_guard lock(teem_mutex());
+    // Header only: Teem allocates nothing for the samples, but it opens the
+    // data and skips what its header says to skip before them; keeping
+    // that file open tells where they start.
+    const NrrdPtr header(nrrdNew());
+    const NrrdIoPtr nio(nrrdIoStateNew());
+    nio->skipData = 1;
+    nio->keepNrrdDataFileOpen = 1;
+    if (nrrdLoad(header.get(), p.string().c_str(), nio.get())) {
+        const std::string why = take_teem_error();
+        if (ends_before_the_data(why))
+            throw InvalidInput(
+                "NRRD " + quoted(p) + ": " +
+                (h.data_file ? "the data file " + quoted(h.data) : "the file") +
+                " ends before the samples its header describes (truncated): " +
+                why);
+        throw InvalidInput("malformed NRRD header " + quoted(p) + ": " + why);
+    }
+    const FilePtr data(std::exchange(nio->dataFile, nullptr));
+    h.layout = describe_header(*header, *nio, p, reader);
+    if (!data)
+        throw IoError("cannot read the data of NRRD " + quoted(p) +
+                      ": Teem kept no data file open");
+    h.encoding = nio->encoding;
+    h.byte_skip = nio->byteSkip;
+    h.big_endian = nio->endian == airEndianBig;
+    for (unsigned i = 0; i < header->cmtArr->len; ++i)
+        h.comments.emplace_back(header->cmt[i]);
+
+    // Teem does not keep where the skipped lines end: they are skipped
+    // again, by Teem, from where they start.
+    const long start = std::ftell(data.get());
+    const long lines_from = h.data_file ? 0 : long(text.data_offset);
+    if (start < 0 || std::fseek(data.get(), lines_from, SEEK_SET) != 0)
+        throw IoError("cannot read " + quoted(h.data) + ": " +
+                      std::strerror(errno));
+    if (nrrdLineSkip(data.get(), nio.get()))
+        throw InvalidInput("NRRD " + quoted(p) + ": cannot skip the lines " +
+                           "before the data (truncated): " + take_teem_error());
+    const long lines_end = std::ftell(data.get());
+    if (lines_end < 0)
+        throw IoError("cannot read " + quoted(h.data) + ": " +
+                      std::strerror(errno));
+    h.lines_end = std::uint64_t(lines_end);
+    h.data_start = std::uint64_t(start);
+    return h;
+}
+
+//! The samples must fit in the bytes there are: a bound for every
+//! encoding, from the data file's size (Teem checks the exact size once it
+//! reads them).
+//! \throw InvalidInput ("truncated") if they do not.
+void check_encoded_size(const NrrdHeader& h, const fs::path& p) {
+    std::error_code ec;
+    std::uint64_t have = fs::file_size(h.data, ec);
+    if (ec) throw IoError("cannot read " + quoted(h.data) + ": " + ec.message());
+    const std::size_t size = dtype_size(h.layout.dtype);
+    const std::uint64_t need = checked_sample_count(h.layout.geometry) * size;
+    std::uint64_t least = least_encoded_bytes(h.encoding, need, size);
+    // Teem skips byteSkip bytes of the file before raw, ascii or hex data,
+    // but of the decompressed stream for gzip.
+    const std::uint64_t skip = h.byte_skip > 0 ? std::uint64_t(h.byte_skip) : 0;
+    if (h.encoding == nrrdEncodingGzip)
+        least = least_encoded_bytes(h.encoding, need + skip, size);
+    else if (h.data_file)
+        have -= std::min(have, skip);
+    if (have < least) {
+        std::ostringstream s;
+        s << "NRRD " << quoted(p) << ": sizes "
+          << format_dims(h.layout.geometry.dims) << " of "
+          << dtype_name(h.layout.dtype) << " need " << need
+          << " bytes of samples, which take at least " << least
+          << " bytes in " << h.encoding->name << " encoding, but "
+          << (h.data_file ? "the data file " + quoted(h.data) : "the file")
+          << " holds only " << have << " (truncated)";
+        throw InvalidInput(s.str());
+    }
+}
+
+//! Raw samples, read by byte range, must lie where Teem finds them: in the
+//! file, past the header and the skipped lines (exact where
+//! check_encoded_size is a bound).
+//! \throw InvalidInput ("truncated") if they do not.
+void check_raw_extent(const NrrdHeader& h, const fs::path& p) {
+    std::error_code ec;
+    const std::uint64_t size = fs::file_size(h.data, ec);
+    if (ec) throw IoError("cannot read " + quoted(h.data) + ": " + ec.message());
+    const std::uint64_t need =
+        checked_sample_count(h.layout.geometry) * dtype_size(h.layout.dtype);
+    const std::uint64_t from = h.byte_skip < 0 ? h.lines_end : h.data_start;
+    const std::uint64_t have = size - std::min(size, from);
+    if (h.data_start >= h.lines_end && h.data_start <= size &&
+        size - h.data_start >= need)
+        return;
+    const std::string file =
+        h.data_file ? "the data file " + quoted(h.data) : "the file";
+    const std::string skipped = h.data_file
+                                    ? "the skipped lines"
+                                    : "the header and the skipped lines";
+    std::ostringstream s;
+    s << "NRRD " << quoted(p) << ": sizes "
+      << format_dims(h.layout.geometry.dims) << " of "
+      << dtype_name(h.layout.dtype) << " need " << need << " bytes of samples ";
+    if (h.byte_skip < 0)
+        s << "at the end of " << file << " (byte skip " << h.byte_skip
+          << "), but it holds only " << have << " past " << skipped;
+    else
+        s << "from byte " << from << " of " << file << " (past " << skipped
+          << " and " << h.byte_skip << " skipped bytes), but it holds only "
+          << have << " from there";
+    s << " (truncated)";
+    throw InvalidInput(s.str());
+}
+
 struct NrrdContents {
     Volume volume;
     std::vector<std::string> comments;  //!< header comments, without "# "
 };
 
 NrrdContents load_nrrd(const fs::path& p) {
-    require_regular_file(p);
-    const NrrdHeaderText text = checked_header_text(p);
-    const std::optional<fs::path> data_file = checked_data_file(p, text);
-
-    const std::lock_guard lock(teem_mutex());
-    const std::string name = p.string();
-
-    // 1. Header only: Teem allocates nothing for the samples.
-    NrrdLayout layout;
-    {
-        const NrrdPtr header(nrrdNew());
-        const NrrdIoPtr nio(nrrdIoStateNew());
-        nio->skipData = 1;
-        if (nrrdLoad(header.get(), name.c_str(), nio.get()))
-            throw InvalidInput("malformed NRRD header " + quoted(p) + ": " +
-                               take_teem_error());
-        layout = describe_header(*header, *nio, p);
-
-        // The samples must fit in the bytes there are (a bound, not the
-        // exact size: Teem checks that once it reads them).
-        const fs::path& data = data_file ? *data_file : p;
-        std::error_code ec;
-        std::uint64_t have = fs::file_size(data, ec);
-        if (ec)
-            throw IoError("cannot read " + quoted(data) + ": " + ec.message());
-        const std::size_t size = dtype_size(layout.dtype);
-        const std::uint64_t need =
-            checked_sample_count(layout.geometry) * size;
-        std::uint64_t least = least_encoded_bytes(nio->encoding, need, size);
-        // Teem skips byteSkip bytes of the file before raw, ascii or hex
-        // data, but of the decompressed stream for gzip.
-        const std::uint64_t skip =
-            nio->byteSkip > 0 ? std::uint64_t(nio->byteSkip) : 0;
-        if (nio->encoding == nrrdEncodingGzip)
-            least = least_encoded_bytes(nio->encoding, need + skip, size);
-        else if (data_file)
-            have -= std::min(have, skip);
-        if (have < least) {
-            std::ostringstream s;
-            s << "NRRD " << quoted(p) << ": sizes "
-              << format_dims(layout.geometry.dims) << " of "
-              << dtype_name(layout.dtype) << " need " << need
-              << " bytes of samples, which take at least " << least
-              << " bytes in " << nio->encoding->name << " encoding, but "
-              << (data_file ? "the data file " + quoted(data) : "the file")
-              << " holds only " << have << " (truncated)";
-            throw InvalidInput(s.str());
-        }
-        if (nio->encoding == nrrdEncodingGzip)
-            check_gzip_magic(p, data, data_file ? 0 : text.data_offset,
-                             nio->lineSkip);
-    }
+    // 1. The header, and a bound on the data from it.
+    const NrrdHeader header = read_nrrd_header(p, NrrdReader::Whole);
+    check_encoded_size(header, p);
+    if (header.encoding == nrrdEncodingGzip)
+        check_gzip_magic(p, header.data, header.lines_end);
 
     // 2. The samples, now that their size is known to be sane. The layout
     //    is taken again from this read so that it describes the samples
     //    Teem loaded even if the file changed in between.
+    const std::lock_guard lock(teem_mutex());
     const NrrdPtr nrrd(nrrdNew());
     const NrrdIoPtr nio(nrrdIoStateNew());
-    if (nrrdLoad(nrrd.get(), name.c_str(), nio.get()))
+    if (nrrdLoad(nrrd.get(), p.string().c_str(), nio.get()))
         throw InvalidInput(
             "cannot read the samples of NRRD " + quoted(p) +
             " (truncated or corrupt data?): " + take_teem_error());
-    layout = describe_header(*nrrd, *nio, p);
+    const NrrdLayout layout = describe_header(*nrrd, *nio, p, NrrdReader::Whole);
 
     // 3. Copy into an owning volume of the same type.
     NrrdContents out{Volume(layout.geometry, layout.dtype), {}};
@@ -599,88 +715,11 @@ LoadedVolume read_generated(std::string_view spec, const ReadParams& params) {
     return {std::move(g.volume), g.default_isovalue, std::string(spec)};
 }
 
-LoadedVolume read_nrrd_spec(std::string_view spec, const ReadParams& params) {
-    const fs::path p(spec);
-    if (params.big_endian)
-        throw UsageError("--big-endian applies to raw input only; " +
-                         quoted(p) + " is NRRD, whose header gives the order");
-    NrrdContents c = load_nrrd(p);
-    VolumeGeometry& g = c.volume.geometry();
-    if (params.dims && *params.dims != g.dims)
-        throw UsageError("--dims " + format_dims(*params.dims) +
-                         " disagree with the NRRD header of " + quoted(p) +
-                         " (" + format_dims(g.dims) + ")");
-    if (params.dtype && *params.dtype != c.volume.dtype())
-        throw UsageError("--dtype " + std::string(dtype_name(*params.dtype)) +
-                         " disagrees with the NRRD header of " + quoted(p) +
-                         " (" + std::string(dtype_name(c.volume.dtype())) +
-                         ")");
-    if (params.spacing_world) g.spacing_world = *params.spacing_world;
-    if (params.origin_world) g.origin_world = *params.origin_world;
-    checked_sample_count(g);
-    return {std::move(c.volume), suggested_isovalue(c.comments, p),
-            std::string(spec)};
-}
-
-LoadedVolume read_raw_spec(std::string_view spec, const ReadParams& params) {
-    if (!params.dims || !params.dtype)
-        throw UsageError("raw input needs --dims and --dtype ('" +
-                         std::string(spec) +
-                         "' is neither a gen: spec nor a .nrrd/.nhdr file)");
-    RawParams raw;
-    raw.geometry.dims = *params.dims;
-    raw.geometry.spacing_world =
-        params.spacing_world.value_or(Eigen::Vector3d::Ones());
-    raw.geometry.origin_world =
-        params.origin_world.value_or(Eigen::Vector3d::Zero());
-    raw.dtype = *params.dtype;
-    raw.big_endian = params.big_endian;
-    return {read_raw(fs::path(spec), raw), std::nullopt, std::string(spec)};
-}
-
-}  // namespace
-
-Volume read_raw(const std::filesystem::path& path, const RawParams& params) {
-    const std::uint64_t n = checked_sample_count(params.geometry);
-    const std::uint64_t need = n * dtype_size(params.dtype);
-
-    require_regular_file(path);
-    std::ifstream in = open_binary(path);
-    std::error_code ec;
-    const std::uintmax_t have = fs::file_size(path, ec);
-    if (ec) throw IoError("cannot read " + quoted(path) + ": " + ec.message());
-    if (have != need) {
-        std::ostringstream s;
-        s << "file " << quoted(path) << " holds " << have << " bytes but dims "
-          << format_dims(params.geometry.dims) << " of "
-          << dtype_name(params.dtype) << " need " << need << " bytes ("
-          << (have < need ? "truncated"
-                          : std::to_string(have - need) + " trailing bytes")
-          << ")";
-        throw InvalidInput(s.str());
-    }
-
-    Volume volume(params.geometry, params.dtype);
-    const std::span<std::byte> bytes = volume.bytes();
-    in.read(reinterpret_cast<char*>(bytes.data()),
-            std::streamsize(bytes.size()));
-    if (std::size_t(in.gcount()) != bytes.size())
-        throw IoError("cannot read " + quoted(path) + ": got " +
-                      std::to_string(in.gcount()) + " of " +
-                      std::to_string(bytes.size()) + " bytes");
-    const bool native_big = std::endian::native == std::endian::big;
-    if (params.big_endian != native_big && dtype_size(params.dtype) > 1)
-        swap_sample_bytes(bytes, dtype_size(params.dtype));
-    return volume;
-}
-
-Volume read_nrrd(const std::filesystem::path& path) {
-    return std::move(load_nrrd(path).volume);
-}
-
-LoadedVolume read_volume(std::string_view spec, const ReadParams& params) {
-    // Checked before any input is opened: a bad value here is the caller's
-    // (the command line's), not the data's.
+//! Checked before any input is opened: a bad value here is the caller's
+//! (the command line's), not the data's.
+//! \throw UsageError for a spacing that is not finite and > 0 or an origin
+//!        that is not finite.
+void check_overrides(const ReadParams& params) {
     for (int a = 0; a < 3; ++a) {
         if (params.spacing_world &&
             !(std::isfinite((*params.spacing_world)[a]) &&
@@ -697,6 +736,118 @@ LoadedVolume read_volume(std::string_view spec, const ReadParams& params) {
             throw UsageError(s.str());
         }
     }
+}
+
+//! \throw UsageError if `params` sets the byte order of the NRRD `p`.
+void check_nrrd_byte_order(const ReadParams& params, const fs::path& p) {
+    if (params.big_endian)
+        throw UsageError("--big-endian applies to raw input only; " +
+                         quoted(p) + " is NRRD, whose header gives the order");
+}
+
+//! Applies the overrides of `params` to the geometry `g` of the NRRD `p`,
+//! whose header gives `g` and `dtype`.
+//! \throw UsageError if dims or dtype are given and disagree with the
+//!        header.
+void apply_nrrd_overrides(VolumeGeometry& g, DType dtype,
+                          const ReadParams& params, const fs::path& p) {
+    if (params.dims && *params.dims != g.dims)
+        throw UsageError("--dims " + format_dims(*params.dims) +
+                         " disagree with the NRRD header of " + quoted(p) +
+                         " (" + format_dims(g.dims) + ")");
+    if (params.dtype && *params.dtype != dtype)
+        throw UsageError("--dtype " + std::string(dtype_name(*params.dtype)) +
+                         " disagrees with the NRRD header of " + quoted(p) +
+                         " (" + std::string(dtype_name(dtype)) + ")");
+    if (params.spacing_world) g.spacing_world = *params.spacing_world;
+    if (params.origin_world) g.origin_world = *params.origin_world;
+    checked_sample_count(g);
+}
+
+LoadedVolume read_nrrd_spec(std::string_view spec, const ReadParams& params) {
+    const fs::path p(spec);
+    check_nrrd_byte_order(params, p);
+    NrrdContents c = load_nrrd(p);
+    apply_nrrd_overrides(c.volume.geometry(), c.volume.dtype(), params, p);
+    return {std::move(c.volume), suggested_isovalue(c.comments, p),
+            std::string(spec)};
+}
+
+//! The layout `params` give a raw file.
+//! \throw UsageError if they lack dims or dtype.
+RawParams raw_params(std::string_view spec, const ReadParams& params) {
+    if (!params.dims || !params.dtype)
+        throw UsageError("raw input needs --dims and --dtype ('" +
+                         std::string(spec) +
+                         "' is neither a gen: spec nor a .nrrd/.nhdr file)");
+    RawParams raw;
+    raw.geometry.dims = *params.dims;
+    raw.geometry.spacing_world =
+        params.spacing_world.value_or(Eigen::Vector3d::Ones());
+    raw.geometry.origin_world =
+        params.origin_world.value_or(Eigen::Vector3d::Zero());
+    raw.dtype = *params.dtype;
+    raw.big_endian = params.big_endian;
+    return raw;
+}
+
+LoadedVolume read_raw_spec(std::string_view spec, const ReadParams& params) {
+    return {read_raw(fs::path(spec), raw_params(spec, params)), std::nullopt,
+            std::string(spec)};
+}
+
+//! Checks that the raw file `path` holds exactly the samples `params`
+//! describe.
+//! \throw as `read_raw`, except for a file that cannot be read.
+void check_raw_file(const fs::path& path, const RawParams& params) {
+    const std::uint64_t need =
+        checked_sample_count(params.geometry) * dtype_size(params.dtype);
+    require_regular_file(path);
+    std::error_code ec;
+    const std::uintmax_t have = fs::file_size(path, ec);
+    if (ec) throw IoError("cannot read " + quoted(path) + ": " + ec.message());
+    if (have != need) {
+        std::ostringstream s;
+        s << "file " << quoted(path) << " holds " << have << " bytes but dims "
+          << format_dims(params.geometry.dims) << " of "
+          << dtype_name(params.dtype) << " need " << need << " bytes ("
+          << (have < need ? "truncated"
+                          : std::to_string(have - need) + " trailing bytes")
+          << ")";
+        throw InvalidInput(s.str());
+    }
+}
+
+}  // namespace
+
+void detail::to_native_order(std::span<std::byte> samples, DType t,
+                             bool big_endian) {
+    const bool native_big = std::endian::native == std::endian::big;
+    if (big_endian != native_big && dtype_size(t) > 1)
+        swap_sample_bytes(samples, dtype_size(t));
+}
+
+Volume read_raw(const std::filesystem::path& path, const RawParams& params) {
+    check_raw_file(path, params);
+    std::ifstream in = open_binary(path);
+    Volume volume(params.geometry, params.dtype);
+    const std::span<std::byte> bytes = volume.bytes();
+    in.read(reinterpret_cast<char*>(bytes.data()),
+            std::streamsize(bytes.size()));
+    if (std::size_t(in.gcount()) != bytes.size())
+        throw IoError("cannot read " + quoted(path) + ": got " +
+                      std::to_string(in.gcount()) + " of " +
+                      std::to_string(bytes.size()) + " bytes");
+    detail::to_native_order(bytes, params.dtype, params.big_endian);
+    return volume;
+}
+
+Volume read_nrrd(const std::filesystem::path& path) {
+    return std::move(load_nrrd(path).volume);
+}
+
+LoadedVolume read_volume(std::string_view spec, const ReadParams& params) {
+    check_overrides(params);
     LoadedVolume loaded;
     if (is_generator_spec(spec))
         loaded = read_generated(spec, params);
@@ -706,6 +857,29 @@ LoadedVolume read_volume(std::string_view spec, const ReadParams& params) {
         loaded = read_raw_spec(spec, params);
     check_finite(loaded.volume.view());
     return loaded;
+}
+
+VolumeFileLayout describe_volume_file(std::string_view spec,
+                                      const ReadParams& params) {
+    check_overrides(params);
+    if (is_generator_spec(spec))
+        throw UsageError("'" + std::string(spec) +
+                         "' is a generator spec, not a file: only raw and "
+                         "NRRD files are read by region");
+    const fs::path p(spec);
+    if (!has_nrrd_extension(spec)) {
+        const RawParams raw = raw_params(spec, params);
+        check_raw_file(p, raw);
+        return {raw.geometry, raw.dtype, p, 0, raw.big_endian, std::nullopt};
+    }
+    check_nrrd_byte_order(params, p);
+    const NrrdHeader h = read_nrrd_header(p, NrrdReader::Regions);
+    check_raw_extent(h, p);
+    VolumeFileLayout layout{h.layout.geometry, h.layout.dtype, h.data,
+                            h.data_start, h.big_endian, std::nullopt};
+    apply_nrrd_overrides(layout.geometry, layout.dtype, params, p);
+    layout.suggested_isovalue = suggested_isovalue(h.comments, p);
+    return layout;
 }
 
 }  // namespace isoray

@@ -8,8 +8,11 @@
 //! fast with a message instead of attempting a huge allocation.
 
 #include <Eigen/Core>
+#include <cstddef>
+#include <cstdint>
 #include <filesystem>
 #include <optional>
+#include <span>
 #include <string>
 #include <string_view>
 
@@ -123,5 +126,48 @@ struct LoadedVolume {
 //!        (i, j, k)).
 //! \throw IoError if a file cannot be opened or read.
 LoadedVolume read_volume(std::string_view spec, const ReadParams& params = {});
+
+//! Where a volume file's samples are and how to decode them: enough to read
+//! any box of samples straight from the file (FileSource,
+//! engine/io/file_source.h) without loading the volume. The samples are
+//! stored as one block, x fastest, then y, then z.
+struct VolumeFileLayout {
+    VolumeGeometry geometry{};  //!< with the overrides of ReadParams applied
+    DType dtype = DType::UInt8;
+    //! The file holding the samples: the .nrrd itself, the detached data
+    //! file a .nhdr names, or the raw file.
+    std::filesystem::path data{};
+    std::uint64_t offset = 0;  //!< bytes in `data` before sample 0
+    bool big_endian = false;   //!< byte order of multi-byte samples in `data`
+    std::optional<double> suggested_isovalue{};  //!< as LoadedVolume's
+};
+
+//! The layout of the volume file named by `spec`, found without reading its
+//! samples: a raw file (`params.dims` and `params.dtype` needed) or a
+//! `.nrrd`/`.nhdr`, with the same overrides, validation, exception types
+//! and messages as `read_volume`, plus:
+//! * a NRRD must be raw-encoded (its samples at fixed byte offsets); gzip,
+//!   ascii and hex are refused, naming the encoding;
+//! * the file must hold exactly (raw) or at least (NRRD) the bytes the dims
+//!   and dtype need, where a NRRD's samples start as Teem finds them: past
+//!   an attached header, `line skip` lines and then `byte skip` bytes, or,
+//!   for `byte skip: -1`, as the last bytes of the file (which must not
+//!   reach into the header or the skipped lines).
+//!
+//! The samples are not checked to be finite: FileSource::value_range does.
+//! \throw UsageError as `read_volume`, and for a generator spec ("gen:...",
+//!        which names no file).
+//! \throw InvalidInput as `read_volume`, for a NRRD that is not raw-encoded,
+//!        and for a file too short for its samples (the message says
+//!        "truncated") or, raw, longer ("trailing bytes").
+//! \throw IoError if a file is missing, not a regular file or unreadable.
+VolumeFileLayout describe_volume_file(std::string_view spec,
+                                      const ReadParams& params = {});
+
+namespace detail {
+//! Puts `samples` of type `t`, stored in the given byte order, into native
+//! order in place (each sample's bytes reversed where the orders differ).
+void to_native_order(std::span<std::byte> samples, DType t, bool big_endian);
+}  // namespace detail
 
 }  // namespace isoray

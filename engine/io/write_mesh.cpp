@@ -1,8 +1,5 @@
 #include "engine/io/write_mesh.h"
 
-#include <CGAL/IO/OBJ.h>
-#include <CGAL/IO/OFF.h>
-#include <CGAL/IO/PLY.h>
 #include <CGAL/Simple_cartesian.h>
 #include <OpenMesh/Core/IO/IOManager.hh>
 #include <OpenMesh/Core/IO/MeshIO.hh>
@@ -16,6 +13,7 @@
 #include <vector>
 
 #include "engine/io/atomic_file.h"
+#include "engine/io/detail/write_soup.h"
 #include "engine/io/write_gltf.h"
 #include "engine/exceptions.h"
 
@@ -168,54 +166,24 @@ MeshFormat mesh_format_for(const std::filesystem::path& path) {
 
 namespace {
 
-// PLY in both precisions, and OBJ and OFF with doubles, through CGAL's
-// polygon-soup writers: the point type sets PLY's property type (`double`
-// or `float` x, y, z) and text gets every digit of it. OpenMesh's writers
-// take float32 points for all three formats.
-// A face of a mesh with both triangles and quads, as the soup writers read
-// it (size() and operator[]): 20 bytes where a std::vector per face costs a
-// heap block of its own.
-struct SoupFace {
-    std::array<std::uint32_t, 4> v{};
-    std::uint32_t n = 0;
-    std::size_t size() const { return n; }
-    std::uint32_t operator[](std::size_t i) const { return v[i]; }
-};
-
-template <class Point, class Faces>
-bool write_soup(const std::vector<Point>& points, const Faces& faces,
-                const std::filesystem::path& path, MeshFormat format, bool binary) {
-    binary = binary && format == MeshFormat::Ply;  // OBJ and OFF: text
-    std::ofstream out(path, binary ? std::ios::binary : std::ios::out);
-    if (binary) CGAL::IO::set_mode(out, CGAL::IO::BINARY);
-    using Coordinate = typename CGAL::Kernel_traits<Point>::Kernel::FT;
-    const auto np = CGAL::parameters::stream_precision(
-        std::numeric_limits<Coordinate>::max_digits10);
-    const bool written =
-        format == MeshFormat::Ply   ? CGAL::IO::write_PLY(out, points, faces, np)
-        : format == MeshFormat::Obj ? CGAL::IO::write_OBJ(out, points, faces, np)
-                                    : CGAL::IO::write_OFF(out, points, faces, np);
-    return written && out.flush().good();
-}
-
 // The points copied into CGAL's point type (it sets PLY's property type);
 // the faces handed over as they are when the mesh has one kind, else as
 // SoupFaces: the writer's copy of a mesh is its points and at most 20
 // bytes a face.
 template <class Point>
-bool write_soup(const IndexedMesh& mesh, const std::filesystem::path& path,
+bool write_mesh_soup(const IndexedMesh& mesh, const std::filesystem::path& path,
                 MeshFormat format, bool binary) {
     std::vector<Point> points;
     points.reserve(mesh.points_world.size());
     for (const Eigen::Vector3d& p : mesh.points_world)
         points.emplace_back(p.x(), p.y(), p.z());
-    if (mesh.quads.empty()) return write_soup(points, mesh.triangles, path, format, binary);
-    if (mesh.triangles.empty()) return write_soup(points, mesh.quads, path, format, binary);
-    std::vector<SoupFace> faces;
+    if (mesh.quads.empty()) return detail::write_soup(points, mesh.triangles, path, format, binary);
+    if (mesh.triangles.empty()) return detail::write_soup(points, mesh.quads, path, format, binary);
+    std::vector<detail::SoupFace> faces;
     faces.reserve(mesh.triangles.size() + mesh.quads.size());
     for (const auto& t : mesh.triangles) faces.push_back({{t[0], t[1], t[2], 0}, 3});
     for (const auto& q : mesh.quads) faces.push_back({q, 4});
-    return write_soup(points, faces, path, format, binary);
+    return detail::write_soup(points, faces, path, format, binary);
 }
 
 }  // namespace
@@ -234,8 +202,8 @@ void write_mesh(const IndexedMesh& mesh, const std::filesystem::path& path,
     using FloatPoint = CGAL::Simple_cartesian<float>::Point_3;
     if (format == MeshFormat::Ply || doubles) {
         write_file_atomically(path, [&](const std::filesystem::path& tmp) {
-            return doubles ? write_soup<DoublePoint>(mesh, tmp, format, params.binary)
-                           : write_soup<FloatPoint>(mesh, tmp, format, params.binary);
+            return doubles ? write_mesh_soup<DoublePoint>(mesh, tmp, format, params.binary)
+                           : write_mesh_soup<FloatPoint>(mesh, tmp, format, params.binary);
         });
         return;
     }

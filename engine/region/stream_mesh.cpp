@@ -27,11 +27,12 @@ void MeshCollector::add_faces(std::span<const std::array<std::uint32_t, 3>> tria
 
 namespace {
 
-// The mesher's work per cell of a brick's copy, bytes: an upper bound of
-// the peak heap growth measured while meshing one brick of a random field
-// (every cell active), whose figures are in docs/performance.md.
-constexpr std::size_t kUniformBytesPerCell = 600;
-constexpr std::size_t kAdaptiveBytesPerCell = 1600;
+// The mesher's work per cell of a brick's copy, bytes: above the peak heap
+// stream_mesh holds with one brick in flight on a random field (every cell
+// active, the densest surface there is), whose figures and command are in
+// docs/performance.md; smooth and real fields take a fraction of it.
+constexpr std::size_t kUniformBytesPerCell = 900;
+constexpr std::size_t kAdaptiveBytesPerCell = 1300;
 
 std::size_t cubed(std::size_t n) { return n * n * n; }
 

@@ -1,9 +1,7 @@
 #include <algorithm>
 #include <cmath>
-#include <fstream>
 
 #include "chunk_glb.h"
-#include "engine/io/atomic_file.h"
 #include "engine/io/write_gltf.h"
 #include "progress.h"
 
@@ -17,14 +15,6 @@ Percentiles percentiles(std::vector<double> values) {
         return values[std::clamp<std::size_t>(k, 1, values.size()) - 1];
     };
     return {rank(0.5), rank(0.95), values.back()};
-}
-
-void write_text(const std::filesystem::path& path, const std::string& text) {
-    isoray::write_file_atomically(path, [&](const std::filesystem::path& tmp) {
-        std::ofstream f(tmp);
-        f << text;
-        return f.flush().good();
-    });
 }
 
 void write_chunk_glb(const isoray::ChunkedMesher& mesher,

@@ -7,8 +7,11 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <string>
 #include <vector>
+
+#include "engine/io/atomic_file.h"
 
 namespace examples {
 
@@ -51,6 +54,13 @@ inline double ms_since(std::chrono::steady_clock::time_point t0) {
 }
 
 // `text` as the file at `path`, atomically (isoray::write_file_atomically).
-void write_text(const std::filesystem::path& path, const std::string& text);
+// Inline, so that the isoray CLI uses it without this folder's library.
+inline void write_text(const std::filesystem::path& path, const std::string& text) {
+    isoray::write_file_atomically(path, [&](const std::filesystem::path& tmp) {
+        std::ofstream f(tmp);
+        f << text;
+        return f.flush().good();
+    });
+}
 
 }  // namespace examples

@@ -1,8 +1,11 @@
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
-add_executable(isoray main.cpp score_commands.cpp)
+add_executable(isoray main.cpp score_commands.cpp stream_command.cpp)
 target_link_libraries(isoray PRIVATE isoray::engine CLI11::CLI11
   nlohmann_json::nlohmann_json isoray_warnings)
+# examples/common's header-only parts (progress, atomic text files); not its
+# library, which links OSMesa.
+target_include_directories(isoray PRIVATE ${PROJECT_SOURCE_DIR}/examples/common)
 set_target_properties(isoray PROPERTIES RUNTIME_OUTPUT_DIRECTORY
   ${PROJECT_BINARY_DIR}/bin)
 target_compile_definitions(isoray PRIVATE

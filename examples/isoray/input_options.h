@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "engine/exceptions.h"
+#include "engine/io/file_source.h"
 #include "engine/io/read_volume.h"
 #include "engine/volume/volume.h"
 
@@ -40,7 +41,12 @@ struct InputOptions {
         app->add_flag("--big-endian", big_endian, "raw input is big endian");
     }
 
-    LoadedVolume load() const {
+    LoadedVolume load() const { return read_volume(spec, read_params()); }
+
+    //! Where the file's samples are, for reading it by regions.
+    VolumeFileLayout describe() const { return describe_volume_file(spec, read_params()); }
+
+    ReadParams read_params() const {
         ReadParams p;
         if (!dims.empty()) p.dims = Eigen::Vector3i(dims[0], dims[1], dims[2]);
         if (!dtype.empty()) p.dtype = parse_dtype(dtype);
@@ -49,7 +55,7 @@ struct InputOptions {
         if (!origin.empty())
             p.origin_world = Eigen::Vector3d(origin[0], origin[1], origin[2]);
         p.big_endian = big_endian;
-        return read_volume(spec, p);
+        return p;
     }
 };
 
@@ -60,10 +66,10 @@ struct InputOptions {
 //! \throw UsageError without either, or for a non-finite --iso.
 //! \throw InvalidInput for an isovalue outside (min, max].
 inline double choose_isovalue(const std::optional<double>& iso_option,
-                              const LoadedVolume& in, const ValueRange& range) {
+                              const std::optional<double>& suggested, const ValueRange& range) {
     double iso = 0.0;
     if (iso_option) iso = *iso_option;
-    else if (in.suggested_isovalue) iso = *in.suggested_isovalue;
+    else if (suggested) iso = *suggested;
     else throw UsageError("--iso is required for this input (it suggests none)");
     if (!std::isfinite(iso)) throw UsageError("--iso must be finite");
     if (!(range.min < iso && iso <= range.max)) {

@@ -42,7 +42,10 @@
 #include "engine/io/write_mesh.h"
 #include "octree/parallel.h"
 #include "input_options.h"
+#include "progress.h"
 #include "score_commands.h"
+#include "mesh_options.h"
+#include "stream_command.h"
 
 namespace fs = std::filesystem;
 using isoray::InvalidInput;
@@ -50,6 +53,7 @@ using isoray::IoError;
 using isoray::UsageError;
 
 using isoray::cli::InputOptions;
+using isoray::cli::MeshOptions;
 
 namespace {
 
@@ -95,24 +99,6 @@ fs::path default_volume_path() {
                   std::string(ISORAY_INSTALLED_DATA_DIR));
 }
 
-struct MeshOptions {
-    InputOptions input;
-    std::optional<double> iso;
-    std::string out;
-    std::string method = "dual";
-    std::string placement = "projected";
-    std::string faces = "triangles";
-    bool close_boundary = false;
-    bool allow_crossings = false;
-    std::optional<double> adaptive;
-    std::optional<double> simplify;
-    std::optional<double> min_feature;
-    int brick = 0;
-    int threads = 0;
-    std::string stats_json;
-    bool ascii = false;
-    bool single = false;
-};
 
 std::string format_vec(const auto& v) {
     std::ostringstream s;
@@ -122,7 +108,7 @@ std::string format_vec(const auto& v) {
 
 double choose_isovalue(const MeshOptions& o, const isoray::LoadedVolume& in,
                        const isoray::ValueRange& range) {
-    return isoray::cli::choose_isovalue(o.iso, in, range);
+    return isoray::cli::choose_isovalue(o.iso, in.suggested_isovalue, range);
 }
 
 isoray::PlacementMode parse_placement(const std::string& p) {
@@ -137,7 +123,8 @@ int run_mesh(const MeshOptions& o) {
         throw UsageError("--adaptive needs a tolerance in voxels >= 0");
     if (o.adaptive && o.method != "dual")
         throw UsageError("--adaptive needs --method dual");
-    if (o.brick != 0 && !o.adaptive) throw UsageError("--brick needs --adaptive");
+    if (o.brick != 0 && !o.adaptive && o.max_memory == 0)
+        throw UsageError("--brick needs --adaptive or --max-memory");
     if (o.min_feature && !(*o.min_feature >= 0 && std::isfinite(*o.min_feature)))
         throw UsageError("--min-feature needs a size in voxels >= 0");
     if (o.simplify && !(*o.simplify >= 0 && std::isfinite(*o.simplify)))
@@ -146,7 +133,7 @@ int run_mesh(const MeshOptions& o) {
                        o.faces == "quads"))
         throw UsageError("--simplify needs the exact embedded triangle mesh: --method dual "
                          "without --adaptive, --allow-crossings or --faces quads");
-    if (o.brick != 0 && (o.brick < 8 || (o.brick & (o.brick - 1)) != 0))
+    if (o.brick != 0 && o.adaptive && (o.brick < 8 || (o.brick & (o.brick - 1)) != 0))
         throw UsageError("--brick needs a power of two >= 8 (cells per brick side)");
     if (o.method != "mc" && o.method != "dual")
         throw UsageError("unknown --method '" + o.method + "' (mc or dual)");
@@ -159,6 +146,12 @@ int run_mesh(const MeshOptions& o) {
         throw UsageError("--allow-crossings needs --method dual");
     if (o.threads < 0) throw UsageError("--threads must be >= 0");
     isoray::mesh_format_for(o.out);
+    if (o.max_memory != 0) {
+        if (o.method != "dual" || o.simplify || o.min_feature)
+            throw UsageError("--max-memory meshes with --method dual, without --simplify "
+                             "or --min-feature (they need the whole mesh in memory)");
+        return isoray::cli::run_mesh_streamed(o);
+    }
 
     isoray::ThreadLimit limit(o.threads);
     Progress progress;
@@ -405,11 +398,7 @@ int run_mesh(const MeshOptions& o) {
         stats["extract_seconds"] = extract_seconds;
         stats["output"] = o.out;
         const std::string text = stats.dump(2) + "\n";
-        isoray::write_file_atomically(o.stats_json, [&](const fs::path& tmp) {
-            std::ofstream f(tmp, std::ios::binary);
-            f << text;
-            return bool(f.flush());
-        });
+        examples::write_text(o.stats_json, text);
     }
     return 0;
 }
@@ -529,7 +518,14 @@ int main(int argc, char** argv) {
     mesh_cmd->add_option("--brick", mesh.brick,
                          "with --adaptive: mesh brick by brick, bricks of this many "
                          "cells per side (a power of two >= 8; leaves up to 8 cells), "
-                         "holding one brick's fine mesh at a time per thread");
+                         "holding one brick's fine mesh at a time per thread; with "
+                         "--max-memory: the bricks read from disk (default 64, 32 "
+                         "adaptive)");
+    mesh_cmd->add_option("--max-memory", mesh.max_memory,
+                         "mesh a raw or NRRD (raw encoding) file larger than memory: read "
+                         "brick by brick from disk and write the PLY as it is made, the "
+                         "process within SIZE bytes (suffixes K, M, G: powers of 1024)")
+        ->transform(CLI::AsSizeValue(false));
     mesh_cmd->add_option("--simplify", mesh.simplify,
                          "collapse edges of the exact mesh while every surface point "
                          "and face stays within this many voxels of the exact surface "

@@ -17,7 +17,6 @@
 #include <string>
 #include <vector>
 
-#include "engine/io/atomic_file.h"
 #include "engine/quality/compare_methods.h"
 #include "engine/exceptions.h"
 #include "engine/volume/generate_volume.h"
@@ -26,6 +25,7 @@
 #include "engine/quality/score_quality.h"
 #include "engine/volume/volume.h"
 #include "octree/parallel.h"
+#include "progress.h"
 
 namespace isoray::cli {
 
@@ -45,7 +45,7 @@ struct VolumeFlags : InputOptions {
     }
 
     double isovalue(const LoadedVolume& in) const {
-        return choose_isovalue(iso, in, value_range(in.volume.view()));
+        return choose_isovalue(iso, in.suggested_isovalue, value_range(in.volume.view()));
     }
 };
 
@@ -82,13 +82,7 @@ private:
     Clock::time_point t0_ = Clock::now();
 };
 
-void write_text(const fs::path& path, const std::string& text) {
-    write_file_atomically(path, [&](const fs::path& tmp) {
-        std::ofstream f(tmp, std::ios::binary);
-        f << text;
-        return bool(f.flush());
-    });
-}
+using examples::write_text;
 
 void print_summary(const QualityReport& q) {
     const TopologyReport& t = q.topology;

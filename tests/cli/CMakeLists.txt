@@ -7,3 +7,11 @@ target_link_libraries(cli_test PRIVATE isoray::engine isoray_test_support
 target_compile_definitions(cli_test PRIVATE ISORAY_CLI="$<TARGET_FILE:isoray>")
 add_dependencies(cli_test isoray)
 isoray_discover_tests(cli_test unit)
+
+# `isoray mesh --max-memory` (streamed meshing) against the same binary.
+add_executable(stream_cli_test stream_cli_test.cpp)
+target_link_libraries(stream_cli_test PRIVATE isoray::engine isoray_test_support
+  isoray_test_main isoray_warnings nlohmann_json::nlohmann_json)
+target_compile_definitions(stream_cli_test PRIVATE ISORAY_CLI="$<TARGET_FILE:isoray>")
+add_dependencies(stream_cli_test isoray)
+isoray_discover_tests(stream_cli_test unit)
