@@ -15,3 +15,13 @@ target_link_libraries(stream_cli_test PRIVATE isoray::engine isoray_test_support
 target_compile_definitions(stream_cli_test PRIVATE ISORAY_CLI="$<TARGET_FILE:isoray>")
 add_dependencies(stream_cli_test isoray)
 isoray_discover_tests(stream_cli_test unit)
+
+# The 4 GiB volume meshed within 1 GiB (slow: writes and reads the volume).
+if(ISORAY_BUILD_SLOW_TESTS)
+  add_executable(stream_cli_slow_test stream_cli_slow_test.cpp)
+  target_link_libraries(stream_cli_slow_test PRIVATE isoray::engine isoray_test_support
+    isoray_test_main isoray_warnings nlohmann_json::nlohmann_json)
+  target_compile_definitions(stream_cli_slow_test PRIVATE ISORAY_CLI="$<TARGET_FILE:isoray>")
+  add_dependencies(stream_cli_slow_test isoray)
+  isoray_discover_tests(stream_cli_slow_test slow)
+endif()
