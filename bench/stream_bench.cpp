@@ -91,7 +91,7 @@ StreamMeshParams params_for(bool adaptive, double iso, int brick) {
 
 class NullSink final : public MeshSink {
 public:
-    void add_vertices(std::span<const Eigen::Vector3d>) override {}
+    void add_vertices(std::span<const Eigen::Vector3d>, std::span<const std::uint64_t>) override {}
     void add_faces(std::span<const std::array<std::uint32_t, 3>>,
                    std::span<const std::array<std::uint32_t, 4>>) override {}
 };

@@ -192,7 +192,8 @@ void StreamedMeshWriter::append(int body, const void* data, std::size_t bytes) {
         throw IoError("cannot write " + quoted(body_path_[body]) + ": " + std::strerror(errno));
 }
 
-void StreamedMeshWriter::add_vertices(std::span<const Eigen::Vector3d> points_world) {
+void StreamedMeshWriter::add_vertices(std::span<const Eigen::Vector3d> points_world,
+                                      std::span<const std::uint64_t>) {
     // Eigen::Vector3d is three packed doubles (no padding for fixed size 3).
     static_assert(sizeof(Eigen::Vector3d) == 3 * sizeof(double));
     append(0, points_world.data(), points_world.size_bytes());

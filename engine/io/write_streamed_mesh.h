@@ -34,7 +34,9 @@ public:
     StreamedMeshWriter& operator=(const StreamedMeshWriter&) = delete;
 
     //! \throw IoError if a temporary file cannot be written (a full disk).
-    void add_vertices(std::span<const Eigen::Vector3d> points_world) override;
+    //! The keys are not written.
+    void add_vertices(std::span<const Eigen::Vector3d> points_world,
+                      std::span<const std::uint64_t> keys) override;
     void add_faces(std::span<const std::array<std::uint32_t, 3>> triangles,
                    std::span<const std::array<std::uint32_t, 4>> quads) override;
 

@@ -15,8 +15,10 @@
 
 namespace isoray {
 
-void MeshCollector::add_vertices(std::span<const Eigen::Vector3d> points_world) {
+void MeshCollector::add_vertices(std::span<const Eigen::Vector3d> points_world,
+                                 std::span<const std::uint64_t> keys) {
     mesh.points_world.insert(mesh.points_world.end(), points_world.begin(), points_world.end());
+    vertex_key.insert(vertex_key.end(), keys.begin(), keys.end());
 }
 
 void MeshCollector::add_faces(std::span<const std::array<std::uint32_t, 3>> triangles,
@@ -55,9 +57,13 @@ struct BrickOrder {
     CellBox cells(std::size_t i) const { return brick_cells(grid, size, unflat(i)); }
     // The brick holding cell `c` (inside the grid).
     Eigen::Vector3i of_cell(const Eigen::Vector3i& c) const { return (c - grid.lo) / size; }
-    // The last brick, in this order, of those within one brick of `i`.
+    // The last and the first brick, in this order, of those within one
+    // brick of `i`.
     std::size_t last_neighbour(std::size_t i) const {
         return flat((unflat(i).array() + 1).min(count.array() - 1));
+    }
+    std::size_t first_neighbour(std::size_t i) const {
+        return flat((unflat(i).array() - 1).max(0));
     }
 };
 
@@ -70,7 +76,7 @@ public:
     // Numbers the vertices of brick `t`'s region mesh, appending the new
     // ones' positions to `fresh`; `global` gets every vertex's number.
     void number(std::size_t t, const RegionMesh& part, std::vector<Eigen::Vector3d>& fresh,
-                std::vector<std::uint32_t>& global) {
+                std::vector<std::uint64_t>& fresh_keys, std::vector<std::uint32_t>& global) {
         const std::size_t nv = part.vertex_key.size();
         global.resize(nv);
         for (std::size_t v = 0; v < nv; ++v) {
@@ -92,6 +98,7 @@ public:
                                    "indices can number");
             global[v] = next_++;
             fresh.push_back(part.mesh.points_world[v]);
+            fresh_keys.push_back(key);
             if (last > t) {
                 held_.emplace(key, global[v]);
                 expiring_[last].push_back(key);
@@ -174,8 +181,10 @@ StreamMeshStats stream_mesh(const SampleSource& source, const StreamMeshParams& 
     const BrickOrder order{grid, adaptive ? adaptive->brick : params.brick,
                            brick_count(grid, adaptive ? adaptive->brick : params.brick)};
 
+    const std::size_t first = std::min(params.first_brick, order.total());
+    const std::size_t end = std::clamp(params.end_brick, first, order.total());
     StreamMeshStats stats;
-    stats.bricks = order.total();
+    stats.bricks = end - first;
     stats.brick_bytes = stream_mesh_brick_bytes(order.size, source.dtype(), adaptive != nullptr);
     const std::size_t threads =
         policy == ExecutionPolicy::Parallel ? std::size_t(std::max(1, available_threads())) : 1;
@@ -211,16 +220,17 @@ StreamMeshStats stream_mesh(const SampleSource& source, const StreamMeshParams& 
     }
 
     VertexFront front(order, uniform ? 1 : 2 * kBrickHalo);
-    std::size_t decided = 0;           // adaptive: bricks [0, decided) have leaves
+    // Adaptive: bricks [first_neighbour(first), decided) have leaves.
+    std::size_t decided = first < end ? order.first_neighbour(first) : 0;
     std::vector<std::size_t> live;     // adaptive: decided bricks whose leaves are kept
     std::vector<RegionMesh> parts;
     std::vector<Eigen::Vector3d> fresh;
+    std::vector<std::uint64_t> fresh_keys;
     std::vector<std::uint32_t> global;
     std::vector<std::array<std::uint32_t, 3>> tris;
     std::vector<std::array<std::uint32_t, 4>> quads;
-    const std::size_t total = order.total();
-    for (std::size_t t0 = 0; t0 < total; t0 += in_flight) {
-        const std::size_t t1 = std::min(total, t0 + in_flight);
+    for (std::size_t t0 = first; t0 < end; t0 += in_flight) {
+        const std::size_t t1 = std::min(end, t0 + in_flight);
         if (adaptive) {
             // The leaves of every brick these bricks' copies reach, decided
             // once each, at most in_flight at a time.
@@ -246,8 +256,9 @@ StreamMeshStats stream_mesh(const SampleSource& source, const StreamMeshParams& 
             stats.samples_read += part.stats.samples_read;
             if (part.mesh.face_count() > 0) ++stats.surface_bricks;
             fresh.clear();
-            front.number(t, part, fresh, global);
-            sink.add_vertices(fresh);
+            fresh_keys.clear();
+            front.number(t, part, fresh, fresh_keys, global);
+            sink.add_vertices(fresh, fresh_keys);
             tris.resize(part.mesh.triangles.size());
             quads.resize(part.mesh.quads.size());
             for (std::size_t f = 0; f < tris.size(); ++f)
@@ -259,7 +270,7 @@ StreamMeshStats stream_mesh(const SampleSource& source, const StreamMeshParams& 
             stats.quads += quads.size();
             front.done(t);
             part = RegionMesh{};
-            if (params.progress) params.progress(t + 1, total);
+            if (params.progress) params.progress(t + 1 - first, end - first);
         }
         if (adaptive) {
             // Leaves no brick from t1 on reaches.

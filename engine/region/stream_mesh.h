@@ -29,6 +29,7 @@
 #include <functional>
 #include <span>
 #include <variant>
+#include <vector>
 
 #include "engine/mesh/indexed_mesh.h"
 #include "engine/region/decide_brick_leaves.h"
@@ -39,12 +40,13 @@
 namespace isoray {
 
 //! Where stream_mesh sends the mesh, in order: vertices (numbered from 0 in
-//! the order given) and the faces that use them, always after their
-//! vertices.
+//! the order given) with their keys (mesh_region.h), and the faces that use
+//! them, always after their vertices.
 class MeshSink {
 public:
     virtual ~MeshSink() = default;
-    virtual void add_vertices(std::span<const Eigen::Vector3d> points_world) = 0;
+    virtual void add_vertices(std::span<const Eigen::Vector3d> points_world,
+                              std::span<const std::uint64_t> keys) = 0;
     virtual void add_faces(std::span<const std::array<std::uint32_t, 3>> triangles,
                            std::span<const std::array<std::uint32_t, 4>> quads) = 0;
 };
@@ -52,10 +54,12 @@ public:
 //! A sink that keeps the mesh in memory (tests, meshes that fit).
 class MeshCollector final : public MeshSink {
 public:
-    void add_vertices(std::span<const Eigen::Vector3d> points_world) override;
+    void add_vertices(std::span<const Eigen::Vector3d> points_world,
+                      std::span<const std::uint64_t> keys) override;
     void add_faces(std::span<const std::array<std::uint32_t, 3>> triangles,
                    std::span<const std::array<std::uint32_t, 4>> quads) override;
     IndexedMesh mesh;
+    std::vector<std::uint64_t> vertex_key;  //!< per vertex
 };
 
 struct StreamMeshParams {
@@ -71,12 +75,20 @@ struct StreamMeshParams {
     //! (two bricks a thread). The vertices held for later bricks, bounded
     //! by the surface in about one layer of bricks, come on top.
     std::size_t max_bytes = 0;
+    //! The bricks meshed: [first_brick, end_brick) in z-major order (x
+    //! fastest), clamped to the grid's; the default is every brick. The
+    //! mesh of a range is the faces its bricks own, with their vertices
+    //! numbered in first use: ranges cut anywhere concatenate into the whole
+    //! grid's stream (once each vertex is numbered by the range that uses it
+    //! first), as the MPI mesher does.
+    std::size_t first_brick = 0;
+    std::size_t end_brick = std::size_t(-1);
     //! Called after each brick, from the calling thread: (bricks done, bricks).
     std::function<void(std::size_t, std::size_t)> progress{};
 };
 
 struct StreamMeshStats {
-    std::size_t bricks = 0;
+    std::size_t bricks = 0;           //!< meshed (the range's)
     std::size_t surface_bricks = 0;   //!< bricks that own a face
     std::size_t bricks_in_flight = 0; //!< meshed at once
     std::size_t brick_bytes = 0;      //!< the estimate for one brick

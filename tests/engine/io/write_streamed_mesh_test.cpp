@@ -40,7 +40,7 @@ void write_in_pieces(const IndexedMesh& m, StreamedMeshWriter& w, std::mt19937& 
     const std::span<const Eigen::Vector3d> v(m.points_world);
     for (std::size_t i = 0; i < v.size();) {
         const std::size_t n = piece(v.size() - i);
-        w.add_vertices(v.subspan(i, n));
+        w.add_vertices(v.subspan(i, n), {});
         i += n;
     }
     const std::span<const std::array<std::uint32_t, 3>> t(m.triangles);
@@ -126,7 +126,7 @@ TEST(StreamedMeshWriter, NothingIsLeftWithoutCommitAndBadPathsAreErrors) {
     {
         StreamedMeshWriter w(dir.path() / "never.ply");
         const std::vector<Eigen::Vector3d> v(10, Eigen::Vector3d::Ones());
-        w.add_vertices(v);
+        w.add_vertices(v, {});
     }
     EXPECT_TRUE(fs::is_empty(dir.path()));
     EXPECT_THROW(StreamedMeshWriter(dir.path() / "mesh.obj"), UsageError);

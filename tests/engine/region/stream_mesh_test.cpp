@@ -9,7 +9,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <random>
+#include <unordered_map>
 #include <string>
 #include <vector>
 
@@ -189,6 +191,66 @@ TEST(StreamMesh, RealVolumesAreTheirWholeRegionMesh) {
         const IndexedMesh got = streamed(source, {.mesh = dp, .brick = 16});
         EXPECT_TRUE(test::canonical_by_position(got) == test::canonical_by_position(whole.mesh));
         expect_closed_clean(got);
+    }
+}
+
+// Ranges of bricks meshed apart, concatenated with each vertex numbered by
+// the first range that has it (as the MPI mesher's ranks do), are the whole
+// grid's stream bit for bit, in its order.
+TEST(StreamMesh, BrickRangesConcatenateIntoTheWholeStream) {
+    const GeneratedVolume g = generate_volume("gen:random:15:seed=3:levels=4:border=1");
+    const VolumeSource source(g.volume.view());
+    for (bool adaptive : {false, true}) {
+        SCOPED_TRACE(adaptive);
+        StreamMeshParams p;
+        if (adaptive) {
+            AdaptiveRegionParams ap;
+            ap.adaptive = {.isovalue = 0.5, .tolerance = 1.0, .close_boundary = true};
+            ap.brick = 8;
+            p.mesh = ap;
+        } else {
+            p.mesh = DualContourParams{.isovalue = 0.5, .close_boundary = true};
+            p.brick = 4;
+        }
+        MeshCollector whole;
+        const StreamMeshStats all = stream_mesh(source, p, whole);
+        std::mt19937 rng(11);
+        for (int trial = 0; trial < 4; ++trial) {
+            std::vector<std::size_t> cuts = {0, all.bricks};
+            for (int c = 0; c < 3; ++c)
+                cuts.push_back(std::uniform_int_distribution<std::size_t>(0, all.bricks)(rng));
+            std::sort(cuts.begin(), cuts.end());
+            IndexedMesh joined;
+            std::unordered_map<std::uint64_t, std::uint32_t> number;
+            for (std::size_t r = 0; r + 1 < cuts.size(); ++r) {
+                p.first_brick = cuts[r];
+                p.end_brick = cuts[r + 1];
+                MeshCollector part;
+                stream_mesh(source, p, part);
+                std::vector<std::uint32_t> global(part.vertex_key.size());
+                for (std::size_t v = 0; v < global.size(); ++v) {
+                    const auto [it, fresh] = number.emplace(
+                        part.vertex_key[v], std::uint32_t(joined.points_world.size()));
+                    if (fresh) joined.points_world.push_back(part.mesh.points_world[v]);
+                    global[v] = it->second;
+                }
+                for (auto t : part.mesh.triangles) {
+                    for (auto& i : t) i = global[i];
+                    joined.triangles.push_back(t);
+                }
+                for (auto q : part.mesh.quads) {
+                    for (auto& i : q) i = global[i];
+                    joined.quads.push_back(q);
+                }
+            }
+            EXPECT_EQ(joined, whole.mesh) << "cuts " << cuts[1] << " " << cuts[2] << " "
+                                          << cuts[3];
+        }
+        p.first_brick = all.bricks;
+        p.end_brick = all.bricks + 5;
+        MeshCollector none;
+        EXPECT_EQ(stream_mesh(source, p, none).bricks, 0u);
+        EXPECT_TRUE(none.mesh.points_world.empty());
     }
 }
 
