@@ -18,6 +18,7 @@ option(ISORAY_BUILD_EXAMPLES "Build the isoray CLI and examples" ${PROJECT_IS_TO
 option(ISORAY_WERROR "Treat warnings as errors" OFF)
 option(ISORAY_SANITIZE "Build with AddressSanitizer + UBSan" OFF)
 option(ISORAY_WITH_TBB "Parallel stages through oneTBB" ON)
+option(ISORAY_WITH_MPI "Build isoray-mpi and its tests (Open MPI)" ON)
 option(ISORAY_BUILD_FUZZ "Build the libFuzzer targets (clang; tests/fuzz)" OFF)
 
 include(GNUInstallDirs)

@@ -94,6 +94,12 @@ RegionMesh mesh_region(const SampleSource& source, const CellBox& cells,
                        const DualContourParams& params,
                        std::optional<double> padding = std::nullopt);
 
+//! The grid coordinates a vertex key names on a grid whose cells are
+//! `grid` (file comment): the cell of a cell's vertex, the first sample of
+//! an edge's crossing — the coordinates that decide the owners of the faces
+//! around it.
+Eigen::Vector3i key_position(std::uint64_t key, const CellBox& grid);
+
 //! The union of `regions` with vertices merged by key, in key order; faces
 //! in the order of the regions, then of their faces.
 //! \throw std::logic_error if one key has two positions (the regions are

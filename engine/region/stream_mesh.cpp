@@ -85,7 +85,7 @@ public:
                 global[v] = it->second;
                 continue;
             }
-            const Eigen::Vector3i at = detail::key_position(key, order_.grid);
+            const Eigen::Vector3i at = key_position(key, order_.grid);
             const Eigen::Vector3i far =
                 (at.array() + reach_).min(order_.grid.hi.array() - 1).max(order_.grid.lo.array());
             const std::size_t last = order_.flat(order_.of_cell(far));

@@ -101,6 +101,10 @@ VertexKeys key_vertices(const FineMesh& fine, const SampleBox& samples, const Ce
     return out;
 }
 
+}  // namespace isoray::detail
+
+namespace isoray {
+
 Eigen::Vector3i key_position(std::uint64_t key, const CellBox& grid) {
     const Eigen::Vector3i n = grid.hi - grid.lo;
     const auto unflat = [&](std::uint64_t i, std::uint64_t nx, std::uint64_t ny) {
@@ -109,7 +113,8 @@ Eigen::Vector3i key_position(std::uint64_t key, const CellBox& grid) {
     };
     if (key % 2 == 1)
         return unflat((key / 2) / 3, std::uint64_t(n.x()) + 1, std::uint64_t(n.y()) + 1);
-    return unflat((key / 2) / kMaxCellVertices, std::uint64_t(n.x()), std::uint64_t(n.y()));
+    return unflat((key / 2) / detail::kMaxCellVertices, std::uint64_t(n.x()), std::uint64_t(n.y()));
 }
 
-}  // namespace isoray::detail
+}  // namespace isoray
+

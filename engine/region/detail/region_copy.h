@@ -60,9 +60,4 @@ struct VertexKeys {
 // vertices in one cell than keys allow.
 VertexKeys key_vertices(const FineMesh& fine, const SampleBox& samples, const CellBox& grid);
 
-// The grid coordinates a vertex key names (VertexKeys::at: its cell, or
-// its edge's first sample) on a grid whose cells are `grid`; the inverse
-// of key_vertices' numbering.
-Eigen::Vector3i key_position(std::uint64_t key, const CellBox& grid);
-
 }  // namespace isoray::detail

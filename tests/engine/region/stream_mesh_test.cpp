@@ -17,7 +17,6 @@
 
 #include "engine/exceptions.h"
 #include "engine/io/read_volume.h"
-#include "engine/region/detail/region_copy.h"
 #include "engine/region/mesh_adaptive_region.h"
 #include "engine/volume/generate_volume.h"
 #include "octree/parallel.h"
@@ -263,7 +262,7 @@ TEST(StreamMesh, KeysNameTheCellOrEdgeTheirVertexLiesOn) {
             source, grid, DualContourParams{.isovalue = 0.5, .close_boundary = close});
         ASSERT_GT(m.vertex_key.size(), 0u);
         for (std::size_t v = 0; v < m.vertex_key.size(); ++v) {
-            const Eigen::Vector3i at = detail::key_position(m.vertex_key[v], grid);
+            const Eigen::Vector3i at = key_position(m.vertex_key[v], grid);
             const VolumeGeometry& geo = g.volume.view().geometry;
             const Eigen::Vector3d p =
                 ((m.mesh.points_world[v] - geo.origin_world).array() / geo.spacing_world.array())
