@@ -11,6 +11,7 @@ packages=(
   libcli11-dev nlohmann-json3-dev libteem-dev zlib1g-dev
   libcgal-dev libplplot-dev plplot-driver-cairo libtinygltf-dev
   libgdal-dev libnoise-dev libosmesa6-dev libstb-dev
+  openmpi-bin libopenmpi-dev
   dpkg-dev
   clang-14 libfuzzer-14-dev
 )

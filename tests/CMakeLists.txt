@@ -139,3 +139,7 @@ endif()
 if(TARGET isoray_terrain)
   add_subdirectory(examples)
 endif()
+# isoray-mpi's tests, when it is built.
+if(TARGET isoray_mpi)
+  add_subdirectory(mpi)
+endif()

@@ -20,11 +20,12 @@ namespace {
 
 namespace fs = std::filesystem;
 
-constexpr std::size_t kBufferBytes = std::size_t(1) << 20;  // per body, each way
-constexpr std::array<std::size_t, 3> kRecordBytes = {3 * sizeof(double),
-                                                     3 * sizeof(std::uint32_t),
-                                                     4 * sizeof(std::uint32_t)};
-constexpr std::array<const char*, 3> kBodyName = {"vertices", "triangles", "quads"};
+constexpr std::size_t kBufferBytes = std::size_t(1)
+                                     << 20;  // per body, each way
+constexpr std::array<std::size_t, 3> kRecordBytes = {
+    3 * sizeof(double), 3 * sizeof(std::uint32_t), 4 * sizeof(std::uint32_t)};
+constexpr std::array<const char*, 3> kBodyName = {"vertices", "triangles",
+                                                  "quads"};
 
 std::string quoted(const fs::path& p) { return "'" + p.string() + "'"; }
 
@@ -36,8 +37,10 @@ public:
         : path_(path), record_(record), count_(count) {
         fd_ = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
         if (fd_ < 0)
-            throw IoError("cannot read back " + quoted(path) + ": " + std::strerror(errno));
-        buffer_.resize(std::max<std::size_t>(1, kBufferBytes / record) * record);
+            throw IoError("cannot read back " + quoted(path) + ": " +
+                          std::strerror(errno));
+        buffer_.resize(std::max<std::size_t>(1, kBufferBytes / record) *
+                       record);
     }
     ~BodyReader() { ::close(fd_); }
     BodyReader(const BodyReader&) = delete;
@@ -54,11 +57,13 @@ private:
         std::size_t done = 0;
         const std::size_t bytes = n * record_;
         while (done < bytes) {
-            const ssize_t got = ::pread(fd_, buffer_.data() + done, bytes - done,
-                                        off_t(i * record_ + done));
+            const ssize_t got =
+                ::pread(fd_, buffer_.data() + done, bytes - done,
+                        off_t(i * record_ + done));
             if (got <= 0)
                 throw IoError("cannot read back " + quoted(path_) + ": " +
-                              (got < 0 ? std::strerror(errno) : "file shorter than written"));
+                              (got < 0 ? std::strerror(errno)
+                                       : "file shorter than written"));
             done += std::size_t(got);
         }
         first_ = i;
@@ -81,7 +86,8 @@ template <class Value, class Get>
 class RecordRange {
 public:
     using value_type = Value;
-    RecordRange(std::size_t count, Get get) : count_(count), get_(std::move(get)) {}
+    RecordRange(std::size_t count, Get get)
+        : count_(count), get_(std::move(get)) {}
 
     class const_iterator {
     public:
@@ -147,20 +153,23 @@ std::array<T, N> load(const std::byte* p) {
 
 }  // namespace
 
-StreamedMeshWriter::StreamedMeshWriter(fs::path path, const WriteMeshParams& params)
+StreamedMeshWriter::StreamedMeshWriter(fs::path path,
+                                       const WriteMeshParams& params)
     : path_(std::move(path)), params_(params) {
     if (mesh_format_for(path_) != MeshFormat::Ply)
-        throw UsageError("a streamed mesh is written as PLY; '" + path_.string() +
-                         "' is not a .ply file");
-    const fs::path folder = path_.parent_path().empty() ? fs::path(".") : path_.parent_path();
+        throw UsageError("a streamed mesh is written as PLY; '" +
+                         path_.string() + "' is not a .ply file");
+    const fs::path folder =
+        path_.parent_path().empty() ? fs::path(".") : path_.parent_path();
     std::error_code ec;
     if (!fs::is_directory(folder, ec))
-        throw IoError("cannot write " + quoted(path_) + ": folder " + quoted(folder) +
-                      " does not exist");
+        throw IoError("cannot write " + quoted(path_) + ": folder " +
+                      quoted(folder) + " does not exist");
     for (int b = 0; b < 3; ++b) {
         fs::path p = temporary_beside(path_);
         p += std::string(".") + kBodyName[b];
-        const int fd = ::open(p.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0600);
+        const int fd =
+            ::open(p.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0600);
         std::FILE* f = fd < 0 ? nullptr : ::fdopen(fd, "wb");
         if (!f) {
             const std::string why = std::strerror(errno);
@@ -187,21 +196,25 @@ void StreamedMeshWriter::remove_temporaries() {
 }
 
 void StreamedMeshWriter::append(int body, const void* data, std::size_t bytes) {
-    if (!body_[body]) throw std::logic_error("StreamedMeshWriter: written after commit()");
+    if (!body_[body])
+        throw std::logic_error("StreamedMeshWriter: written after commit()");
     if (bytes != 0 && std::fwrite(data, 1, bytes, body_[body]) != bytes)
-        throw IoError("cannot write " + quoted(body_path_[body]) + ": " + std::strerror(errno));
+        throw IoError("cannot write " + quoted(body_path_[body]) + ": " +
+                      std::strerror(errno));
 }
 
-void StreamedMeshWriter::add_vertices(std::span<const Eigen::Vector3d> points_world,
-                                      std::span<const std::uint64_t>) {
+void StreamedMeshWriter::add_vertices(
+    std::span<const Eigen::Vector3d> points_world,
+    std::span<const std::uint64_t>) {
     // Eigen::Vector3d is three packed doubles (no padding for fixed size 3).
     static_assert(sizeof(Eigen::Vector3d) == 3 * sizeof(double));
     append(0, points_world.data(), points_world.size_bytes());
     counts_[0] += points_world.size();
 }
 
-void StreamedMeshWriter::add_faces(std::span<const std::array<std::uint32_t, 3>> triangles,
-                                   std::span<const std::array<std::uint32_t, 4>> quads) {
+void StreamedMeshWriter::add_faces(
+    std::span<const std::array<std::uint32_t, 3>> triangles,
+    std::span<const std::array<std::uint32_t, 4>> quads) {
     append(1, triangles.data(), triangles.size_bytes());
     append(2, quads.data(), quads.size_bytes());
     counts_[1] += triangles.size();
@@ -210,7 +223,8 @@ void StreamedMeshWriter::add_faces(std::span<const std::array<std::uint32_t, 3>>
 
 void StreamedMeshWriter::commit() {
     for (int b = 0; b < 3; ++b) {
-        if (!body_[b]) throw std::logic_error("StreamedMeshWriter: commit() twice");
+        if (!body_[b])
+            throw std::logic_error("StreamedMeshWriter: commit() twice");
         const bool ok = std::fflush(body_[b]) == 0 && !std::ferror(body_[b]);
         const std::string why = std::strerror(errno);
         std::fclose(body_[b]);
@@ -234,17 +248,25 @@ void StreamedMeshWriter::commit() {
                 return {load<std::uint32_t, 4>(quads.record(i - nt)), 4};
             });
         const auto write = [&]<class Point>(const fs::path& tmp) {
-            const auto pts = record_range<Point>(counts_[0], [&](std::size_t i) {
-                const auto p = load<double, 3>(points.record(i));
-                using Coordinate = typename CGAL::Kernel_traits<Point>::Kernel::FT;
-                return Point(Coordinate(p[0]), Coordinate(p[1]), Coordinate(p[2]));
-            });
-            return detail::write_soup(pts, faces, tmp, MeshFormat::Ply, params_.binary);
+            const auto pts =
+                record_range<Point>(counts_[0], [&](std::size_t i) {
+                    const auto p = load<double, 3>(points.record(i));
+                    using Coordinate =
+                        typename CGAL::Kernel_traits<Point>::Kernel::FT;
+                    return Point(Coordinate(p[0]), Coordinate(p[1]),
+                                 Coordinate(p[2]));
+                });
+            return detail::write_soup(pts, faces, tmp, MeshFormat::Ply,
+                                      params_.binary);
         };
         write_file_atomically(path_, [&](const fs::path& tmp) {
             return params_.precision == CoordinatePrecision::Double
-                       ? write.template operator()<CGAL::Simple_cartesian<double>::Point_3>(tmp)
-                       : write.template operator()<CGAL::Simple_cartesian<float>::Point_3>(tmp);
+                       ? write.template
+                         operator()<CGAL::Simple_cartesian<double>::Point_3>(
+                             tmp)
+                       : write.template
+                         operator()<CGAL::Simple_cartesian<float>::Point_3>(
+                             tmp);
         });
     } catch (...) {
         remove_temporaries();

@@ -17,13 +17,16 @@ namespace isoray {
 
 void MeshCollector::add_vertices(std::span<const Eigen::Vector3d> points_world,
                                  std::span<const std::uint64_t> keys) {
-    mesh.points_world.insert(mesh.points_world.end(), points_world.begin(), points_world.end());
+    mesh.points_world.insert(mesh.points_world.end(), points_world.begin(),
+                             points_world.end());
     vertex_key.insert(vertex_key.end(), keys.begin(), keys.end());
 }
 
-void MeshCollector::add_faces(std::span<const std::array<std::uint32_t, 3>> triangles,
-                              std::span<const std::array<std::uint32_t, 4>> quads) {
-    mesh.triangles.insert(mesh.triangles.end(), triangles.begin(), triangles.end());
+void MeshCollector::add_faces(
+    std::span<const std::array<std::uint32_t, 3>> triangles,
+    std::span<const std::array<std::uint32_t, 4>> quads) {
+    mesh.triangles.insert(mesh.triangles.end(), triangles.begin(),
+                          triangles.end());
     mesh.quads.insert(mesh.quads.end(), quads.begin(), quads.end());
 }
 
@@ -44,9 +47,12 @@ struct BrickOrder {
     int size = 0;
     Eigen::Vector3i count;
 
-    std::size_t total() const { return std::size_t(count.x()) * count.y() * count.z(); }
+    std::size_t total() const {
+        return std::size_t(count.x()) * count.y() * count.z();
+    }
     std::size_t flat(const Eigen::Vector3i& b) const {
-        return (std::size_t(b.z()) * std::size_t(count.y()) + std::size_t(b.y())) *
+        return (std::size_t(b.z()) * std::size_t(count.y()) +
+                std::size_t(b.y())) *
                    std::size_t(count.x()) +
                std::size_t(b.x());
     }
@@ -54,9 +60,13 @@ struct BrickOrder {
         const auto nx = std::size_t(count.x()), ny = std::size_t(count.y());
         return {int(i % nx), int(i / nx % ny), int(i / (nx * ny))};
     }
-    CellBox cells(std::size_t i) const { return brick_cells(grid, size, unflat(i)); }
+    CellBox cells(std::size_t i) const {
+        return brick_cells(grid, size, unflat(i));
+    }
     // The brick holding cell `c` (inside the grid).
-    Eigen::Vector3i of_cell(const Eigen::Vector3i& c) const { return (c - grid.lo) / size; }
+    Eigen::Vector3i of_cell(const Eigen::Vector3i& c) const {
+        return (c - grid.lo) / size;
+    }
     // The last and the first brick, in this order, of those within one
     // brick of `i`.
     std::size_t last_neighbour(std::size_t i) const {
@@ -71,12 +81,15 @@ struct BrickOrder {
 // come may use it (file comment), then is forgotten.
 class VertexFront {
 public:
-    VertexFront(const BrickOrder& order, int reach) : order_(order), reach_(reach) {}
+    VertexFront(const BrickOrder& order, int reach)
+        : order_(order), reach_(reach) {}
 
     // Numbers the vertices of brick `t`'s region mesh, appending the new
     // ones' positions to `fresh`; `global` gets every vertex's number.
-    void number(std::size_t t, const RegionMesh& part, std::vector<Eigen::Vector3d>& fresh,
-                std::vector<std::uint64_t>& fresh_keys, std::vector<std::uint32_t>& global) {
+    void number(std::size_t t, const RegionMesh& part,
+                std::vector<Eigen::Vector3d>& fresh,
+                std::vector<std::uint64_t>& fresh_keys,
+                std::vector<std::uint32_t>& global) {
         const std::size_t nv = part.vertex_key.size();
         global.resize(nv);
         for (std::size_t v = 0; v < nv; ++v) {
@@ -86,16 +99,19 @@ public:
                 continue;
             }
             const Eigen::Vector3i at = key_position(key, order_.grid);
-            const Eigen::Vector3i far =
-                (at.array() + reach_).min(order_.grid.hi.array() - 1).max(order_.grid.lo.array());
+            const Eigen::Vector3i far = (at.array() + reach_)
+                                            .min(order_.grid.hi.array() - 1)
+                                            .max(order_.grid.lo.array());
             const std::size_t last = order_.flat(order_.of_cell(far));
             if (last < t)
                 throw std::logic_error(
-                    "stream_mesh: a vertex used by a brick past the last one its "
+                    "stream_mesh: a vertex used by a brick past the last one "
+                    "its "
                     "position allows (a duplicate would be written)");
             if (next_ == std::numeric_limits<std::uint32_t>::max())
-                throw InvalidInput("stream_mesh: the mesh has more vertices than 32-bit "
-                                   "indices can number");
+                throw InvalidInput(
+                    "stream_mesh: the mesh has more vertices than 32-bit "
+                    "indices can number");
             global[v] = next_++;
             fresh.push_back(part.mesh.points_world[v]);
             fresh_keys.push_back(key);
@@ -144,13 +160,15 @@ struct Mesher {
             for (int dy = -1; dy <= 1; ++dy)
                 for (int dx = -1; dx <= 1; ++dx) {
                     const Eigen::Vector3i nb = b + Eigen::Vector3i(dx, dy, dz);
-                    if ((nb.array() < 0).any() || (nb.array() >= order.count.array()).any())
+                    if ((nb.array() < 0).any() ||
+                        (nb.array() >= order.count.array()).any())
                         continue;
                     const auto& l = leaves[order.flat(nb)].leaves;
                     near.insert(near.end(), l.begin(), l.end());
                 }
-        return detail::collapse_region(source, brick_copy_cells(order.grid, brick), brick, near,
-                                       *adaptive, padding);
+        return detail::collapse_region(source,
+                                       brick_copy_cells(order.grid, brick),
+                                       brick, near, *adaptive, padding);
     }
 };
 
@@ -159,44 +177,55 @@ struct Mesher {
 std::size_t stream_mesh_brick_bytes(int brick, DType dtype, bool adaptive) {
     // The copy a brick is meshed from: one halo cell (uniform) or
     // kBrickHalo (adaptive) around it, one more sample per axis.
-    const std::size_t cells = std::size_t(brick) + 2 * std::size_t(adaptive ? kBrickHalo : 1);
-    const std::size_t per_cell = adaptive ? kAdaptiveBytesPerCell : kUniformBytesPerCell;
+    const std::size_t cells =
+        std::size_t(brick) + 2 * std::size_t(adaptive ? kBrickHalo : 1);
+    const std::size_t per_cell =
+        adaptive ? kAdaptiveBytesPerCell : kUniformBytesPerCell;
     return cubed(cells + 1) * dtype_size(dtype) + cubed(cells) * per_cell;
 }
 
-StreamMeshStats stream_mesh(const SampleSource& source, const StreamMeshParams& params,
-                            MeshSink& sink) {
+StreamMeshStats stream_mesh(const SampleSource& source,
+                            const StreamMeshParams& params, MeshSink& sink) {
     const VolumeGeometry& g = source.geometry();
     const auto* uniform = std::get_if<DualContourParams>(&params.mesh);
     const auto* adaptive = std::get_if<AdaptiveRegionParams>(&params.mesh);
-    const double iso = uniform ? uniform->isovalue : adaptive->adaptive.isovalue;
-    const bool close = uniform ? uniform->close_boundary : adaptive->adaptive.close_boundary;
-    const ExecutionPolicy policy = uniform ? uniform->policy : adaptive->adaptive.policy;
+    const double iso =
+        uniform ? uniform->isovalue : adaptive->adaptive.isovalue;
+    const bool close =
+        uniform ? uniform->close_boundary : adaptive->adaptive.close_boundary;
+    const ExecutionPolicy policy =
+        uniform ? uniform->policy : adaptive->adaptive.policy;
     const CellBox grid = cell_grid(g, close);
     detail::check_region("stream_mesh", g, grid, grid, iso);
     if (adaptive) detail::check_brick_size(*adaptive);
     if (uniform && params.brick < 4)
-        throw InvalidInput("stream_mesh: bricks need at least 4 cells a side (got " +
-                           std::to_string(params.brick) + ")");
-    const BrickOrder order{grid, adaptive ? adaptive->brick : params.brick,
-                           brick_count(grid, adaptive ? adaptive->brick : params.brick)};
+        throw InvalidInput(
+            "stream_mesh: bricks need at least 4 cells a side (got " +
+            std::to_string(params.brick) + ")");
+    const BrickOrder order{
+        grid, adaptive ? adaptive->brick : params.brick,
+        brick_count(grid, adaptive ? adaptive->brick : params.brick)};
 
     const std::size_t first = std::min(params.first_brick, order.total());
     const std::size_t end = std::clamp(params.end_brick, first, order.total());
     StreamMeshStats stats;
     stats.bricks = end - first;
-    stats.brick_bytes = stream_mesh_brick_bytes(order.size, source.dtype(), adaptive != nullptr);
+    stats.brick_bytes = stream_mesh_brick_bytes(order.size, source.dtype(),
+                                                adaptive != nullptr);
     const std::size_t threads =
-        policy == ExecutionPolicy::Parallel ? std::size_t(std::max(1, available_threads())) : 1;
+        policy == ExecutionPolicy::Parallel
+            ? std::size_t(std::max(1, available_threads()))
+            : 1;
     std::size_t in_flight = 2 * threads;
     if (params.max_bytes != 0) {
         if (params.max_bytes < stats.brick_bytes)
-            throw InvalidInput("stream_mesh: a memory limit of " +
-                               std::to_string(params.max_bytes >> 20) +
-                               " MiB holds no brick of " + std::to_string(order.size) +
-                               "³ cells, which takes about " +
-                               std::to_string((stats.brick_bytes + (1 << 20) - 1) >> 20) +
-                               " MiB; raise the limit or use smaller bricks");
+            throw InvalidInput(
+                "stream_mesh: a memory limit of " +
+                std::to_string(params.max_bytes >> 20) +
+                " MiB holds no brick of " + std::to_string(order.size) +
+                "³ cells, which takes about " +
+                std::to_string((stats.brick_bytes + (1 << 20) - 1) >> 20) +
+                " MiB; raise the limit or use smaller bricks");
         in_flight = std::min(in_flight, params.max_bytes / stats.brick_bytes);
     }
     stats.bricks_in_flight = in_flight;
@@ -206,7 +235,8 @@ StreamMeshStats stream_mesh(const SampleSource& source, const StreamMeshParams& 
     const ValueRange range = source.value_range();
     DualContourParams up;
     AdaptiveRegionParams ap;
-    Mesher mesher{source, order, close ? std::optional<double>(range.min) : std::nullopt};
+    Mesher mesher{source, order,
+                  close ? std::optional<double>(range.min) : std::nullopt};
     if (uniform) {
         up = *uniform;
         up.policy = ExecutionPolicy::Sequential;  // parallel over bricks
@@ -222,7 +252,8 @@ StreamMeshStats stream_mesh(const SampleSource& source, const StreamMeshParams& 
     VertexFront front(order, uniform ? 1 : 2 * kBrickHalo);
     // Adaptive: bricks [first_neighbour(first), decided) have leaves.
     std::size_t decided = first < end ? order.first_neighbour(first) : 0;
-    std::vector<std::size_t> live;     // adaptive: decided bricks whose leaves are kept
+    std::vector<std::size_t>
+        live;  // adaptive: decided bricks whose leaves are kept
     std::vector<RegionMesh> parts;
     std::vector<Eigen::Vector3d> fresh;
     std::vector<std::uint64_t> fresh_keys;
@@ -235,14 +266,16 @@ StreamMeshStats stream_mesh(const SampleSource& source, const StreamMeshParams& 
             // The leaves of every brick these bricks' copies reach, decided
             // once each, at most in_flight at a time.
             std::size_t need = 0;
-            for (std::size_t t = t0; t < t1; ++t) need = std::max(need, order.last_neighbour(t) + 1);
+            for (std::size_t t = t0; t < t1; ++t)
+                need = std::max(need, order.last_neighbour(t) + 1);
             while (decided < need) {
                 const std::size_t d1 = std::min(need, decided + in_flight);
-                parallel_for(policy, d1 - decided, 1, [&](std::size_t b, std::size_t e) {
-                    for (std::size_t i = decided + b; i < decided + e; ++i)
-                        mesher.leaves[i] =
-                            decide_brick_leaves(source, order.cells(i), ap, mesher.padding);
-                });
+                parallel_for(
+                    policy, d1 - decided, 1, [&](std::size_t b, std::size_t e) {
+                        for (std::size_t i = decided + b; i < decided + e; ++i)
+                            mesher.leaves[i] = decide_brick_leaves(
+                                source, order.cells(i), ap, mesher.padding);
+                    });
                 for (std::size_t i = decided; i < d1; ++i) live.push_back(i);
                 decided = d1;
             }
@@ -262,9 +295,11 @@ StreamMeshStats stream_mesh(const SampleSource& source, const StreamMeshParams& 
             tris.resize(part.mesh.triangles.size());
             quads.resize(part.mesh.quads.size());
             for (std::size_t f = 0; f < tris.size(); ++f)
-                for (int k = 0; k < 3; ++k) tris[f][k] = global[part.mesh.triangles[f][k]];
+                for (int k = 0; k < 3; ++k)
+                    tris[f][k] = global[part.mesh.triangles[f][k]];
             for (std::size_t f = 0; f < quads.size(); ++f)
-                for (int k = 0; k < 4; ++k) quads[f][k] = global[part.mesh.quads[f][k]];
+                for (int k = 0; k < 4; ++k)
+                    quads[f][k] = global[part.mesh.quads[f][k]];
             sink.add_faces(tris, quads);
             stats.triangles += tris.size();
             stats.quads += quads.size();

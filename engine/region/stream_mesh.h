@@ -47,8 +47,9 @@ public:
     virtual ~MeshSink() = default;
     virtual void add_vertices(std::span<const Eigen::Vector3d> points_world,
                               std::span<const std::uint64_t> keys) = 0;
-    virtual void add_faces(std::span<const std::array<std::uint32_t, 3>> triangles,
-                           std::span<const std::array<std::uint32_t, 4>> quads) = 0;
+    virtual void add_faces(
+        std::span<const std::array<std::uint32_t, 3>> triangles,
+        std::span<const std::array<std::uint32_t, 4>> quads) = 0;
 };
 
 //! A sink that keeps the mesh in memory (tests, meshes that fit).
@@ -56,8 +57,9 @@ class MeshCollector final : public MeshSink {
 public:
     void add_vertices(std::span<const Eigen::Vector3d> points_world,
                       std::span<const std::uint64_t> keys) override;
-    void add_faces(std::span<const std::array<std::uint32_t, 3>> triangles,
-                   std::span<const std::array<std::uint32_t, 4>> quads) override;
+    void add_faces(
+        std::span<const std::array<std::uint32_t, 3>> triangles,
+        std::span<const std::array<std::uint32_t, 4>> quads) override;
     IndexedMesh mesh;
     std::vector<std::uint64_t> vertex_key;  //!< per vertex
 };
@@ -88,10 +90,10 @@ struct StreamMeshParams {
 };
 
 struct StreamMeshStats {
-    std::size_t bricks = 0;           //!< meshed (the range's)
-    std::size_t surface_bricks = 0;   //!< bricks that own a face
-    std::size_t bricks_in_flight = 0; //!< meshed at once
-    std::size_t brick_bytes = 0;      //!< the estimate for one brick
+    std::size_t bricks = 0;            //!< meshed (the range's)
+    std::size_t surface_bricks = 0;    //!< bricks that own a face
+    std::size_t bricks_in_flight = 0;  //!< meshed at once
+    std::size_t brick_bytes = 0;       //!< the estimate for one brick
     std::size_t vertices = 0;
     std::size_t triangles = 0;
     std::size_t quads = 0;
@@ -113,7 +115,7 @@ std::size_t stream_mesh_brick_bytes(int brick, DType dtype, bool adaptive);
 //! gives no vertex and no face.
 //! \throw InvalidInput for bad parameters (as mesh_region; a brick size
 //! below 4; a memory limit that holds no brick, saying what one needs).
-StreamMeshStats stream_mesh(const SampleSource& source, const StreamMeshParams& params,
-                            MeshSink& sink);
+StreamMeshStats stream_mesh(const SampleSource& source,
+                            const StreamMeshParams& params, MeshSink& sink);
 
 }  // namespace isoray

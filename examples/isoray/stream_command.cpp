@@ -43,8 +43,10 @@ std::size_t status_bytes(const std::string& field) {
 }  // namespace
 
 int run_mesh_streamed(const MeshOptions& o) {
-    if (o.brick != 0 && o.brick < 4) throw UsageError("--brick needs at least 4 cells a side");
-    if (o.adaptive && o.brick != 0 && (o.brick < 8 || (o.brick & (o.brick - 1)) != 0))
+    if (o.brick != 0 && o.brick < 4)
+        throw UsageError("--brick needs at least 4 cells a side");
+    if (o.adaptive && o.brick != 0 &&
+        (o.brick < 8 || (o.brick & (o.brick - 1)) != 0))
         throw UsageError("--brick needs a power of two >= 8 with --adaptive");
     ThreadLimit limit(o.threads);
     const auto t0 = Clock::now();
@@ -55,22 +57,25 @@ int run_mesh_streamed(const MeshOptions& o) {
     // its footprint so far leaves, the rest is for the vertex front and
     // the write buffers. Checked before the pass over the file.
     const std::size_t resident = status_bytes("VmRSS");
-    const std::size_t one = stream_mesh_brick_bytes(brick_cells, layout.dtype, bool(o.adaptive));
+    const std::size_t one =
+        stream_mesh_brick_bytes(brick_cells, layout.dtype, bool(o.adaptive));
     const std::size_t brick_budget =
         o.max_memory > resident ? (o.max_memory - resident) / 4 * 3 : 0;
     if (brick_budget < one) {
         const std::size_t least = resident + one / 3 * 4 + (1 << 20);
-        throw UsageError("--max-memory " + std::to_string(o.max_memory >> 20) +
-                         " MiB holds no brick of " + std::to_string(brick_cells) +
-                         "^3 cells (about " + std::to_string(one >> 20) +
-                         " MiB each while meshed, after the process's own " +
-                         std::to_string(resident >> 20) + " MiB): give at least " +
-                         std::to_string((least >> 20) + 1) + "M, or a smaller --brick");
+        throw UsageError(
+            "--max-memory " + std::to_string(o.max_memory >> 20) +
+            " MiB holds no brick of " + std::to_string(brick_cells) +
+            "^3 cells (about " + std::to_string(one >> 20) +
+            " MiB each while meshed, after the process's own " +
+            std::to_string(resident >> 20) + " MiB): give at least " +
+            std::to_string((least >> 20) + 1) + "M, or a smaller --brick");
     }
     // The output's folder is checked before the pass over the file.
-    StreamedMeshWriter writer(o.out, {.binary = !o.ascii,
-                                      .precision = o.single ? CoordinatePrecision::Float
-                                                            : CoordinatePrecision::Double});
+    StreamedMeshWriter writer(
+        o.out, {.binary = !o.ascii,
+                .precision = o.single ? CoordinatePrecision::Float
+                                      : CoordinatePrecision::Double});
     // A pass over the file: the range, and every sample checked finite,
     // before anything is written.
     const ValueRange range = source.value_range();
@@ -78,9 +83,11 @@ int run_mesh_streamed(const MeshOptions& o) {
     const double range_seconds = seconds_since(t0);
 
     StreamMeshParams p;
-    const PlacementMode placement =
-        o.placement == "diagonal" ? PlacementMode::Diagonal : PlacementMode::Projected;
-    const FaceKind faces = o.faces == "quads" ? FaceKind::Quads : FaceKind::Triangles;
+    const PlacementMode placement = o.placement == "diagonal"
+                                        ? PlacementMode::Diagonal
+                                        : PlacementMode::Projected;
+    const FaceKind faces =
+        o.faces == "quads" ? FaceKind::Quads : FaceKind::Triangles;
     if (o.adaptive) {
         AdaptiveRegionParams ap;
         ap.adaptive.isovalue = iso;
@@ -113,19 +120,23 @@ int run_mesh_streamed(const MeshOptions& o) {
     const double write_seconds = seconds_since(t_write);
     progress.reset();  // clears its line before the summary
     const std::size_t peak_rss = status_bytes("VmHWM");
-    const int threads = o.threads > 0 ? o.threads : int(std::thread::hardware_concurrency());
+    const int threads =
+        o.threads > 0 ? o.threads : int(std::thread::hardware_concurrency());
 
     const Eigen::Vector3i& d = layout.geometry.dims;
-    std::cout << "input:      " << o.input.spec << "  (" << d.x() << " " << d.y() << " "
-              << d.z() << ", " << dtype_name(layout.dtype) << ", range " << range.min
-              << " .. " << range.max << ", read by bricks)\n"
+    std::cout << "input:      " << o.input.spec << "  (" << d.x() << " "
+              << d.y() << " " << d.z() << ", " << dtype_name(layout.dtype)
+              << ", range " << range.min << " .. " << range.max
+              << ", read by bricks)\n"
               << "isovalue:   " << iso << "\n"
               << "method:     dual (" << o.placement << " placement)"
-              << (o.adaptive ? ", adaptive tolerance " + std::to_string(*o.adaptive) : "")
+              << (o.adaptive
+                      ? ", adaptive tolerance " + std::to_string(*o.adaptive)
+                      : "")
               << "  (threads " << threads << ")\n"
-              << "bricks:     " << st.bricks << " of " << brick_cells << "^3 cells, "
-              << st.surface_bricks << " with surface, " << st.bricks_in_flight
-              << " in flight\n"
+              << "bricks:     " << st.bricks << " of " << brick_cells
+              << "^3 cells, " << st.surface_bricks << " with surface, "
+              << st.bricks_in_flight << " in flight\n"
               << "memory:     peak " << (peak_rss >> 20) << " MiB of "
               << (o.max_memory >> 20) << " MiB allowed\n"
               << "mesh:       " << st.vertices << " vertices, " << st.triangles
@@ -156,7 +167,10 @@ int run_mesh_streamed(const MeshOptions& o) {
               {"samples_read", st.samples_read},
               {"bytes_read", source.bytes_read()},
               {"peak_rss_bytes", peak_rss}}},
-            {"seconds", {{"range", range_seconds}, {"mesh", mesh_seconds}, {"write", write_seconds}}},
+            {"seconds",
+             {{"range", range_seconds},
+              {"mesh", mesh_seconds},
+              {"write", write_seconds}}},
             {"extract_seconds", mesh_seconds},
             {"output", o.out}};
         examples::write_text(o.stats_json, stats.dump(2) + "\n");

@@ -97,7 +97,8 @@ public:
     // rank gets the first failing rank's status and message.
     std::optional<Failure> agree(const std::optional<Failure>& mine) const {
         int failed_rank = mine ? rank_ : size_;
-        MPI_Allreduce(MPI_IN_PLACE, &failed_rank, 1, MPI_INT, MPI_MIN, MPI_COMM_WORLD);
+        MPI_Allreduce(MPI_IN_PLACE, &failed_rank, 1, MPI_INT, MPI_MIN,
+                      MPI_COMM_WORLD);
         if (failed_rank == size_) return std::nullopt;
         Failure f = rank_ == failed_rank ? *mine : Failure{};
         int status = f.status;
@@ -105,7 +106,8 @@ public:
         int length = int(f.message.size());
         MPI_Bcast(&length, 1, MPI_INT, failed_rank, MPI_COMM_WORLD);
         f.message.resize(std::size_t(length));
-        MPI_Bcast(f.message.data(), length, MPI_CHAR, failed_rank, MPI_COMM_WORLD);
+        MPI_Bcast(f.message.data(), length, MPI_CHAR, failed_rank,
+                  MPI_COMM_WORLD);
         f.status = status;
         f.message = "rank " + std::to_string(failed_rank) + ": " + f.message;
         return f;
@@ -114,12 +116,14 @@ public:
     // Every rank's `send[q]` to rank q; returns what each rank sent here.
     // `bytes` counts what left and reached this rank.
     template <class T>
-    std::vector<std::vector<T>> exchange(const std::vector<std::vector<T>>& send,
-                                         std::uint64_t& bytes) const {
+    std::vector<std::vector<T>> exchange(
+        const std::vector<std::vector<T>>& send, std::uint64_t& bytes) const {
         const auto n = std::size_t(size_);
         std::vector<int> counts(n), back(n), sdispl(n), rdispl(n);
-        for (std::size_t q = 0; q < n; ++q) counts[q] = int(send[q].size() * sizeof(T));
-        MPI_Alltoall(counts.data(), 1, MPI_INT, back.data(), 1, MPI_INT, MPI_COMM_WORLD);
+        for (std::size_t q = 0; q < n; ++q)
+            counts[q] = int(send[q].size() * sizeof(T));
+        MPI_Alltoall(counts.data(), 1, MPI_INT, back.data(), 1, MPI_INT,
+                     MPI_COMM_WORLD);
         std::vector<char> out, in;
         for (std::size_t q = 0; q < n; ++q) {
             sdispl[q] = int(out.size());
@@ -128,13 +132,15 @@ public:
             rdispl[q] = q == 0 ? 0 : rdispl[q - 1] + back[q - 1];
         }
         in.resize(std::size_t(rdispl.back() + back.back()));
-        MPI_Alltoallv(out.data(), counts.data(), sdispl.data(), MPI_CHAR, in.data(), back.data(),
-                      rdispl.data(), MPI_CHAR, MPI_COMM_WORLD);
+        MPI_Alltoallv(out.data(), counts.data(), sdispl.data(), MPI_CHAR,
+                      in.data(), back.data(), rdispl.data(), MPI_CHAR,
+                      MPI_COMM_WORLD);
         bytes += out.size() + in.size();
         std::vector<std::vector<T>> got(n);
         for (std::size_t q = 0; q < n; ++q) {
             got[q].resize(std::size_t(back[q]) / sizeof(T));
-            std::memcpy(got[q].data(), in.data() + rdispl[q], std::size_t(back[q]));
+            std::memcpy(got[q].data(), in.data() + rdispl[q],
+                        std::size_t(back[q]));
         }
         return got;
     }
@@ -162,9 +168,12 @@ class RangedSource final : public isoray::SampleSource {
 public:
     RangedSource(const isoray::SampleSource& inner, isoray::ValueRange range)
         : inner_(inner), range_(range) {}
-    const isoray::VolumeGeometry& geometry() const override { return inner_.geometry(); }
+    const isoray::VolumeGeometry& geometry() const override {
+        return inner_.geometry();
+    }
     isoray::DType dtype() const override { return inner_.dtype(); }
-    void read(const isoray::SampleBox& box, std::span<std::byte> out) const override {
+    void read(const isoray::SampleBox& box,
+              std::span<std::byte> out) const override {
         inner_.read(box, out);
     }
     isoray::ValueRange value_range() const override { return range_; }
@@ -182,8 +191,10 @@ void send_all(const std::vector<T>& v, int to) {
     std::uint64_t n = v.size();
     MPI_Send(&n, 1, MPI_UINT64_T, to, 0, MPI_COMM_WORLD);
     const auto* p = reinterpret_cast<const char*>(v.data());
-    for (std::size_t at = 0, bytes = v.size() * sizeof(T); at < bytes; at += kPieceBytes)
-        MPI_Send(p + at, int(std::min(kPieceBytes, bytes - at)), MPI_CHAR, to, 0, MPI_COMM_WORLD);
+    for (std::size_t at = 0, bytes = v.size() * sizeof(T); at < bytes;
+         at += kPieceBytes)
+        MPI_Send(p + at, int(std::min(kPieceBytes, bytes - at)), MPI_CHAR, to,
+                 0, MPI_COMM_WORLD);
 }
 
 template <class T>
@@ -192,15 +203,17 @@ std::vector<T> receive_all(int from) {
     MPI_Recv(&n, 1, MPI_UINT64_T, from, 0, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
     std::vector<T> v(n);
     auto* p = reinterpret_cast<char*>(v.data());
-    for (std::size_t at = 0, bytes = v.size() * sizeof(T); at < bytes; at += kPieceBytes)
-        MPI_Recv(p + at, int(std::min(kPieceBytes, bytes - at)), MPI_CHAR, from, 0,
-                 MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+    for (std::size_t at = 0, bytes = v.size() * sizeof(T); at < bytes;
+         at += kPieceBytes)
+        MPI_Recv(p + at, int(std::min(kPieceBytes, bytes - at)), MPI_CHAR, from,
+                 0, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
     return v;
 }
 
 struct RankStats {
     std::size_t first_brick = 0, end_brick = 0, surface_bricks = 0;
-    std::size_t vertices = 0, numbered = 0, seam_keys = 0, triangles = 0, quads = 0;
+    std::size_t vertices = 0, numbered = 0, seam_keys = 0, triangles = 0,
+                quads = 0;
     std::uint64_t bytes_exchanged = 0, bytes_gathered = 0;
     double pass_seconds = 0, mesh_seconds = 0, seam_seconds = 0;
 };
@@ -221,16 +234,23 @@ int run(const Options& o, const Ranks& ranks) {
     failed = attempt([&] {
         if (o.adaptive && !(*o.adaptive >= 0 && std::isfinite(*o.adaptive)))
             throw UsageError("--adaptive needs a tolerance in voxels >= 0");
-        if (o.brick != 0 && o.brick < 4) throw UsageError("--brick needs at least 4 cells a side");
-        if (o.adaptive && o.brick != 0 && (o.brick < 8 || (o.brick & (o.brick - 1)) != 0))
-            throw UsageError("--brick needs a power of two >= 8 with --adaptive");
+        if (o.brick != 0 && o.brick < 4)
+            throw UsageError("--brick needs at least 4 cells a side");
+        if (o.adaptive && o.brick != 0 &&
+            (o.brick < 8 || (o.brick & (o.brick - 1)) != 0))
+            throw UsageError(
+                "--brick needs a power of two >= 8 with --adaptive");
         if (o.placement != "projected" && o.placement != "diagonal")
-            throw UsageError("unknown --placement '" + o.placement + "' (projected or diagonal)");
+            throw UsageError("unknown --placement '" + o.placement +
+                             "' (projected or diagonal)");
         if (o.faces != "triangles" && o.faces != "quads")
-            throw UsageError("unknown --faces '" + o.faces + "' (triangles or quads)");
-        if (o.threads < 1) throw UsageError("--threads must be >= 1 (threads per rank)");
+            throw UsageError("unknown --faces '" + o.faces +
+                             "' (triangles or quads)");
+        if (o.threads < 1)
+            throw UsageError("--threads must be >= 1 (threads per rank)");
         if (isoray::mesh_format_for(o.out) != isoray::MeshFormat::Ply)
-            throw UsageError("isoray-mpi writes PLY; '" + o.out + "' is not a .ply file");
+            throw UsageError("isoray-mpi writes PLY; '" + o.out +
+                             "' is not a .ply file");
         brick = o.brick ? o.brick : o.adaptive ? 32 : 64;
         layout = o.input.describe();
         file.emplace(*layout);
@@ -238,12 +258,14 @@ int run(const Options& o, const Ranks& ranks) {
     if (auto f = ranks.agree(failed)) return stop(f);
     isoray::ThreadLimit limit(o.threads);
 
-    const isoray::CellBox grid = isoray::cell_grid(layout->geometry, o.close_boundary);
+    const isoray::CellBox grid =
+        isoray::cell_grid(layout->geometry, o.close_boundary);
     const Eigen::Vector3i count = isoray::brick_count(grid, brick);
     const std::size_t total = std::size_t(count.x()) * count.y() * count.z();
     const auto brick_of = [&](std::size_t i) {
         const auto nx = std::size_t(count.x()), ny = std::size_t(count.y());
-        return Eigen::Vector3i(int(i % nx), int(i / nx % ny), int(i / (nx * ny)));
+        return Eigen::Vector3i(int(i % nx), int(i / nx % ny),
+                               int(i / (nx * ny)));
     };
     const int halo = o.adaptive ? isoray::kBrickHalo : 1;
 
@@ -257,30 +279,42 @@ int run(const Options& o, const Ranks& ranks) {
     failed = attempt([&] {
         const Eigen::Vector3i dims = layout->geometry.dims;
         for (std::size_t b = share0; b < share1; ++b) {
-            const isoray::CellBox cells = isoray::brick_cells(grid, brick, brick_of(b));
+            const isoray::CellBox cells =
+                isoray::brick_cells(grid, brick, brick_of(b));
             const Eigen::Vector3i s0 = (cells.lo.array() - halo).max(0);
-            const Eigen::Vector3i s1 = (cells.hi.array() + halo + 1).min(dims.array());
+            const Eigen::Vector3i s1 =
+                (cells.hi.array() + halo + 1).min(dims.array());
             const isoray::Volume v =
                 isoray::read_box(*file, isoray::SampleBox{s0, s1 - s0});
-            const isoray::ValueRange r = isoray::value_range(v.view());
-            if (!std::isfinite(r.min) || !std::isfinite(r.max)) {
-                std::ostringstream m;
-                m << "a non-finite sample in the brick of samples " << s0.transpose() << " to "
-                  << (s1 - Eigen::Vector3i::Ones()).transpose() << " of " << o.input.spec;
-                throw InvalidInput(m.str());
-            }
+            const isoray::VolumeView view = v.view();
+            const Eigen::Vector3i n = s1 - s0;
+            for (int k = 0; k < n.z(); ++k)
+                for (int j = 0; j < n.y(); ++j)
+                    for (int i = 0; i < n.x(); ++i)
+                        if (!std::isfinite(view.value(i, j, k))) {
+                            std::ostringstream m;
+                            m << "a non-finite sample at (" << s0.x() + i
+                              << ", " << s0.y() + j << ", " << s0.z() + k
+                              << ") of " << o.input.spec
+                              << "; volumes must hold finite values";
+                            throw InvalidInput(m.str());
+                        }
+            const isoray::ValueRange r = isoray::value_range(view);
             lo[b] = r.min;
             hi[b] = r.max;
         }
     });
     if (auto f = ranks.agree(failed)) return stop(f);
-    MPI_Allreduce(MPI_IN_PLACE, lo.data(), int(total), MPI_DOUBLE, MPI_SUM, MPI_COMM_WORLD);
-    MPI_Allreduce(MPI_IN_PLACE, hi.data(), int(total), MPI_DOUBLE, MPI_SUM, MPI_COMM_WORLD);
+    MPI_Allreduce(MPI_IN_PLACE, lo.data(), int(total), MPI_DOUBLE, MPI_SUM,
+                  MPI_COMM_WORLD);
+    MPI_Allreduce(MPI_IN_PLACE, hi.data(), int(total), MPI_DOUBLE, MPI_SUM,
+                  MPI_COMM_WORLD);
     const isoray::ValueRange range{*std::min_element(lo.begin(), lo.end()),
                                    *std::max_element(hi.begin(), hi.end())};
     double iso = 0;
     failed = attempt([&] {
-        iso = isoray::cli::choose_isovalue(o.iso, layout->suggested_isovalue, range);
+        iso = isoray::cli::choose_isovalue(o.iso, layout->suggested_isovalue,
+                                           range);
     });
     if (auto f = ranks.agree(failed)) return stop(f);
     st.pass_seconds = seconds_since(t0);
@@ -290,11 +324,13 @@ int run(const Options& o, const Ranks& ranks) {
     std::vector<double> weight(total);
     std::size_t surface_total = 0;
     for (std::size_t b = 0; b < total; ++b) {
-        const isoray::CellBox cells = isoray::brick_cells(grid, brick, brick_of(b));
-        const bool padded = o.close_boundary && ((cells.lo.array() - halo < 0).any() ||
-                                                 (cells.hi.array() + halo >
-                                                  layout->geometry.dims.array() - 1)
-                                                     .any());
+        const isoray::CellBox cells =
+            isoray::brick_cells(grid, brick, brick_of(b));
+        const bool padded =
+            o.close_boundary &&
+            ((cells.lo.array() - halo < 0).any() ||
+             (cells.hi.array() + halo > layout->geometry.dims.array() - 1)
+                 .any());
         const double bmin = padded ? range.min : lo[b];
         const bool surface = bmin < iso && hi[b] >= iso;
         surface_total += surface;
@@ -314,7 +350,8 @@ int run(const Options& o, const Ranks& ranks) {
     }
     st.first_brick = cut[std::size_t(me)];
     st.end_brick = cut[std::size_t(me) + 1];
-    for (std::size_t b = st.first_brick; b < st.end_brick; ++b) st.surface_bricks += weight[b] == 1.0;
+    for (std::size_t b = st.first_brick; b < st.end_brick; ++b)
+        st.surface_bricks += weight[b] == 1.0;
 
     // 3. This rank's bricks.
     t0 = Clock::now();
@@ -322,10 +359,11 @@ int run(const Options& o, const Ranks& ranks) {
     const RangedSource source(*file, range);
     failed = attempt([&] {
         isoray::StreamMeshParams p;
-        const auto placement = o.placement == "diagonal" ? isoray::PlacementMode::Diagonal
-                                                         : isoray::PlacementMode::Projected;
-        const auto faces =
-            o.faces == "quads" ? isoray::FaceKind::Quads : isoray::FaceKind::Triangles;
+        const auto placement = o.placement == "diagonal"
+                                   ? isoray::PlacementMode::Diagonal
+                                   : isoray::PlacementMode::Projected;
+        const auto faces = o.faces == "quads" ? isoray::FaceKind::Quads
+                                              : isoray::FaceKind::Triangles;
         if (o.adaptive) {
             isoray::AdaptiveRegionParams ap;
             ap.adaptive.isovalue = iso;
@@ -337,11 +375,12 @@ int run(const Options& o, const Ranks& ranks) {
             ap.brick = brick;
             p.mesh = ap;
         } else {
-            p.mesh = isoray::DualContourParams{.isovalue = iso,
-                                               .placement = placement,
-                                               .faces = faces,
-                                               .close_boundary = o.close_boundary,
-                                               .embedded = !o.allow_crossings};
+            p.mesh =
+                isoray::DualContourParams{.isovalue = iso,
+                                          .placement = placement,
+                                          .faces = faces,
+                                          .close_boundary = o.close_boundary,
+                                          .embedded = !o.allow_crossings};
             p.brick = brick;
         }
         p.first_brick = st.first_brick;
@@ -366,19 +405,23 @@ int run(const Options& o, const Ranks& ranks) {
     const std::size_t nv = mine.vertex_key.size();
     std::unordered_map<std::uint64_t, std::uint32_t> local;
     local.reserve(nv);
-    for (std::size_t v = 0; v < nv; ++v) local.emplace(mine.vertex_key[v], std::uint32_t(v));
+    for (std::size_t v = 0; v < nv; ++v)
+        local.emplace(mine.vertex_key[v], std::uint32_t(v));
     const auto key_brick = [&](std::uint64_t key) {
-        const Eigen::Vector3i at = isoray::key_position(key, grid)
-                                       .cwiseMax(grid.lo)
-                                       .cwiseMin(grid.hi - Eigen::Vector3i::Ones());
+        const Eigen::Vector3i at =
+            isoray::key_position(key, grid).cwiseMax(grid.lo).cwiseMin(
+                grid.hi - Eigen::Vector3i::Ones());
         const Eigen::Vector3i b = (at - grid.lo) / brick;
-        return (std::size_t(b.z()) * std::size_t(count.y()) + std::size_t(b.y())) *
+        return (std::size_t(b.z()) * std::size_t(count.y()) +
+                std::size_t(b.y())) *
                    std::size_t(count.x()) +
                std::size_t(b.x());
     };
-    std::vector<std::uint32_t> seam;  // this rank's vertices keyed in earlier bricks
+    std::vector<std::uint32_t>
+        seam;  // this rank's vertices keyed in earlier bricks
     for (std::size_t v = 0; v < nv; ++v)
-        if (key_brick(mine.vertex_key[v]) < st.first_brick) seam.push_back(std::uint32_t(v));
+        if (key_brick(mine.vertex_key[v]) < st.first_brick)
+            seam.push_back(std::uint32_t(v));
     st.seam_keys = seam.size();
     std::vector<std::vector<std::uint64_t>> ask(nranks);
     for (const std::uint32_t v : seam)
@@ -398,9 +441,11 @@ int run(const Options& o, const Ranks& ranks) {
         std::unordered_map<std::uint64_t, int> first_holder;
         for (int q = me - 1; q >= 0; --q)
             for (std::size_t i = 0; i < ask[std::size_t(q)].size(); ++i)
-                if (answers[std::size_t(q)][i]) first_holder[ask[std::size_t(q)][i]] = q;
+                if (answers[std::size_t(q)][i])
+                    first_holder[ask[std::size_t(q)][i]] = q;
         for (const std::uint32_t v : seam)
-            if (const auto it = first_holder.find(mine.vertex_key[v]); it != first_holder.end())
+            if (const auto it = first_holder.find(mine.vertex_key[v]);
+                it != first_holder.end())
                 holder[v] = it->second;
     }
     std::uint64_t numbered = 0;
@@ -418,7 +463,8 @@ int run(const Options& o, const Ranks& ranks) {
     MPI_Bcast(&all_vertices, 1, MPI_UINT64_T, np - 1, MPI_COMM_WORLD);
     failed = attempt([&] {
         if (all_vertices >= std::numeric_limits<std::uint32_t>::max())
-            throw InvalidInput("the mesh has more vertices than 32-bit indices can number");
+            throw InvalidInput(
+                "the mesh has more vertices than 32-bit indices can number");
     });
     if (auto f = ranks.agree(failed)) return stop(f);
     // The numbers of the seam vertices other ranks hold.
@@ -456,10 +502,12 @@ int run(const Options& o, const Ranks& ranks) {
 
     std::optional<isoray::StreamedMeshWriter> writer;
     failed = me != 0 ? std::nullopt : attempt([&] {
-        writer.emplace(o.out, isoray::WriteMeshParams{
-                                  .binary = !o.ascii,
-                                  .precision = o.single ? isoray::CoordinatePrecision::Float
-                                                        : isoray::CoordinatePrecision::Double});
+        writer.emplace(
+            o.out,
+            isoray::WriteMeshParams{
+                .binary = !o.ascii,
+                .precision = o.single ? isoray::CoordinatePrecision::Float
+                                      : isoray::CoordinatePrecision::Double});
     });
     if (auto f = ranks.agree(failed)) return stop(f);
     std::vector<RankStats> all(nranks);
@@ -474,12 +522,14 @@ int run(const Options& o, const Ranks& ranks) {
             const auto p = receive_all<Eigen::Vector3d>(r);
             const auto t = receive_all<std::array<std::uint32_t, 3>>(r);
             const auto q = receive_all<std::array<std::uint32_t, 4>>(r);
-            st.bytes_gathered +=
-                p.size() * sizeof(p[0]) + t.size() * sizeof(t[0]) + q.size() * sizeof(q[0]);
-            if (!failed) failed = attempt([&] {
-                writer->add_vertices(p, {});
-                writer->add_faces(t, q);
-            });
+            st.bytes_gathered += p.size() * sizeof(p[0]) +
+                                 t.size() * sizeof(t[0]) +
+                                 q.size() * sizeof(q[0]);
+            if (!failed)
+                failed = attempt([&] {
+                    writer->add_vertices(p, {});
+                    writer->add_faces(t, q);
+                });
         }
         if (!failed) failed = attempt([&] { writer->commit(); });
         if (failed) writer.reset();  // removes its temporaries
@@ -489,28 +539,33 @@ int run(const Options& o, const Ranks& ranks) {
         send_all(mine.mesh.quads, 0);
     }
     if (auto f = ranks.agree(failed)) return stop(f);
-    MPI_Gather(&st, int(sizeof(RankStats)), MPI_CHAR, all.data(), int(sizeof(RankStats)),
-               MPI_CHAR, 0, MPI_COMM_WORLD);
+    MPI_Gather(&st, int(sizeof(RankStats)), MPI_CHAR, all.data(),
+               int(sizeof(RankStats)), MPI_CHAR, 0, MPI_COMM_WORLD);
     if (me != 0) return 0;
 
-    std::cout << "input:      " << o.input.spec << " (range " << range.min << " .. "
-              << range.max << ", read by " << np << " ranks)\n"
+    std::cout << "input:      " << o.input.spec << " (range " << range.min
+              << " .. " << range.max << ", read by " << np << " ranks)\n"
               << "isovalue:   " << iso << "\n"
-              << "bricks:     " << total << " of " << brick << "^3 cells, " << surface_total
-              << " with surface\n";
+              << "bricks:     " << total << " of " << brick << "^3 cells, "
+              << surface_total << " with surface\n";
     for (int r = 0; r < np; ++r) {
         const RankStats& s = all[std::size_t(r)];
-        std::cout << "rank " << r << ":     bricks " << s.first_brick << ".." << s.end_brick
-                  << " (" << s.surface_bricks << " with surface), " << s.numbered
-                  << " vertices numbered, " << s.seam_keys << " seam keys, "
-                  << s.bytes_exchanged << " bytes exchanged, mesh " << s.mesh_seconds << " s\n";
+        std::cout << "rank " << r << ":     bricks " << s.first_brick << ".."
+                  << s.end_brick << " (" << s.surface_bricks
+                  << " with surface), " << s.numbered << " vertices numbered, "
+                  << s.seam_keys << " seam keys, " << s.bytes_exchanged
+                  << " bytes exchanged, mesh " << s.mesh_seconds << " s\n";
     }
     std::cout << "mesh:       " << all_vertices << " vertices\n"
               << "output:     " << o.out << "\n";
     if (!o.stats_json.empty()) {
-        nlohmann::json j = {{"input", o.input.spec}, {"isovalue", iso}, {"ranks", np},
-                            {"brick_cells", brick},  {"bricks", total},
-                            {"surface_bricks", surface_total}, {"vertices", all_vertices},
+        nlohmann::json j = {{"input", o.input.spec},
+                            {"isovalue", iso},
+                            {"ranks", np},
+                            {"brick_cells", brick},
+                            {"bricks", total},
+                            {"surface_bricks", surface_total},
+                            {"vertices", all_vertices},
                             {"output", o.out}};
         for (const RankStats& s : all)
             j["per_rank"].push_back({{"first_brick", s.first_brick},
@@ -540,16 +595,22 @@ int main(int argc, char** argv) {
     Options o;
     CLI::App app{"isoray-mpi: a raw or NRRD file meshed across MPI ranks"};
     o.input.add_to(&app, true);
-    app.add_option("--iso", o.iso, "isovalue (default: the input's suggested one)");
+    app.add_option("--iso", o.iso,
+                   "isovalue (default: the input's suggested one)");
     app.add_option("--out", o.out, "OUT.ply")->required();
     app.add_option("--placement", o.placement, "projected | diagonal");
     app.add_option("--faces", o.faces, "triangles | quads");
-    app.add_flag("--close-boundary", o.close_boundary, "close surfaces at the volume's box");
+    app.add_flag("--close-boundary", o.close_boundary,
+                 "close surfaces at the volume's box");
     app.add_flag("--allow-crossings", o.allow_crossings, "the plain dual mesh");
-    app.add_option("--adaptive", o.adaptive, "adaptive octree mesh: tolerance, voxels");
-    app.add_option("--brick", o.brick, "cells per brick side (default 64, 32 adaptive)");
-    app.add_option("--threads", o.threads, "worker threads per rank (default 1)");
-    app.add_option("--stats-json", o.stats_json, "per-rank counts, bytes and times as JSON");
+    app.add_option("--adaptive", o.adaptive,
+                   "adaptive octree mesh: tolerance, voxels");
+    app.add_option("--brick", o.brick,
+                   "cells per brick side (default 64, 32 adaptive)");
+    app.add_option("--threads", o.threads,
+                   "worker threads per rank (default 1)");
+    app.add_option("--stats-json", o.stats_json,
+                   "per-rank counts, bytes and times as JSON");
     app.add_flag("--ascii", o.ascii, "text PLY");
     app.add_flag("--float", o.single, "single-precision coordinates");
     int status = 0;
@@ -561,7 +622,8 @@ int main(int argc, char** argv) {
         if (e.get_exit_code() == 0) {
             if (ranks.rank() == 0) app.exit(e);
         } else {
-            if (ranks.rank() == 0) std::cerr << "isoray-mpi: " << e.what() << " (see --help)\n";
+            if (ranks.rank() == 0)
+                std::cerr << "isoray-mpi: " << e.what() << " (see --help)\n";
             status = 2;
         }
     }
