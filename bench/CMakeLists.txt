@@ -17,6 +17,10 @@ target_compile_definitions(isoray_bench PRIVATE
   ISORAY_REPO_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
 add_subdirectory(peers)
 
+# A generated volume as a raw file (scripts/mpi-report.sh); not run by CI.
+add_executable(isoray_write_volume write_volume.cpp)
+target_link_libraries(isoray_write_volume PRIVATE isoray::engine isoray_warnings)
+
 # Streamed meshing's heap and time (bench/stream_bench.cpp): its own binary,
 # as it counts every allocation.
 add_executable(isoray_stream_bench stream_bench.cpp)

@@ -403,31 +403,37 @@ int run(const Options& o, const Ranks& ranks) {
     //    them (whose bricks reach past the key's).
     t0 = Clock::now();
     const std::size_t nv = mine.vertex_key.size();
-    std::unordered_map<std::uint64_t, std::uint32_t> local;
-    local.reserve(nv);
-    for (std::size_t v = 0; v < nv; ++v)
-        local.emplace(mine.vertex_key[v], std::uint32_t(v));
-    const auto key_brick = [&](std::uint64_t key) {
+    // The brick of a key's position moved `reach` cells up on every axis.
+    const auto key_brick = [&](std::uint64_t key, int reach) {
         const Eigen::Vector3i at =
-            isoray::key_position(key, grid).cwiseMax(grid.lo).cwiseMin(
-                grid.hi - Eigen::Vector3i::Ones());
+            (isoray::key_position(key, grid).array() + reach)
+                .max(grid.lo.array())
+                .min(grid.hi.array() - 1);
         const Eigen::Vector3i b = (at - grid.lo) / brick;
         return (std::size_t(b.z()) * std::size_t(count.y()) +
                 std::size_t(b.y())) *
                    std::size_t(count.x()) +
                std::size_t(b.x());
     };
+    // The vertices a later rank can share, by key: those a face owned past
+    // this range can use (stream_mesh.h: up to 1 cell above the key's
+    // position uniform, 2·kBrickHalo adaptive).
+    const int reach = o.adaptive ? 2 * isoray::kBrickHalo : 1;
+    std::unordered_map<std::uint64_t, std::uint32_t> local;
+    for (std::size_t v = 0; v < nv; ++v)
+        if (key_brick(mine.vertex_key[v], reach) >= st.end_brick)
+            local.emplace(mine.vertex_key[v], std::uint32_t(v));
     std::vector<std::uint32_t>
         seam;  // this rank's vertices keyed in earlier bricks
     for (std::size_t v = 0; v < nv; ++v)
-        if (key_brick(mine.vertex_key[v]) < st.first_brick)
+        if (key_brick(mine.vertex_key[v], 0) < st.first_brick)
             seam.push_back(std::uint32_t(v));
     st.seam_keys = seam.size();
     std::vector<std::vector<std::uint64_t>> ask(nranks);
     for (const std::uint32_t v : seam)
         for (int q = 0; q < me; ++q)
             if (cut[std::size_t(q)] < cut[std::size_t(q) + 1] &&
-                key_brick(mine.vertex_key[v]) < cut[std::size_t(q) + 1])
+                key_brick(mine.vertex_key[v], 0) < cut[std::size_t(q) + 1])
                 ask[std::size_t(q)].push_back(mine.vertex_key[v]);
     const auto asked = ranks.exchange(ask, st.bytes_exchanged);
     std::vector<std::vector<std::uint8_t>> have(nranks);
