@@ -5,10 +5,10 @@
 # (docs/performance.md, "MPI"). Needs a Release build in build/ with the
 # benchmarks and isoray-mpi.
 #
-#   scripts/mpi-report.sh [gen:SPEC] [MAX_RANKS]   (default gen:gyroid:512, 8)
+#   scripts/mpi-report.sh [gen:SPEC] [MAX_RANKS]   (default gen:sphere:512, 8)
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
-spec="${1:-gen:gyroid:512}"
+spec="${1:-gen:sphere:512}"
 max="${2:-8}"
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT

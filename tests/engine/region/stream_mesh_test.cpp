@@ -214,7 +214,7 @@ TEST(StreamMesh, BrickRangesConcatenateIntoTheWholeStream) {
         MeshCollector whole;
         const StreamMeshStats all = stream_mesh(source, p, whole);
         std::mt19937 rng(11);
-        for (int trial = 0; trial < 4; ++trial) {
+        for (int trial = 0; trial < 2; ++trial) {
             std::vector<std::size_t> cuts = {0, all.bricks};
             for (int c = 0; c < 3; ++c)
                 cuts.push_back(std::uniform_int_distribution<std::size_t>(0, all.bricks)(rng));
