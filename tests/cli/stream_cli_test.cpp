@@ -63,8 +63,14 @@ IndexedMesh expect_streamed_is_whole(const test::TempDir& dir,
     EXPECT_GT(got.face_count(), 0u);
     const auto stats =
         nlohmann::json::parse(file_bytes(dir.path() / (name + ".json")));
+#ifndef __SANITIZE_ADDRESS__
+    // Not under AddressSanitizer: its quarantine keeps freed blocks (256 MiB
+    // by default) and its shadow memory counts in the RSS, neither of them
+    // the mesher's. The README's job runs this check in release, and the
+    // 4 GiB slow test holds a tighter one.
     EXPECT_LE(stats["stream"]["peak_rss_bytes"].get<std::size_t>(),
               std::size_t(300) << 20);
+#endif
     EXPECT_EQ(stats["vertices"].get<std::size_t>(), got.points_world.size());
     return got;
 }
