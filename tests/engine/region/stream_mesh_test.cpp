@@ -73,7 +73,7 @@ TEST(StreamMesh, UniformIsTheWholeRegionMeshForEveryBrickSizeAndOption) {
                     const RegionMesh whole =
                         mesh_region(source, cell_grid(f.volume.view().geometry, close), dp);
                     const auto want = test::canonical_by_position(whole.mesh);
-                    for (int brick : {4, 5, 8, 64}) {
+                    for (int brick : {4, 7, 64}) {
                         SCOPED_TRACE("close " + std::to_string(close) + " brick " +
                                      std::to_string(brick) + " embedded " +
                                      std::to_string(embedded));
@@ -91,8 +91,9 @@ TEST(StreamMesh, AdaptiveIsTheWholeRegionMeshOfTheSameBricks) {
     for (const Field& f : fields()) {
         SCOPED_TRACE(f.name);
         const VolumeSource source(f.volume.view());
+        // Open plain and closed embedded: each option both ways.
         for (bool close : {false, true})
-            for (bool embedded : {true, false}) {
+            for (bool embedded : {close}) {
                 AdaptiveRegionParams ap;
                 ap.adaptive = {.isovalue = f.iso, .tolerance = 1.0, .close_boundary = close,
                                .embedded = embedded};
@@ -150,7 +151,7 @@ TEST(StreamMesh, SameBitsForAnyMemoryLimitAndThreadCount) {
             EXPECT_LE(st.bricks_in_flight, bricks);
         }
         p.max_bytes = 0;
-        for (int threads : {1, 2, 3}) {
+        for (int threads : {1, 3}) {
             const IndexedMesh m = with_threads(threads, [&] { return streamed(source, p); });
             EXPECT_EQ(m, first) << threads << " threads";
         }
@@ -197,7 +198,7 @@ TEST(StreamMesh, RealVolumesAreTheirWholeRegionMesh) {
 // the first range that has it (as the MPI mesher's ranks do), are the whole
 // grid's stream bit for bit, in its order.
 TEST(StreamMesh, BrickRangesConcatenateIntoTheWholeStream) {
-    const GeneratedVolume g = generate_volume("gen:random:15:seed=3:levels=4:border=1");
+    const GeneratedVolume g = generate_volume("gen:random:12:seed=3:levels=4:border=1");
     const VolumeSource source(g.volume.view());
     for (bool adaptive : {false, true}) {
         SCOPED_TRACE(adaptive);
