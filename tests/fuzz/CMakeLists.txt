@@ -3,11 +3,10 @@
 # only its fuzz_<what>.cpp listed here and a corpus/fuzz_<what>/ directory.
 function(isoray_add_fuzz_target name)
   add_executable(${name} ${name}.cpp)
-  # The readers and meshers only: not the quality layer, whose CGAL-heavy
-  # sources the fuzz build would otherwise compile for nothing (fuzz.sh
-  # builds these targets alone). CGAL::CGAL: fuzz_read_polygon_soup uses it
-  # with the engine's settings.
-  target_link_libraries(${name} PRIVATE isoray::core isoray::io CGAL::CGAL isoray_warnings)
+  # isoray::engine: fuzz_mesh_tiny_volume's crossing check scores meshes
+  # (the quality layer). CGAL::CGAL: fuzz_read_polygon_soup uses it with
+  # the engine's settings.
+  target_link_libraries(${name} PRIVATE isoray::engine CGAL::CGAL isoray_warnings)
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})
   target_link_options(${name} PRIVATE -fsanitize=fuzzer)
   set_target_properties(${name} PROPERTIES
