@@ -46,7 +46,8 @@ public:
     //!        samples do (it shrank since it was opened).
     void read(const SampleBox& box, std::span<std::byte> out) const override;
     //! Found on the first call by one pass over the whole file, in runs of
-    //! at most 8 MiB (bounded memory whatever the volume's size); that
+    //! a fixed size (kScanBytes), so memory stays bounded whatever the
+    //! volume's size; that
     //! call's outcome, the range or the error, is every later call's.
     //! \throw InvalidInput naming the first (i, j, k) holding NaN or ±Inf,
     //!        and the file (as `read_volume`'s finiteness check).

@@ -82,30 +82,7 @@ int run_mesh_streamed(const MeshOptions& o) {
     const double iso = choose_isovalue(o.iso, layout.suggested_isovalue, range);
     const double range_seconds = seconds_since(t0);
 
-    StreamMeshParams p;
-    const PlacementMode placement = o.placement == "diagonal"
-                                        ? PlacementMode::Diagonal
-                                        : PlacementMode::Projected;
-    const FaceKind faces =
-        o.faces == "quads" ? FaceKind::Quads : FaceKind::Triangles;
-    if (o.adaptive) {
-        AdaptiveRegionParams ap;
-        ap.adaptive.isovalue = iso;
-        ap.adaptive.tolerance = *o.adaptive;
-        ap.adaptive.placement = placement;
-        ap.adaptive.faces = faces;
-        ap.adaptive.close_boundary = o.close_boundary;
-        ap.adaptive.embedded = !o.allow_crossings;
-        ap.brick = brick_cells;
-        p.mesh = ap;
-    } else {
-        p.mesh = DualContourParams{.isovalue = iso,
-                                   .placement = placement,
-                                   .faces = faces,
-                                   .close_boundary = o.close_boundary,
-                                   .embedded = !o.allow_crossings};
-        p.brick = brick_cells;
-    }
+    StreamMeshParams p = stream_params(o, iso, brick_cells);
     p.max_bytes = brick_budget;
 
     std::optional<examples::Progress> progress(std::in_place, "isoray");

@@ -49,6 +49,7 @@
 #include "engine/io/write_streamed_mesh.h"
 #include "engine/region/stream_mesh.h"
 #include "input_options.h"
+#include "stream_command.h"
 #include "octree/parallel.h"
 #include "progress.h"
 
@@ -62,21 +63,8 @@ double seconds_since(Clock::time_point t0) {
     return std::chrono::duration<double>(Clock::now() - t0).count();
 }
 
-struct Options {
-    isoray::cli::InputOptions input;
-    std::optional<double> iso;
-    std::string out;
-    std::string placement = "projected";
-    std::string faces = "triangles";
-    bool close_boundary = false;
-    bool allow_crossings = false;
-    std::optional<double> adaptive;
-    int brick = 0;
-    int threads = 1;
-    std::string stats_json;
-    bool ascii = false;
-    bool single = false;
-};
+// isoray mesh's options; --threads is per rank and defaults to 1 here.
+using Options = isoray::cli::MeshOptions;
 
 // A failure on this rank: the exit status and the message.
 struct Failure {
@@ -358,31 +346,7 @@ int run(const Options& o, const Ranks& ranks) {
     isoray::MeshCollector mine;
     const RangedSource source(*file, range);
     failed = attempt([&] {
-        isoray::StreamMeshParams p;
-        const auto placement = o.placement == "diagonal"
-                                   ? isoray::PlacementMode::Diagonal
-                                   : isoray::PlacementMode::Projected;
-        const auto faces = o.faces == "quads" ? isoray::FaceKind::Quads
-                                              : isoray::FaceKind::Triangles;
-        if (o.adaptive) {
-            isoray::AdaptiveRegionParams ap;
-            ap.adaptive.isovalue = iso;
-            ap.adaptive.tolerance = *o.adaptive;
-            ap.adaptive.placement = placement;
-            ap.adaptive.faces = faces;
-            ap.adaptive.close_boundary = o.close_boundary;
-            ap.adaptive.embedded = !o.allow_crossings;
-            ap.brick = brick;
-            p.mesh = ap;
-        } else {
-            p.mesh =
-                isoray::DualContourParams{.isovalue = iso,
-                                          .placement = placement,
-                                          .faces = faces,
-                                          .close_boundary = o.close_boundary,
-                                          .embedded = !o.allow_crossings};
-            p.brick = brick;
-        }
+        isoray::StreamMeshParams p = isoray::cli::stream_params(o, iso, brick);
         p.first_brick = st.first_brick;
         p.end_brick = st.end_brick;
         // Rank 0's bricks on a terminal: the fraction done and the time.
@@ -599,6 +563,7 @@ int main(int argc, char** argv) {
     MPI_Init(&argc, &argv);
     const Ranks ranks;
     Options o;
+    o.threads = 1;  // one rank a core
     CLI::App app{"isoray-mpi: a raw or NRRD file meshed across MPI ranks"};
     o.input.add_to(&app, true);
     app.add_option("--iso", o.iso,
