@@ -60,6 +60,22 @@ void expect_closed_clean(const IndexedMesh& m) {
     EXPECT_EQ(test::coincident_vertex_count(m), 0u);
 }
 
+// Closed meshes at iso 0.5: adaptive (tolerance 1, bricks of 8) or uniform
+// (bricks of `uniform_brick`).
+StreamMeshParams closed_at_half(bool adaptive, int uniform_brick) {
+    StreamMeshParams p;
+    if (adaptive) {
+        AdaptiveRegionParams ap;
+        ap.adaptive = {.isovalue = 0.5, .tolerance = 1.0, .close_boundary = true};
+        ap.brick = 8;
+        p.mesh = ap;
+    } else {
+        p.mesh = DualContourParams{.isovalue = 0.5, .close_boundary = true};
+        p.brick = uniform_brick;
+    }
+    return p;
+}
+
 TEST(StreamMesh, UniformIsTheWholeRegionMeshForEveryBrickSizeAndOption) {
     for (const Field& f : fields()) {
         SCOPED_TRACE(f.name);
@@ -132,16 +148,7 @@ TEST(StreamMesh, SameBitsForAnyMemoryLimitAndThreadCount) {
     const VolumeSource source(g.volume.view());
     for (bool adaptive : {false, true}) {
         SCOPED_TRACE(adaptive);
-        StreamMeshParams p;
-        if (adaptive) {
-            AdaptiveRegionParams ap;
-            ap.adaptive = {.isovalue = 0.5, .tolerance = 1.0, .close_boundary = true};
-            ap.brick = 8;
-            p.mesh = ap;
-        } else {
-            p.mesh = DualContourParams{.isovalue = 0.5, .close_boundary = true};
-            p.brick = 5;
-        }
+        StreamMeshParams p = closed_at_half(adaptive, 5);
         const IndexedMesh first = streamed(source, p);
         const std::size_t one = stream_mesh_brick_bytes(adaptive ? 8 : 5, DType::Float64, adaptive);
         for (std::size_t bricks : {1, 3}) {
@@ -202,16 +209,7 @@ TEST(StreamMesh, BrickRangesConcatenateIntoTheWholeStream) {
     const VolumeSource source(g.volume.view());
     for (bool adaptive : {false, true}) {
         SCOPED_TRACE(adaptive);
-        StreamMeshParams p;
-        if (adaptive) {
-            AdaptiveRegionParams ap;
-            ap.adaptive = {.isovalue = 0.5, .tolerance = 1.0, .close_boundary = true};
-            ap.brick = 8;
-            p.mesh = ap;
-        } else {
-            p.mesh = DualContourParams{.isovalue = 0.5, .close_boundary = true};
-            p.brick = 4;
-        }
+        StreamMeshParams p = closed_at_half(adaptive, 4);
         MeshCollector whole;
         const StreamMeshStats all = stream_mesh(source, p, whole);
         std::mt19937 rng(11);
